@@ -1,0 +1,88 @@
+//! Command-line front end: parses arguments (clap), runs one subcommand, maps errors to exit
+//! codes (0 ok, 1 failed, 2 bad usage) and prints one clear message on stderr.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use mottle::Error;
+
+mod convert;
+mod demo;
+mod expand;
+mod plot;
+mod render;
+mod select;
+mod stats;
+
+/// Spatially varying spectral properties for synthetic remote-sensing scenes.
+///
+/// mottle expands a few measured reflectance curves into a statistically faithful family,
+/// chooses one curve per pixel from a real texture image, projects property maps onto scene
+/// geometry and renders hyperspectral cubes (ENVI) that Spectral Python, GDAL and QGIS open.
+/// Wavelengths are micrometres; a `nm` suffix (550nm) is accepted wherever one is given.
+#[derive(Parser, Debug)]
+#[command(name = "mottle", version, propagate_version = true)]
+pub struct Cli {
+    /// Print no progress bars or notes on stderr (errors are still printed).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    Convert(convert::Args),
+    Expand(expand::Args),
+    Stats(stats::Args),
+    Plot(plot::Args),
+    Select(select::Args),
+    Render(render::Args),
+    Demo(demo::Args),
+}
+
+/// Options every subcommand sees.
+#[derive(Debug, Clone, Copy)]
+pub struct Global {
+    pub quiet: bool,
+}
+
+impl Global {
+    /// Print a note on stderr unless `--quiet`.
+    pub fn note(&self, msg: impl std::fmt::Display) {
+        if !self.quiet {
+            eprintln!("note: {msg}");
+        }
+    }
+}
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
+            let code = e.exit_code();
+            let _ = e.print();
+            return ExitCode::from(code as u8);
+        }
+    };
+    let g = Global { quiet: cli.quiet };
+    let result = match cli.command {
+        Command::Convert(a) => convert::run(a, g),
+        Command::Expand(a) => expand::run(a, g),
+        Command::Stats(a) => stats::run(a, g),
+        Command::Plot(a) => plot::run(a, g),
+        Command::Select(a) => select::run(a, g),
+        Command::Render(a) => render::run(a, g),
+        Command::Demo(a) => demo::run(a, g),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(if matches!(e, Error::Usage(_)) { 2 } else { 1 })
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! Streaming, atomic writer for ENVI image cubes (BSQ, BIL, BIP; data types 1, 2, 4, 5, 12).
+//!
+//! The writer never holds the cube: callers hand it whole image lines as they are produced, and
+//! it converts them to the file's interleave and data type on the way out. Data and header are
+//! written under temporary names and renamed by [`CubeWriter::finish`] (data first, then header),
+//! so an interrupted run leaves no cube under the final name.
+
+use std::os::unix::fs::FileExt;
+use std::path::{Path, PathBuf};
+
+use super::header::{DataType, EnviHeader, Interleave};
+use crate::error::{Error, Result};
+use crate::io::atomic::AtomicFile;
+
+/// The header file that belongs to an ENVI data file: `name.hdr` beside `name.bil`.
+pub fn header_path_for(data_path: &Path) -> PathBuf {
+    data_path.with_extension("hdr")
+}
+
+/// Writes an ENVI cube line by line.
+pub struct CubeWriter {
+    header: EnviHeader,
+    data: AtomicFile,
+    header_path: PathBuf,
+    lines_done: usize,
+    /// Reused conversion buffer (one block of lines in file layout).
+    scratch: Vec<u8>,
+}
+
+impl CubeWriter {
+    /// Start a cube at `data_path` (its header goes to [`header_path_for`]). The header's
+    /// `samples`, `lines`, `bands`, `interleave` and `data type` fix the layout; `header offset`
+    /// is forced to 0 and `byte order` to little endian.
+    pub fn create(data_path: impl AsRef<Path>, mut header: EnviHeader) -> Result<Self> {
+        let data_path = data_path.as_ref();
+        if header.samples == 0 || header.lines == 0 || header.bands == 0 {
+            return Err(Error::invalid(format!(
+                "{}: a cube of {}×{}×{} has no samples",
+                data_path.display(),
+                header.samples,
+                header.lines,
+                header.bands
+            )));
+        }
+        let header_path = header_path_for(data_path);
+        if header_path == data_path {
+            return Err(Error::usage(format!(
+                "{}: the data file of a cube cannot end in .hdr; use .bil, .bsq, .bip or .img",
+                data_path.display()
+            )));
+        }
+        let bytes = header
+            .data_bytes()
+            .ok_or_else(|| Error::invalid("cube size overflows 64 bits"))?;
+        header.header_offset = 0;
+        header.byte_order = 0;
+        let mut data = AtomicFile::create(data_path)?;
+        if header.interleave == Interleave::Bsq {
+            // BSQ is filled band plane by band plane at fixed offsets: size the file first.
+            data.writer()
+                .get_ref()
+                .set_len(bytes)
+                .map_err(|e| Error::io(data_path, e))?;
+        }
+        Ok(CubeWriter {
+            header,
+            data,
+            header_path,
+            lines_done: 0,
+            scratch: Vec::new(),
+        })
+    }
+
+    pub fn header(&self) -> &EnviHeader {
+        &self.header
+    }
+
+    /// Lines written so far.
+    pub fn lines_written(&self) -> usize {
+        self.lines_done
+    }
+
+    /// Append whole lines given pixel by pixel: `pixels[(line·samples + sample)·bands + band]`
+    /// (BIP order, whatever the file's interleave). The length must be a multiple of
+    /// `samples × bands`.
+    pub fn write_lines(&mut self, pixels: &[f32]) -> Result<()> {
+        let (s, b) = (self.header.samples, self.header.bands);
+        let n = self.check_block(pixels.len())?;
+        let size = self.header.data_type.size();
+        let dt = self.header.data_type;
+        let il = self.header.interleave;
+        self.scratch.clear();
+        self.scratch.resize(pixels.len() * size, 0);
+        // Destination index (in samples) of pixel value (line l, sample x, band k) in this block.
+        let dest = |l: usize, x: usize, k: usize| -> usize {
+            match il {
+                Interleave::Bip => (l * s + x) * b + k,
+                Interleave::Bil => (l * b + k) * s + x,
+                Interleave::Bsq => (k * n + l) * s + x,
+            }
+        };
+        for l in 0..n {
+            for x in 0..s {
+                let px = &pixels[(l * s + x) * b..(l * s + x + 1) * b];
+                for (k, &v) in px.iter().enumerate() {
+                    let o = dest(l, x, k) * size;
+                    encode(dt, v, &mut self.scratch[o..o + size]);
+                }
+            }
+        }
+        let block = std::mem::take(&mut self.scratch);
+        let r = self.write_file_layout(&block, n);
+        self.scratch = block;
+        r
+    }
+
+    /// Append `n_lines` whole lines already encoded in the file's data type (little endian) and
+    /// layout: BIL and BIP as they sit in the file; BSQ as `[band][line][sample]` for the block.
+    /// This is the fast path for producers that can emit the file layout directly.
+    pub fn write_encoded_lines(&mut self, bytes: &[u8], n_lines: usize) -> Result<()> {
+        let per_line = self.header.samples * self.header.bands * self.header.data_type.size();
+        if bytes.len() != per_line * n_lines {
+            return Err(Error::invalid(format!(
+                "{}: {n_lines} line(s) need {} bytes, got {}",
+                self.data.path().display(),
+                per_line * n_lines,
+                bytes.len()
+            )));
+        }
+        self.check_block(n_lines * self.header.samples * self.header.bands)?;
+        self.write_file_layout(bytes, n_lines)
+    }
+
+    /// Check a block of `values` samples is whole lines that fit; returns the line count.
+    fn check_block(&self, values: usize) -> Result<usize> {
+        let per_line = self.header.samples * self.header.bands;
+        if values % per_line != 0 {
+            return Err(Error::invalid(format!(
+                "{}: a block of {values} values is not a whole number of lines of {per_line}",
+                self.data.path().display()
+            )));
+        }
+        let n = values / per_line;
+        if self.lines_done + n > self.header.lines {
+            return Err(Error::invalid(format!(
+                "{}: writing past the last of {} lines",
+                self.data.path().display(),
+                self.header.lines
+            )));
+        }
+        Ok(n)
+    }
+
+    fn write_file_layout(&mut self, bytes: &[u8], n: usize) -> Result<()> {
+        let path = self.data.path().to_path_buf();
+        match self.header.interleave {
+            Interleave::Bil | Interleave::Bip => self.data.write_all(bytes)?,
+            Interleave::Bsq => {
+                let size = self.header.data_type.size() as u64;
+                let (s, lines) = (self.header.samples as u64, self.header.lines as u64);
+                let plane = n * self.header.samples * self.header.data_type.size();
+                let file = self.data.writer().get_ref();
+                for k in 0..self.header.bands {
+                    let off = ((k as u64 * lines + self.lines_done as u64) * s) * size;
+                    file.write_all_at(&bytes[k * plane..(k + 1) * plane], off)
+                        .map_err(|e| Error::io(&path, e))?;
+                }
+            }
+        }
+        self.lines_done += n;
+        Ok(())
+    }
+
+    /// Check every line was written, then rename data and header onto their final names.
+    pub fn finish(self) -> Result<()> {
+        if self.lines_done != self.header.lines {
+            return Err(Error::invalid(format!(
+                "{}: only {} of {} lines were written",
+                self.data.path().display(),
+                self.lines_done,
+                self.header.lines
+            )));
+        }
+        let mut hdr = AtomicFile::create(&self.header_path)?;
+        hdr.write_all(self.header.to_text().as_bytes())?;
+        self.data.commit()?;
+        hdr.commit()
+    }
+}
+
+/// Encode one value little-endian in `dt`; integer types round and saturate.
+#[inline]
+fn encode(dt: DataType, v: f32, out: &mut [u8]) {
+    match dt {
+        DataType::F32 => out.copy_from_slice(&v.to_le_bytes()),
+        DataType::F64 => out.copy_from_slice(&(v as f64).to_le_bytes()),
+        DataType::U8 => out[0] = v.round() as u8,
+        DataType::U16 => out.copy_from_slice(&(v.round() as u16).to_le_bytes()),
+        DataType::I16 => out.copy_from_slice(&(v.round() as i16).to_le_bytes()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(il: Interleave) -> Vec<u8> {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.img");
+        let h = EnviHeader::new(2, 3, 2, DataType::U8, il);
+        let mut w = CubeWriter::create(&p, h).unwrap();
+        // value = 100·line + 10·sample + band
+        let px = |l: usize| -> Vec<f32> {
+            (0..2)
+                .flat_map(|x| (0..2).map(move |k| (100 * l + 10 * x + k) as f32))
+                .collect()
+        };
+        w.write_lines(&px(0)).unwrap();
+        let mut two = px(1);
+        two.extend(px(2));
+        w.write_lines(&two).unwrap();
+        w.finish().unwrap();
+        assert!(dir.path().join("c.hdr").exists());
+        std::fs::read(&p).unwrap()
+    }
+
+    #[test]
+    fn every_interleave_places_values_exactly() {
+        // BIP: line, sample, band.
+        assert_eq!(cube(Interleave::Bip), [0, 1, 10, 11, 100, 101, 110, 111, 200, 201, 210, 211]);
+        // BIL: line, band, sample.
+        assert_eq!(cube(Interleave::Bil), [0, 10, 1, 11, 100, 110, 101, 111, 200, 210, 201, 211]);
+        // BSQ: band, line, sample.
+        assert_eq!(cube(Interleave::Bsq), [0, 10, 100, 110, 200, 210, 1, 11, 101, 111, 201, 211]);
+    }
+
+    #[test]
+    fn unfinished_cube_leaves_no_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.bil");
+        let mut w = CubeWriter::create(&p, EnviHeader::new(1, 2, 1, DataType::F32, Interleave::Bil)).unwrap();
+        w.write_lines(&[1.0]).unwrap();
+        assert!(w.finish().is_err());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+}

@@ -1,0 +1,12 @@
+//! ENVI formats: headers, image cubes (write and read), spectral libraries (`.sli`), and ENVI
+//! images as map rasters.
+
+mod cube;
+mod header;
+mod reader;
+mod sli;
+
+pub use cube::{CubeWriter, header_path_for};
+pub use header::{DataType, EnviHeader, Interleave};
+pub use reader::{EnviImage, read_envi_image, read_envi_raster};
+pub use sli::{read_sli, write_sli};

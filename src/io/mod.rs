@@ -1,0 +1,7 @@
+//! File formats: curve files, ENVI headers, spectral libraries and cubes, map rasters, and the
+//! atomic-write discipline every writer follows.
+
+pub mod atomic;
+pub mod curves;
+pub mod envi;
+pub mod raster;

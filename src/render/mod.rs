@@ -1,0 +1,1 @@
+//! Rendering a scene into hyperspectral cubes and the companion outputs.

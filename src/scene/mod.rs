@@ -1,0 +1,1 @@
+//! The scene: the TOML scene file, sensor bands, camera, geometry and materials.

@@ -1,0 +1,7 @@
+//! Spectral data model (SPEC §1): a wavelength grid in micrometres and a family of curves on it.
+
+mod family;
+mod grid;
+
+pub use family::CurveFamily;
+pub use grid::{WavelengthUnit, Wavelengths, parse_wavelength};

@@ -1,0 +1,1 @@
+//! Ray tracing: the bounding-volume hierarchy over the scene triangles and closest-hit queries.
