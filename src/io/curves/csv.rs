@@ -1,17 +1,187 @@
-//! CSV curve files (SPEC §7). (Implementation to come with the foundation issue.)
+//! CSV curve files (SPEC §7): a header row of names, the first column the wavelength, every
+//! further column one curve. Wavelengths are µm unless the first header cell names nm
+//! (`wavelength_nm`, `nm`, `Wavelength (nm)`) or every value is > 100 (SPEC §1).
+//! Lines starting with `#` are comments (mottle writes provenance there).
 
 use std::path::Path;
 
 use super::CurveFile;
 use crate::error::{Error, Result};
-use crate::spectral::CurveFamily;
+use crate::io::atomic::AtomicFile;
+use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
-/// Read a CSV curve file: header row of names, first column wavelength.
+/// Read a CSV curve file.
 pub fn read_csv(path: &Path) -> Result<CurveFile> {
-    Err(Error::invalid(format!("{}: CSV reading is not implemented yet", path.display())))
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse_csv(&text, path)
 }
 
-/// Write a family as CSV (`wavelength_um` first column), with `description` as a `#` comment.
-pub fn write_csv(path: &Path, _family: &CurveFamily, _description: Option<&str>) -> Result<()> {
-    Err(Error::invalid(format!("{}: CSV writing is not implemented yet", path.display())))
+/// Parse CSV text; `path` names the source in messages (with 1-based line numbers).
+pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .flexible(true)
+        .trim(::csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut records = reader.records();
+    let header = match records.next() {
+        Some(r) => r.map_err(|e| csv_error(path, e))?,
+        None => return Err(Error::parse(path, None, "the file is empty: expected a header row")),
+    };
+    let header_line = line_of(&header);
+    if header.len() < 2 {
+        return Err(Error::parse(
+            path,
+            Some(header_line),
+            "the header has one column: expected a wavelength column and at least one curve",
+        ));
+    }
+    let first = header[0].to_ascii_lowercase();
+    let declared = if first.contains("nm") || first.contains("nanomet") {
+        Some(WavelengthUnit::Nanometers)
+    } else if first.contains("um") || first.contains("µm") || first.contains("microm") || first.contains("micron") {
+        Some(WavelengthUnit::Micrometers)
+    } else {
+        None
+    };
+    let names: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
+    if let Some(i) = names.iter().position(|n| n.is_empty()) {
+        return Err(Error::parse(
+            path,
+            Some(header_line),
+            format!("column {} has an empty name in the header row", i + 2),
+        ));
+    }
+    let n = names.len();
+    let mut wl = Vec::new();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); n];
+    for rec in records {
+        let rec = rec.map_err(|e| csv_error(path, e))?;
+        let line = line_of(&rec);
+        if rec.iter().all(str::is_empty) {
+            continue;
+        }
+        if rec.len() != n + 1 {
+            return Err(Error::parse(
+                path,
+                Some(line),
+                format!("row has {} cells, but the header has {}", rec.len(), n + 1),
+            ));
+        }
+        for (c, cell) in rec.iter().enumerate() {
+            let what = if c == 0 { "wavelength".to_string() } else { format!("'{}'", names[c - 1]) };
+            let v: f64 = match cell.parse() {
+                Ok(v) => v,
+                Err(_) if cell.is_empty() => {
+                    return Err(Error::parse(path, Some(line), format!("column {} ({what}) is empty", c + 1)));
+                }
+                Err(_) => {
+                    return Err(Error::parse(
+                        path,
+                        Some(line),
+                        format!("column {} ({what}): '{cell}' is not a number", c + 1),
+                    ));
+                }
+            };
+            if !v.is_finite() {
+                return Err(Error::parse(
+                    path,
+                    Some(line),
+                    format!("column {} ({what}) is {cell}: expected a finite number", c + 1),
+                ));
+            }
+            if c == 0 {
+                if let Some(&prev) = wl.last() {
+                    if v <= prev {
+                        return Err(Error::parse(
+                            path,
+                            Some(line),
+                            format!(
+                                "wavelength {v} does not increase (previous row: {prev}): \
+                                 wavelengths must be strictly increasing without duplicates"
+                            ),
+                        ));
+                    }
+                }
+                wl.push(v);
+            } else {
+                columns[c - 1].push(v);
+            }
+        }
+    }
+    if wl.is_empty() {
+        return Err(Error::parse(path, None, "no data rows after the header"));
+    }
+    let unit = WavelengthUnit::resolve(declared, &wl).map_err(|e| e.context(path.display()))?;
+    let mut notes = Vec::new();
+    if unit == WavelengthUnit::Nanometers {
+        notes.push(format!("{}: wavelengths read as nanometres and converted to µm", path.display()));
+    }
+    let grid = Wavelengths::from_unit(wl, unit).map_err(|e| e.context(path.display()))?;
+    let values: Vec<f64> = columns.into_iter().flatten().collect();
+    let family = CurveFamily::new(grid, names, values).map_err(|e| e.context(path.display()))?;
+    Ok(CurveFile { family, notes })
+}
+
+fn line_of(rec: &::csv::StringRecord) -> usize {
+    rec.position().map(|p| p.line() as usize).unwrap_or(0)
+}
+
+fn csv_error(path: &Path, e: ::csv::Error) -> Error {
+    let line = e.position().map(|p| p.line() as usize);
+    Error::parse(path, line, format!("not valid CSV: {e}"))
+}
+
+/// Write a family as CSV (`wavelength_um` first column, shortest round-trip numbers), with
+/// `description` as `#` comment lines before the header.
+pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
+    use std::fmt::Write as _;
+    let mut s = String::with_capacity(family.values().len() * 12);
+    if let Some(d) = description {
+        for l in d.lines() {
+            let _ = writeln!(s, "# {l}");
+        }
+    }
+    s.push_str("wavelength_um");
+    for n in family.names() {
+        s.push(',');
+        s.push_str(&n.replace([',', '"', '\n'], "_"));
+    }
+    s.push('\n');
+    for (b, w) in family.wavelengths().as_slice().iter().enumerate() {
+        let _ = write!(s, "{w}");
+        for i in 0..family.n_curves() {
+            let _ = write!(s, ",{}", family.curve(i)[b]);
+        }
+        s.push('\n');
+    }
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(s.as_bytes())?;
+    f.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_nm_header_and_converts() {
+        let t = "wavelength_nm,a,b\n400,0.1,0.2\n500,0.3,0.4\n";
+        let f = parse_csv(t, Path::new("x.csv")).unwrap();
+        assert_eq!(f.family.wavelengths().as_slice(), &[0.4, 0.5]);
+        assert_eq!(f.family.curve(1), &[0.2, 0.4]);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = parse_csv("wavelength_um,a\n0.4,0.1\n0.4,0.2\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.to_string().starts_with("x.csv:3:"), "{e}");
+        let e = parse_csv("wavelength_um,a\n0.4,\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.to_string().contains("x.csv:2") && e.to_string().contains("empty"), "{e}");
+        let e = parse_csv("wavelength_um,a\n0.4,nan\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.to_string().contains("finite"), "{e}");
+        let e = parse_csv("wavelength_um,a,b\n0.4,0.1\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.to_string().contains("2 cells"), "{e}");
+    }
 }
