@@ -1,7 +1,8 @@
 //! CSV curve files (SPEC §7): a header row of names, the first column the wavelength, every
 //! further column one curve. Wavelengths are µm unless the first header cell names nm
 //! (`wavelength_nm`, `nm`, `Wavelength (nm)`) or every value is > 100 (SPEC §1).
-//! Lines starting with `#` are comments (mottle writes provenance there).
+//! Lines starting with `#` are comments (mottle writes provenance there); blank lines are
+//! skipped. One record a line: a quoted cell may hold commas but not a line break.
 
 use std::path::Path;
 
@@ -18,18 +19,33 @@ pub fn read_csv(path: &Path) -> Result<CurveFile> {
 
 /// Parse CSV text; `path` names the source in messages (with 1-based line numbers).
 pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
-    let mut reader = ::csv::ReaderBuilder::new()
-        .has_headers(false)
-        .comment(Some(b'#'))
-        .flexible(true)
-        .trim(::csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let mut records = reader.records();
-    let header = match records.next() {
-        Some(r) => r.map_err(|e| csv_error(path, e))?,
+    // Lines are numbered here and each is split by the csv crate on its own: the crate's record
+    // positions skip comment and blank lines (a row after a `#` line was reported one line and
+    // several bytes early), and messages must name the true line.
+    let mut records = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| {
+            let t = l.trim_start();
+            !t.trim_end().is_empty() && !t.starts_with('#')
+        })
+        .map(|(n, l)| split_record(l).map(|r| (n, r)).map_err(|e| csv_error(path, n, e)));
+    let (header_line, header) = match records.next() {
+        Some(r) => r?,
         None => return Err(Error::parse(path, None, "the file is empty: expected a header row")),
     };
-    let header_line = line_of(&header);
+    if header[0].parse::<f64>().is_ok() {
+        return Err(Error::parse(
+            path,
+            Some(header_line),
+            format!(
+                "the first row starts with the number '{}': expected a header row of names \
+                 (a wavelength column title such as wavelength_um, then one name per curve)",
+                &header[0]
+            ),
+        ));
+    }
     if header.len() < 2 {
         return Err(Error::parse(
             path,
@@ -57,10 +73,9 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let mut wl = Vec::new();
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); n];
     for rec in records {
-        let rec = rec.map_err(|e| csv_error(path, e))?;
-        let line = line_of(&rec);
+        let (line, rec) = rec?;
         if rec.iter().all(str::is_empty) {
-            continue;
+            continue; // a row of empty cells, as spreadsheets export at the end
         }
         if rec.len() != n + 1 {
             return Err(Error::parse(
@@ -124,13 +139,18 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     Ok(CurveFile { family, notes })
 }
 
-fn line_of(rec: &::csv::StringRecord) -> usize {
-    rec.position().map(|p| p.line() as usize).unwrap_or(0)
+/// Split one line into trimmed cells (quotes as in RFC 4180).
+fn split_record(line: &str) -> std::result::Result<::csv::StringRecord, ::csv::Error> {
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(::csv::Trim::All)
+        .from_reader(line.as_bytes());
+    reader.records().next().unwrap_or_else(|| Ok(::csv::StringRecord::new()))
 }
 
-fn csv_error(path: &Path, e: ::csv::Error) -> Error {
-    let line = e.position().map(|p| p.line() as usize);
-    Error::parse(path, line, format!("not valid CSV: {e}"))
+fn csv_error(path: &Path, line: usize, e: ::csv::Error) -> Error {
+    Error::parse(path, Some(line), format!("not valid CSV: {e}"))
 }
 
 /// Write a family as CSV (`wavelength_um` first column, shortest round-trip numbers), with
@@ -183,5 +203,17 @@ mod tests {
         assert!(e.to_string().contains("finite"), "{e}");
         let e = parse_csv("wavelength_um,a,b\n0.4,0.1\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().contains("2 cells"), "{e}");
+        let e = parse_csv("0.4,0.1\n0.5,0.2\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.to_string().starts_with("x.csv:1:") && e.to_string().contains("header row"), "{e}");
+    }
+
+    #[test]
+    fn crlf_and_comment_lines_keep_true_line_numbers() {
+        let t = "# made by hand\r\nwavelength_um,a\r\n0.4,0.1\r\n\r\n0.4,0.2\r\n";
+        let e = parse_csv(t, Path::new("x.csv")).unwrap_err().to_string();
+        assert!(e.starts_with("x.csv:5:"), "{e}");
+        let t = "wavelength_um,a\r\n0.4,0.1\r\n0.5,x\r\n";
+        let e = parse_csv(t, Path::new("x.csv")).unwrap_err().to_string();
+        assert!(e.starts_with("x.csv:3:") && e.contains("'x' is not a number"), "{e}");
     }
 }

@@ -1,17 +1,453 @@
-//! DIRSIG `.ems` emissivity files. (Implementation to come with the foundation issue.)
+//! DIRSIG `.ems` emissivity files (SPEC §7; layout in `research/dirsig-mapping.md` §6.3).
+//!
+//! ```text
+//! 2                      curve count
+//! 1.0                    ┐
+//! …                      │ 91 angular weights, 0°…90°
+//! 1.0                    ┘
+//! CURVE_BEGIN            new format: one marker per curve (an optional CURVE_END closes it),
+//! 0.35<TAB>0.98          then `wavelength_um emissivity` rows, increasing wavelength
+//! …
+//! CURVE_BEGIN
+//! …
+//! ```
+//!
+//! The old format has, instead of each `CURVE_BEGIN`, a line with the curve index (0, 1, …)
+//! followed by `wavenumber_cm⁻¹ emissivity` rows in decreasing wavenumber (39850 → 350 in steps
+//! of 100, 396 rows). Reading returns reflectance ρ = 1 − ε on an increasing µm grid
+//! (λ = 10⁴/ν for wavenumbers), curves named `<file stem>_<k>` with k from 0 (DIRSIG's own curve
+//! numbering). Writing produces the `CURVE_BEGIN` format with weights 1.0.
+//!
+//! Exactness: the complement is taken on the decimal text ([`super::decimal::complement`]), so
+//! `write_ems` then `read_ems` gives back every reflectance bit for bit, and
+//! `.ems → CSV → .ems → CSV` is byte-identical. Wavelengths are printed with Rust's shortest
+//! round-trip formatting, which is exact too.
 
+use std::fmt::Write as _;
 use std::path::Path;
 
 use super::CurveFile;
+use super::decimal::complement;
 use crate::error::{Error, Result};
-use crate::spectral::CurveFamily;
+use crate::io::atomic::AtomicFile;
+use crate::spectral::{CurveFamily, Wavelengths};
+
+/// Number of angular weights after the curve count (0° to 90° inclusive).
+pub const ANGULAR_WEIGHTS: usize = 91;
 
 /// Read a `.ems` file (either format) as reflectance = 1 − emissivity on an increasing µm grid.
 pub fn read_ems(path: &Path) -> Result<CurveFile> {
-    Err(Error::invalid(format!("{}: .ems reading is not implemented yet", path.display())))
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse_ems(&text, path)
 }
 
-/// Write a family as a `CURVE_BEGIN` `.ems` file (emissivity = 1 − reflectance).
-pub fn write_ems(path: &Path, _family: &CurveFamily) -> Result<()> {
-    Err(Error::invalid(format!("{}: .ems writing is not implemented yet", path.display())))
+/// Which of the two curve layouts a file uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Layout {
+    /// `CURVE_BEGIN` markers, `wavelength_um emissivity` rows.
+    CurveBegin,
+    /// Curve-index lines, `wavenumber emissivity` rows in decreasing wavenumber.
+    Wavenumber,
+}
+
+/// One curve as read: the grid as written in the file, reflectance text already complemented.
+struct RawCurve {
+    /// Line of the `CURVE_BEGIN` or index line.
+    line: usize,
+    /// Spectral coordinate as written (µm or cm⁻¹) and the line it is on.
+    grid: Vec<(f64, usize)>,
+    reflectance: Vec<f64>,
+}
+
+/// Parse `.ems` text; `path` names the source in messages and gives the curve names.
+pub fn parse_ems(text: &str, path: &Path) -> Result<CurveFile> {
+    let err = |line: usize, msg: String| Error::parse(path, Some(line), msg);
+    // Non-blank lines with their 1-based numbers; blank lines carry no meaning in either layout.
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty());
+
+    let (count_line, count_text) = lines
+        .next()
+        .ok_or_else(|| Error::parse(path, None, "the file is empty: expected a curve count"))?;
+    let declared: usize = count_text.parse().map_err(|_| {
+        err(
+            count_line,
+            format!("'{count_text}' is not a curve count: expected a whole number of curves"),
+        )
+    })?;
+
+    let mut weights = Vec::with_capacity(ANGULAR_WEIGHTS);
+    while weights.len() < ANGULAR_WEIGHTS {
+        let Some((n, l)) = lines.next() else {
+            return Err(Error::parse(
+                path,
+                None,
+                format!(
+                    "the file ends after {} of the {ANGULAR_WEIGHTS} angular weights that follow \
+                     the curve count",
+                    weights.len()
+                ),
+            ));
+        };
+        match l.parse::<f64>() {
+            Ok(w) if w.is_finite() => weights.push(w),
+            _ => {
+                return Err(err(
+                    n,
+                    format!(
+                        "'{l}' is not an angular weight: expected {ANGULAR_WEIGHTS} numbers (one a \
+                         line, 0° to 90°) after the curve count, this is number {}",
+                        weights.len() + 1
+                    ),
+                ));
+            }
+        }
+    }
+
+    let mut layout = None;
+    let mut curves: Vec<RawCurve> = Vec::new();
+    let mut open = false; // inside a curve (after its marker, before CURVE_END)
+    for (n, l) in lines {
+        let mut tokens = l.split_whitespace();
+        let first = tokens.next().unwrap_or_default();
+        let second = tokens.next();
+        if tokens.next().is_some() {
+            return Err(err(
+                n,
+                format!("'{l}' has more than two values: expected 'wavelength emissivity'"),
+            ));
+        }
+        match (first, second, layout) {
+            ("CURVE_BEGIN", None, None | Some(Layout::CurveBegin)) => {
+                layout = Some(Layout::CurveBegin);
+                close_curve(&curves, path, Some(n))?;
+                curves.push(RawCurve::new(n));
+                open = true;
+            }
+            ("CURVE_END", None, Some(Layout::CurveBegin)) if open => {
+                close_curve(&curves, path, Some(n))?;
+                open = false;
+            }
+            (index, None, None | Some(Layout::Wavenumber)) if index.parse::<u64>().is_ok() => {
+                layout = Some(Layout::Wavenumber);
+                close_curve(&curves, path, Some(n))?;
+                curves.push(RawCurve::new(n));
+                open = true;
+            }
+            (x, Some(e), Some(lay)) if open => {
+                let coord = match x.parse::<f64>() {
+                    Ok(v) if v.is_finite() && v > 0.0 => v,
+                    _ => {
+                        let what = match lay {
+                            Layout::CurveBegin => "a wavelength in µm",
+                            Layout::Wavenumber => "a wavenumber in cm⁻¹",
+                        };
+                        return Err(err(
+                            n,
+                            format!("'{x}' is not {what}: expected a positive number"),
+                        ));
+                    }
+                };
+                let rho = reflectance_of(e).ok_or_else(|| {
+                    err(
+                        n,
+                        format!("emissivity '{e}' is not a number: expected a finite decimal"),
+                    )
+                })?;
+                let curve = curves.last_mut().expect("open implies a curve");
+                if let Some(&(prev, _)) = curve.grid.last() {
+                    let ordered = match lay {
+                        Layout::CurveBegin => coord > prev,
+                        Layout::Wavenumber => coord < prev,
+                    };
+                    if !ordered {
+                        let (what, order) = match lay {
+                            Layout::CurveBegin => ("wavelength", "strictly increasing"),
+                            Layout::Wavenumber => ("wavenumber", "strictly decreasing"),
+                        };
+                        return Err(err(
+                            n,
+                            format!(
+                                "{what} {x} does not follow {prev} on the line before: {what}s \
+                                 must be {order} within a curve"
+                            ),
+                        ));
+                    }
+                }
+                curve.grid.push((coord, n));
+                curve.reflectance.push(rho);
+            }
+            (_, Some(_), _) => {
+                return Err(err(
+                    n,
+                    format!(
+                        "data row '{l}' is outside a curve: expected CURVE_BEGIN or a curve index \
+                         line before it"
+                    ),
+                ));
+            }
+            _ => {
+                let expected = match layout {
+                    None => "CURVE_BEGIN (new format) or a curve index such as 0 (old format)",
+                    Some(Layout::CurveBegin) => "CURVE_BEGIN, CURVE_END or a 'wavelength emissivity' row",
+                    Some(Layout::Wavenumber) => {
+                        "a curve index line or a 'wavenumber emissivity' row"
+                    }
+                };
+                return Err(err(n, format!("unexpected line '{l}': expected {expected}")));
+            }
+        }
+    }
+    close_curve(&curves, path, None)?;
+
+    let layout = layout.ok_or_else(|| {
+        Error::parse(
+            path,
+            None,
+            format!(
+                "no curve follows the {ANGULAR_WEIGHTS} angular weights: expected CURVE_BEGIN or \
+                 a curve index line"
+            ),
+        )
+    })?;
+    if curves.len() != declared {
+        return Err(Error::parse(
+            path,
+            Some(count_line),
+            format!(
+                "the curve count says {declared} curves, but the file holds {} (counting {} \
+                 markers)",
+                curves.len(),
+                match layout {
+                    Layout::CurveBegin => "CURVE_BEGIN",
+                    Layout::Wavenumber => "curve index",
+                }
+            ),
+        ));
+    }
+    check_shared_grid(&curves, path)?;
+    build_family(curves, layout, &weights, path)
+}
+
+impl RawCurve {
+    fn new(line: usize) -> Self {
+        RawCurve {
+            line,
+            grid: Vec::new(),
+            reflectance: Vec::new(),
+        }
+    }
+}
+
+/// Reflectance 1 − ε from emissivity text, complemented exactly in decimal (see module docs).
+fn reflectance_of(emissivity: &str) -> Option<f64> {
+    let rho: f64 = complement(emissivity)?.parse().ok()?;
+    rho.is_finite().then_some(rho)
+}
+
+/// The last curve must have at least one row before the next marker (on line `next`) or, with
+/// `None`, before the end of the file.
+fn close_curve(curves: &[RawCurve], path: &Path, next: Option<usize>) -> Result<()> {
+    match curves.last() {
+        Some(c) if c.grid.is_empty() => Err(Error::parse(
+            path,
+            Some(c.line),
+            format!(
+                "curve {} has no data rows before {}",
+                curves.len() - 1,
+                next.map_or("the end of the file".to_string(), |n| format!("line {n}"))
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Every curve must be on the first curve's grid (same points, same values).
+fn check_shared_grid(curves: &[RawCurve], path: &Path) -> Result<()> {
+    let first = &curves[0].grid;
+    for (k, c) in curves.iter().enumerate().skip(1) {
+        if c.grid.len() != first.len() {
+            return Err(Error::parse(
+                path,
+                Some(c.line),
+                format!(
+                    "curve {k} has {} points, but curve 0 has {}: every curve of an .ems file \
+                     must share one grid",
+                    c.grid.len(),
+                    first.len()
+                ),
+            ));
+        }
+        if let Some((&(x, line), &(x0, _))) =
+            c.grid.iter().zip(first).find(|((x, _), (x0, _))| x != x0)
+        {
+            return Err(Error::parse(
+                path,
+                Some(line),
+                format!(
+                    "curve {k} has {x} where curve 0 has {x0}: every curve of an .ems file must \
+                     share one grid"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn build_family(
+    curves: Vec<RawCurve>,
+    layout: Layout,
+    weights: &[f64],
+    path: &Path,
+) -> Result<CurveFile> {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "ems".into());
+    let b = curves[0].grid.len();
+    let mut notes = Vec::new();
+    let grid = match layout {
+        Layout::CurveBegin => curves[0].grid.iter().map(|&(x, _)| x).collect(),
+        Layout::Wavenumber => {
+            let (hi, lo) = (curves[0].grid[0].0, curves[0].grid[b - 1].0);
+            // λ[µm] = 10⁴ / ν[cm⁻¹]: decreasing wavenumbers are increasing wavelengths already.
+            let wl: Vec<f64> = curves[0].grid.iter().map(|&(v, _)| 1e4 / v).collect();
+            notes.push(format!(
+                "{}: old wavenumber format, {b} points {hi}–{lo} cm⁻¹ read as λ = 10⁴/ν \
+                 ({}–{} µm)",
+                path.display(),
+                wl[0],
+                wl[b - 1]
+            ));
+            wl
+        }
+    };
+    if weights.iter().any(|&w| w != 1.0) {
+        let lo = weights.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = weights.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        notes.push(format!(
+            "{}: the angular weights range from {lo} to {hi}, not all 1.0; mottle keeps the \
+             spectral curves only (an .ems it writes has weights 1.0)",
+            path.display()
+        ));
+    }
+    let grid = Wavelengths::new(grid).map_err(|e| e.context(path.display()))?;
+    let names = (0..curves.len()).map(|k| format!("{stem}_{k}")).collect();
+    let mut values = Vec::with_capacity(curves.len() * b);
+    for c in curves {
+        values.extend(c.reflectance);
+    }
+    let family = CurveFamily::new(grid, names, values).map_err(|e| e.context(path.display()))?;
+    Ok(CurveFile { family, notes })
+}
+
+/// The `CURVE_BEGIN` text of a family: count, 91 weights of 1.0, then per curve `CURVE_BEGIN`
+/// and `wavelength_um<TAB>emissivity` rows. Emissivity is the exact decimal complement of the
+/// shortest text of each reflectance, so [`parse_ems`] gives the family's values back exactly.
+pub fn format_ems(family: &CurveFamily) -> String {
+    let wl = family.wavelengths().as_slice();
+    let mut s = String::with_capacity(family.values().len() * 16 + 512);
+    let _ = writeln!(s, "{}", family.n_curves());
+    for _ in 0..ANGULAR_WEIGHTS {
+        s.push_str("1.0\n");
+    }
+    for i in 0..family.n_curves() {
+        s.push_str("CURVE_BEGIN\n");
+        for (w, r) in wl.iter().zip(family.curve(i)) {
+            let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
+            let _ = writeln!(s, "{w}\t{e}");
+        }
+    }
+    s
+}
+
+/// Write a family as a `CURVE_BEGIN` `.ems` file (emissivity = 1 − reflectance), atomically.
+pub fn write_ems(path: &Path, family: &CurveFamily) -> Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(format_ems(family).as_bytes())?;
+    f.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header(count: &str) -> String {
+        format!("{count}\n{}", "1.0\n".repeat(ANGULAR_WEIGHTS))
+    }
+
+    #[test]
+    fn new_format_with_two_curves_and_curve_end() {
+        let t = header("2")
+            + "CURVE_BEGIN\n0.4\t0.9\n0.5\t0.75\nCURVE_END\n\nCURVE_BEGIN\n0.4 1.0\n0.5 0.0\n";
+        let f = parse_ems(&t, Path::new("dir/soil.ems")).unwrap();
+        assert_eq!(f.family.names(), &["soil_0", "soil_1"]);
+        assert_eq!(f.family.wavelengths().as_slice(), &[0.4, 0.5]);
+        assert_eq!(f.family.curve(0), &[0.1, 0.25]);
+        assert_eq!(f.family.curve(1), &[0.0, 1.0]);
+        assert!(f.notes.is_empty(), "{:?}", f.notes);
+    }
+
+    #[test]
+    fn old_format_converts_wavenumbers() {
+        let t = header("1") + "0\n20000 0.9\n10000 0.8\n5000 0.7\n";
+        let f = parse_ems(&t, Path::new("w.ems")).unwrap();
+        assert_eq!(f.family.wavelengths().as_slice(), &[0.5, 1.0, 2.0]);
+        assert_eq!(f.family.curve(0), &[0.1, 0.2, 0.3]);
+        assert!(f.notes[0].contains("old wavenumber format"), "{:?}", f.notes);
+    }
+
+    #[test]
+    fn count_mismatch_names_both_counts() {
+        let t = header("3") + "CURVE_BEGIN\n0.4 0.9\nCURVE_BEGIN\n0.4 0.8\n";
+        let e = parse_ems(&t, Path::new("x.ems")).unwrap_err().to_string();
+        assert!(e.starts_with("x.ems:1:") && e.contains("says 3") && e.contains("holds 2"), "{e}");
+    }
+
+    #[test]
+    fn differing_grid_is_refused_at_its_line() {
+        let t = header("2") + "CURVE_BEGIN\n0.4 0.9\n0.5 0.9\nCURVE_BEGIN\n0.4 0.8\n0.6 0.8\n";
+        let e = parse_ems(&t, Path::new("x.ems")).unwrap_err().to_string();
+        assert!(e.starts_with("x.ems:98:") && e.contains("curve 1 has 0.6"), "{e}");
+        let t = header("2") + "CURVE_BEGIN\n0.4 0.9\n0.5 0.9\nCURVE_BEGIN\n0.4 0.8\n";
+        let e = parse_ems(&t, Path::new("x.ems")).unwrap_err().to_string();
+        assert!(e.contains("curve 1 has 1 points, but curve 0 has 2"), "{e}");
+    }
+
+    #[test]
+    fn malformed_files_name_the_line() {
+        let cases = [
+            ("", "empty"),
+            ("two\n", "x.ems:1: 'two' is not a curve count"),
+            (&header("1")[..20], "ends after"),
+            (&(header("1") + "CURVE_BEGIN\n0.4 abc\n"), "x.ems:94: emissivity 'abc'"),
+            (&(header("1") + "CURVE_BEGIN\n0.5 0.9\n0.4 0.9\n"), "x.ems:95: wavelength 0.4"),
+            (&(header("1") + "0\n350 0.9\n450 0.9\n"), "x.ems:95: wavenumber 450"),
+            (&(header("1") + "0.4 0.9\n"), "x.ems:93: data row"),
+            (&(header("1") + "CURVE_BEGIN\nCURVE_BEGIN\n0.4 0.9\n"), "x.ems:93: curve 0 has no"),
+            (&(header("1") + "CURVE_BEGIN\n0.4 0.9 7\n"), "x.ems:94: '0.4 0.9 7' has more"),
+            (&(header("1") + "CURVE_BEGIN\n0.4 nan\n"), "x.ems:94: emissivity 'nan'"),
+            (&header("1"), "no curve follows"),
+        ];
+        for (text, expected) in cases {
+            let e = parse_ems(text, Path::new("x.ems")).unwrap_err().to_string();
+            assert!(e.contains(expected), "expected {expected:?} in {e:?}");
+        }
+    }
+
+    #[test]
+    fn write_then_read_is_exact_for_awkward_values() {
+        let wl = Wavelengths::new(vec![0.1, 0.3, 2.5008]).unwrap();
+        // 0.1 is the classic case where 1 − (1 − ρ) ≠ ρ in binary floating point.
+        let v = vec![0.1, 1e-20, 0.9999999999999999, 0.0, 1.0, 0.123456789012345];
+        let fam = CurveFamily::new(wl, vec!["a".into(), "b".into()], v).unwrap();
+        let text = format_ems(&fam);
+        assert!(text.starts_with("2\n1.0\n") && text.contains("CURVE_BEGIN\n0.1\t0.9\n"));
+        let back = parse_ems(&text, Path::new("a.ems")).unwrap().family;
+        assert_eq!(back.values(), fam.values());
+        assert_eq!(back.wavelengths(), fam.wavelengths());
+    }
 }

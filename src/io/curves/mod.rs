@@ -1,14 +1,18 @@
 //! Spectral-curve files (SPEC §7): CSV, ENVI spectral library, USGS splib07 ASCII and DIRSIG
 //! `.ems` emissivity files. [`read_curves`] and [`write_curves`] choose the format by extension.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::spectral::CurveFamily;
 
 pub mod csv;
+mod decimal;
 pub mod ems;
+mod set;
 pub mod usgs;
+
+pub use set::read_curve_set;
 
 /// The curve-file formats mottle reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,6 +54,9 @@ pub struct ReadOptions {
     /// Multiply reflectance by this factor (0.01 for percent files). Without it, percent-looking
     /// values are refused (SPEC §1).
     pub scale: Option<f64>,
+    /// The wavelength file of USGS splib07 ASCII records. Without it, the one file next to the
+    /// record whose name contains `Wavelengths` and whose value count matches is used.
+    pub wavelengths: Option<PathBuf>,
 }
 
 /// A family read from a file, with remarks the user should see (bands dropped, units converted…).
@@ -68,7 +75,7 @@ pub fn read_curves(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<CurveFi
             family: crate::io::envi::read_sli(path)?,
             notes: Vec::new(),
         },
-        CurveFormat::UsgsAscii => usgs::read_usgs(path)?,
+        CurveFormat::UsgsAscii => usgs::read_usgs(path, opts.wavelengths.as_deref())?,
         CurveFormat::Ems => ems::read_ems(path)?,
     };
     file.family = file
@@ -85,6 +92,23 @@ pub struct WriteOptions {
     pub description: Option<String>,
 }
 
+/// The format of an output path, refusing extensions mottle cannot write (exit code 2). Call it
+/// before any work so a wrong `-o` fails at once.
+pub fn writable_format(path: impl AsRef<Path>) -> Result<CurveFormat> {
+    let path = path.as_ref();
+    match CurveFormat::from_path(path)? {
+        CurveFormat::UsgsAscii => Err(usgs_not_writable(path)),
+        f => Ok(f),
+    }
+}
+
+fn usgs_not_writable(path: &Path) -> Error {
+    Error::usage(format!(
+        "{}: writing USGS ASCII is not supported: choose .csv, .sli or .ems",
+        path.display()
+    ))
+}
+
 /// Write a family in the format its extension names (`.csv`, `.sli`, `.ems`), atomically.
 pub fn write_curves(path: impl AsRef<Path>, family: &CurveFamily, opts: &WriteOptions) -> Result<()> {
     let path = path.as_ref();
@@ -92,9 +116,6 @@ pub fn write_curves(path: impl AsRef<Path>, family: &CurveFamily, opts: &WriteOp
         CurveFormat::Csv => csv::write_csv(path, family, opts.description.as_deref()),
         CurveFormat::Sli => crate::io::envi::write_sli(path, family, opts.description.as_deref()),
         CurveFormat::Ems => ems::write_ems(path, family),
-        CurveFormat::UsgsAscii => Err(Error::usage(format!(
-            "{}: writing USGS ASCII is not supported: choose .csv, .sli or .ems",
-            path.display()
-        ))),
+        CurveFormat::UsgsAscii => Err(usgs_not_writable(path)),
     }
 }
