@@ -5,9 +5,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use mottle::io::curves::{
-    CurveFile, ReadOptions, csv::read_csv, ems, read_curve_set, read_curves, usgs,
-};
+use mottle::io::curves::{CurveFile, ReadOptions, csv::read_csv, ems, read_curve_set, read_curves};
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -103,7 +101,8 @@ fn opts() -> ReadOptions {
 
 #[test]
 fn usgs_fixture_pair_drops_deleted_channels_and_keeps_real_values() {
-    let rec = repo().join("tests/fixtures/curves/usgs/splib07a_Brick_GDS347_Paving_Tan_ASDFRb_AREF.txt");
+    let rec =
+        repo().join("tests/fixtures/curves/usgs/splib07a_Brick_GDS347_Paving_Tan_ASDFRb_AREF.txt");
     let f = read_curves(&rec, &opts()).unwrap();
     let (_, rows) = brick_rows();
     let deleted = [0, 1, 2, 1050, 2149, 2150];
@@ -116,7 +115,10 @@ fn usgs_fixture_pair_drops_deleted_channels_and_keeps_real_values() {
     assert_eq!(f.family.names(), &["Brick_GDS347_Paving_Tan"]);
     assert_eq!(f.family.n_bands(), 2151 - 6);
     for (b, r) in kept.iter().enumerate() {
-        assert_eq!(f.family.wavelengths().as_slice()[b], r[0].parse::<f64>().unwrap());
+        assert_eq!(
+            f.family.wavelengths().as_slice()[b],
+            r[0].parse::<f64>().unwrap()
+        );
         assert_eq!(f.family.curve(0)[b], r[1].parse::<f64>().unwrap());
     }
     let note = f.notes.join("\n");
@@ -149,8 +151,14 @@ fn usgs_records_read_together_share_one_grid_and_drop_every_deleted_band() {
         }
     }
     let note = f.notes.join("\n");
-    assert!(note.contains("5 deleted channels (−1.23e34) dropped at 0.35–0.354 µm (5)"), "{note}");
-    assert!(note.contains("7 of 2151 bands dropped from all 7 records"), "{note}");
+    assert!(
+        note.contains("5 deleted channels (−1.23e34) dropped at 0.35–0.354 µm (5)"),
+        "{note}"
+    );
+    assert!(
+        note.contains("7 of 2151 bands dropped from all 7 records"),
+        "{note}"
+    );
     // The same family as the repository's CSV of these records, minus the dropped rows.
     let csv = read_csv(&repo().join("data/spectra/usgs_splib07/brick.csv")).unwrap();
     let restricted: Vec<f64> = (0..7)
@@ -164,14 +172,18 @@ fn usgs_records_read_together_share_one_grid_and_drop_every_deleted_band() {
 fn usgs_wavelength_file_must_be_unambiguous() {
     let dir = tempfile::tempdir().unwrap();
     let paths = write_usgs_bricks(dir.path(), &[]);
-    let wl = dir.path().join("splib07a_Wavelengths_ASD_0.35-2.5_microns_2151_ch.txt");
+    let wl = dir
+        .path()
+        .join("splib07a_Wavelengths_ASD_0.35-2.5_microns_2151_ch.txt");
 
     // A second wavelength file with the same count in the same folder: ambiguous.
     let copy = dir.path().join("splib07a_Wavelengths_ASD_copy_2151_ch.txt");
     fs::copy(&wl, &copy).unwrap();
     let e = read_curves(&paths[0], &opts()).unwrap_err().to_string();
     assert!(
-        e.contains("several wavelength files") && e.contains("_copy_") && e.contains("--wavelengths"),
+        e.contains("several wavelength files")
+            && e.contains("_copy_")
+            && e.contains("--wavelengths"),
         "{e}"
     );
     // An explicit file settles it.
@@ -179,7 +191,10 @@ fn usgs_wavelength_file_must_be_unambiguous() {
         wavelengths: Some(wl.clone()),
         ..opts()
     };
-    assert_eq!(read_curves(&paths[0], &chosen).unwrap().family.n_bands(), 2151);
+    assert_eq!(
+        read_curves(&paths[0], &chosen).unwrap().family.n_bands(),
+        2151
+    );
     fs::remove_file(&copy).unwrap();
 
     // Only a wavelength file of another count: the error lists what it found.
@@ -187,7 +202,11 @@ fn usgs_wavelength_file_must_be_unambiguous() {
     let beck: String = std::iter::once("splib07a Wavelengths BECK\n".to_string())
         .chain((0..480).map(|i| format!("{}\n", 0.2 + i as f64 * 0.005)))
         .collect();
-    fs::write(dir.path().join("splib07a_Wavelengths_BECK_480_ch.txt"), beck).unwrap();
+    fs::write(
+        dir.path().join("splib07a_Wavelengths_BECK_480_ch.txt"),
+        beck,
+    )
+    .unwrap();
     let e = read_curves(&paths[0], &opts()).unwrap_err().to_string();
     assert!(
         e.contains("has 2151 values")
@@ -208,7 +227,10 @@ fn usgs_wavelength_file_must_be_unambiguous() {
     let p = lone.path().join("rec.txt");
     fs::write(&p, "splib07a Record=1: X\n0.1\n0.2\n").unwrap();
     let e = read_curves(&p, &opts()).unwrap_err().to_string();
-    assert!(e.contains("no file there has 'Wavelengths' in its name"), "{e}");
+    assert!(
+        e.contains("no file there has 'Wavelengths' in its name"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -226,12 +248,17 @@ fn usgs_records_on_different_grids_are_refused_together() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("must share a wavelength grid") && e.contains("Wavelengths_A.txt") && e.contains("Wavelengths_B.txt"),
+        e.contains("must share a wavelength grid")
+            && e.contains("Wavelengths_A.txt")
+            && e.contains("Wavelengths_B.txt"),
         "{e}"
     );
     // A wavelength file given as a spectrum is refused with a hint.
     let e = read_curves(a.join("Wavelengths_A.txt"), &opts()).unwrap_err();
-    assert!(matches!(e, mottle::Error::Usage(_)) && e.to_string().contains("--wavelengths"), "{e}");
+    assert!(
+        matches!(e, mottle::Error::Usage(_)) && e.to_string().contains("--wavelengths"),
+        "{e}"
+    );
 }
 
 /// Value of the `.ems` line `line` (1-based), as its two text cells.
@@ -259,7 +286,10 @@ fn ems_old_format_is_read_on_an_increasing_micrometre_grid() {
         assert_eq!(wl[band], 1e4 / nu.parse::<f64>().unwrap(), "line {line}");
         // ρ = 1 − ε, exact in decimal: "0.950167" → 0.049833.
         let e: f64 = e.parse().unwrap();
-        assert!((fam.curve(curve)[band] - (1.0 - e)).abs() < 1e-15, "line {line}");
+        assert!(
+            (fam.curve(curve)[band] - (1.0 - e)).abs() < 1e-15,
+            "line {line}"
+        );
     }
     let (_, e) = ems_line(&p, 489);
     assert_eq!(e, "0.957549");
@@ -267,7 +297,11 @@ fn ems_old_format_is_read_on_an_increasing_micrometre_grid() {
     let (_, e) = ems_line(&p, 92 + 43 * 397); // the last line
     assert_eq!(e, "0.950167");
     assert_eq!(fam.curve(42)[395], 0.049833);
-    assert!(f.notes.iter().any(|n| n.contains("angular weights")), "{:?}", f.notes);
+    assert!(
+        f.notes.iter().any(|n| n.contains("angular weights")),
+        "{:?}",
+        f.notes
+    );
 }
 
 #[test]
@@ -277,7 +311,10 @@ fn ems_new_format_keeps_the_file_grid() {
     assert_eq!((fam.n_curves(), fam.n_bands()), (1, 3879));
     assert_eq!(fam.wavelengths().first(), 0.35);
     assert_eq!(fam.wavelengths().last(), 14.983);
-    assert!(fam.curve(0).iter().all(|&r| r == 0.02), "ε = 0.98 everywhere");
+    assert!(
+        fam.curve(0).iter().all(|&r| r == 0.02),
+        "ε = 0.98 everywhere"
+    );
 }
 
 #[test]
@@ -300,7 +337,9 @@ fn every_shipped_ems_survives_csv_and_back_exactly() {
 #[test]
 fn measured_csv_curves_survive_ems_and_back_exactly() {
     // ρ from a CSV is not a complement of a short decimal; the decimal complement keeps it exact.
-    let csv = read_csv(&repo().join("data/spectra/usgs_splib07/brick.csv")).unwrap().family;
+    let csv = read_csv(&repo().join("data/spectra/usgs_splib07/brick.csv"))
+        .unwrap()
+        .family;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("brick.ems");
     ems::write_ems(&out, &csv).unwrap();
@@ -314,7 +353,12 @@ fn check_csv_reads(p: &Path) -> CurveFile {
     let f = read_curves(p, &opts()).unwrap_or_else(|e| panic!("{e}"));
     let header = fs::read_to_string(p).unwrap();
     let header = header.lines().find(|l| !l.starts_with('#')).unwrap();
-    assert_eq!(f.family.n_curves(), header.split(',').count() - 1, "{}", p.display());
+    assert_eq!(
+        f.family.n_curves(),
+        header.split(',').count() - 1,
+        "{}",
+        p.display()
+    );
     assert!(f.family.values().iter().all(|v| (-0.5..=1.5).contains(v)));
     f
 }
@@ -344,7 +388,10 @@ fn every_shared_spectrum_csv_reads() {
         if p.to_string_lossy().ends_with(".samples.csv") {
             // Per-sample metadata, not curves: refused at its first row, naming the cell.
             let e = read_curves(p, &opts()).unwrap_err().to_string();
-            assert!(e.contains(":2: column 1 (wavelength)") && e.contains("is not a number"), "{e}");
+            assert!(
+                e.contains(":2: column 1 (wavelength)") && e.contains("is not a number"),
+                "{e}"
+            );
         } else {
             check_csv_reads(p);
             n += 1;
@@ -375,10 +422,17 @@ fn joining_different_grids_resamples_onto_the_first_inside_the_common_range() {
     // b at 0.5 and 0.6 µm: a quarter and three quarters of the way from 0.5 to 0.9.
     assert!((fam.curve(1)[0] - 0.6).abs() < 1e-12 && (fam.curve(1)[1] - 0.8).abs() < 1e-12);
     let note = f.notes.join("\n");
-    assert!(note.contains("b.csv: resampled") && note.contains("0.5–0.6 µm (2 bands)"), "{note}");
+    assert!(
+        note.contains("b.csv: resampled") && note.contains("0.5–0.6 µm (2 bands)"),
+        "{note}"
+    );
 
     // Same grids are joined as they are, without a note.
-    let c = write(dir.path(), "c.csv", "wavelength_um,c\n0.4,0\n0.5,0\n0.6,0\n0.7,1\n");
+    let c = write(
+        dir.path(),
+        "c.csv",
+        "wavelength_um,c\n0.4,0\n0.5,0\n0.6,0\n0.7,1\n",
+    );
     let f = read_curve_set(&[&a, &c], &opts()).unwrap();
     assert_eq!(f.family.n_bands(), 4);
     assert!(f.notes.is_empty(), "{:?}", f.notes);
@@ -386,7 +440,10 @@ fn joining_different_grids_resamples_onto_the_first_inside_the_common_range() {
     // Disjoint ranges cannot be joined; the message lists both.
     let d = write(dir.path(), "d.csv", "wavelength_um,d\n1.0,0.1\n1.1,0.2\n");
     let e = read_curve_set(&[&a, &d], &opts()).unwrap_err().to_string();
-    assert!(e.contains("no wavelength range in common") && e.contains("d.csv 1–1.1 µm"), "{e}");
+    assert!(
+        e.contains("no wavelength range in common") && e.contains("d.csv 1–1.1 µm"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -401,7 +458,14 @@ fn read_curves_equals_a_naive_reading_of_the_csv() {
         .filter(|l| !l.trim().is_empty())
         .map(|l| l.split(',').map(|c| c.trim().parse().unwrap()).collect())
         .collect();
-    let nm = text.lines().next().unwrap().split(',').next().unwrap().contains("nm");
+    let nm = text
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .contains("nm");
     for (b, r) in rows.iter().enumerate() {
         let w = if nm { r[0] * 1e-3 } else { r[0] };
         assert_eq!(f.wavelengths().as_slice()[b], w);

@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 
 use super::Global;
-use mottle::Result;
-use mottle::io::curves::{ReadOptions, WriteOptions, read_curve_set, write_curves, writable_format};
+use mottle::io::curves::{
+    ReadOptions, WriteOptions, read_curve_set, writable_format, write_curves,
+};
+use mottle::{Error, Result};
 
 /// Convert spectral-curve files; the format of each file follows its extension.
 ///
@@ -43,8 +45,17 @@ pub struct Args {
 }
 
 pub fn run(args: Args, g: Global) -> Result<()> {
-    // A wrong output extension fails before any input is read.
+    // A wrong output extension or a missing output folder fails before any input is read.
     let format = writable_format(&args.output)?;
+    if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        return Err(Error::invalid(format!(
+            "cannot write {}: the folder {} does not exist",
+            args.output.display(),
+            dir.display()
+        )));
+    }
     let opts = ReadOptions {
         scale: args.scale,
         wavelengths: args.wavelengths.clone(),

@@ -30,10 +30,20 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
             let t = l.trim_start();
             !t.trim_end().is_empty() && !t.starts_with('#')
         })
-        .map(|(n, l)| split_record(l).map(|r| (n, r)).map_err(|e| csv_error(path, n, e)));
+        .map(|(n, l)| {
+            split_record(l)
+                .map(|r| (n, r))
+                .map_err(|e| csv_error(path, n, e))
+        });
     let (header_line, header) = match records.next() {
         Some(r) => r?,
-        None => return Err(Error::parse(path, None, "the file is empty: expected a header row")),
+        None => {
+            return Err(Error::parse(
+                path,
+                None,
+                "the file is empty: expected a header row",
+            ));
+        }
     };
     if header[0].parse::<f64>().is_ok() {
         return Err(Error::parse(
@@ -56,7 +66,11 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let first = header[0].to_ascii_lowercase();
     let declared = if first.contains("nm") || first.contains("nanomet") {
         Some(WavelengthUnit::Nanometers)
-    } else if first.contains("um") || first.contains("µm") || first.contains("microm") || first.contains("micron") {
+    } else if first.contains("um")
+        || first.contains("µm")
+        || first.contains("microm")
+        || first.contains("micron")
+    {
         Some(WavelengthUnit::Micrometers)
     } else {
         None
@@ -85,11 +99,19 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
             ));
         }
         for (c, cell) in rec.iter().enumerate() {
-            let what = if c == 0 { "wavelength".to_string() } else { format!("'{}'", names[c - 1]) };
+            let what = if c == 0 {
+                "wavelength".to_string()
+            } else {
+                format!("'{}'", names[c - 1])
+            };
             let v: f64 = match cell.parse() {
                 Ok(v) => v,
                 Err(_) if cell.is_empty() => {
-                    return Err(Error::parse(path, Some(line), format!("column {} ({what}) is empty", c + 1)));
+                    return Err(Error::parse(
+                        path,
+                        Some(line),
+                        format!("column {} ({what}) is empty", c + 1),
+                    ));
                 }
                 Err(_) => {
                     return Err(Error::parse(
@@ -103,21 +125,24 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
                 return Err(Error::parse(
                     path,
                     Some(line),
-                    format!("column {} ({what}) is {cell}: expected a finite number", c + 1),
+                    format!(
+                        "column {} ({what}) is {cell}: expected a finite number",
+                        c + 1
+                    ),
                 ));
             }
             if c == 0 {
-                if let Some(&prev) = wl.last() {
-                    if v <= prev {
-                        return Err(Error::parse(
-                            path,
-                            Some(line),
-                            format!(
-                                "wavelength {v} does not increase (previous row: {prev}): \
-                                 wavelengths must be strictly increasing without duplicates"
-                            ),
-                        ));
-                    }
+                if let Some(&prev) = wl.last()
+                    && v <= prev
+                {
+                    return Err(Error::parse(
+                        path,
+                        Some(line),
+                        format!(
+                            "wavelength {v} does not increase (previous row: {prev}): \
+                             wavelengths must be strictly increasing without duplicates"
+                        ),
+                    ));
                 }
                 wl.push(v);
             } else {
@@ -131,7 +156,10 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let unit = WavelengthUnit::resolve(declared, &wl).map_err(|e| e.context(path.display()))?;
     let mut notes = Vec::new();
     if unit == WavelengthUnit::Nanometers {
-        notes.push(format!("{}: wavelengths read as nanometres and converted to µm", path.display()));
+        notes.push(format!(
+            "{}: wavelengths read as nanometres and converted to µm",
+            path.display()
+        ));
     }
     let grid = Wavelengths::from_unit(wl, unit).map_err(|e| e.context(path.display()))?;
     let values: Vec<f64> = columns.into_iter().flatten().collect();
@@ -146,7 +174,10 @@ fn split_record(line: &str) -> std::result::Result<::csv::StringRecord, ::csv::E
         .flexible(true)
         .trim(::csv::Trim::All)
         .from_reader(line.as_bytes());
-    reader.records().next().unwrap_or_else(|| Ok(::csv::StringRecord::new()))
+    reader
+        .records()
+        .next()
+        .unwrap_or_else(|| Ok(::csv::StringRecord::new()))
 }
 
 fn csv_error(path: &Path, line: usize, e: ::csv::Error) -> Error {
@@ -198,13 +229,19 @@ mod tests {
         let e = parse_csv("wavelength_um,a\n0.4,0.1\n0.4,0.2\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().starts_with("x.csv:3:"), "{e}");
         let e = parse_csv("wavelength_um,a\n0.4,\n", Path::new("x.csv")).unwrap_err();
-        assert!(e.to_string().contains("x.csv:2") && e.to_string().contains("empty"), "{e}");
+        assert!(
+            e.to_string().contains("x.csv:2") && e.to_string().contains("empty"),
+            "{e}"
+        );
         let e = parse_csv("wavelength_um,a\n0.4,nan\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().contains("finite"), "{e}");
         let e = parse_csv("wavelength_um,a,b\n0.4,0.1\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().contains("2 cells"), "{e}");
         let e = parse_csv("0.4,0.1\n0.5,0.2\n", Path::new("x.csv")).unwrap_err();
-        assert!(e.to_string().starts_with("x.csv:1:") && e.to_string().contains("header row"), "{e}");
+        assert!(
+            e.to_string().starts_with("x.csv:1:") && e.to_string().contains("header row"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -214,6 +251,9 @@ mod tests {
         assert!(e.starts_with("x.csv:5:"), "{e}");
         let t = "wavelength_um,a\r\n0.4,0.1\r\n0.5,x\r\n";
         let e = parse_csv(t, Path::new("x.csv")).unwrap_err().to_string();
-        assert!(e.starts_with("x.csv:3:") && e.contains("'x' is not a number"), "{e}");
+        assert!(
+            e.starts_with("x.csv:3:") && e.contains("'x' is not a number"),
+            "{e}"
+        );
     }
 }

@@ -112,7 +112,9 @@ fn trim(mut d: Vec<u8>) -> Vec<u8> {
 
 fn compare(a: &[u8], b: &[u8]) -> std::cmp::Ordering {
     let (a, b) = (trim(a.to_vec()), trim(b.to_vec()));
-    a.len().cmp(&b.len()).then_with(|| a.iter().rev().cmp(b.iter().rev()))
+    a.len()
+        .cmp(&b.len())
+        .then_with(|| a.iter().rev().cmp(b.iter().rev()))
 }
 
 fn add(a: &[u8], b: &[u8]) -> Vec<u8> {
@@ -131,8 +133,8 @@ fn add(a: &[u8], b: &[u8]) -> Vec<u8> {
 fn subtract(a: &[u8], b: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(a.len());
     let mut borrow = 0i8;
-    for i in 0..a.len() {
-        let mut d = a[i] as i8 - b.get(i).copied().unwrap_or(0) as i8 - borrow;
+    for (i, &ai) in a.iter().enumerate() {
+        let mut d = ai as i8 - b.get(i).copied().unwrap_or(0) as i8 - borrow;
         borrow = i8::from(d < 0);
         if d < 0 {
             d += 10;
@@ -199,7 +201,18 @@ mod tests {
     #[test]
     fn non_numerals_are_refused() {
         for t in [
-            "", "-", ".", "e5", "1e", "1e+", "nan", "inf", "0x1", "1.2.3", "1,5", "1e99999999",
+            "",
+            "-",
+            ".",
+            "e5",
+            "1e",
+            "1e+",
+            "nan",
+            "inf",
+            "0x1",
+            "1.2.3",
+            "1,5",
+            "1e99999999",
         ] {
             assert!(complement(t).is_none(), "{t:?}");
         }

@@ -192,12 +192,17 @@ pub fn parse_ems(text: &str, path: &Path) -> Result<CurveFile> {
             _ => {
                 let expected = match layout {
                     None => "CURVE_BEGIN (new format) or a curve index such as 0 (old format)",
-                    Some(Layout::CurveBegin) => "CURVE_BEGIN, CURVE_END or a 'wavelength emissivity' row",
+                    Some(Layout::CurveBegin) => {
+                        "CURVE_BEGIN, CURVE_END or a 'wavelength emissivity' row"
+                    }
                     Some(Layout::Wavenumber) => {
                         "a curve index line or a 'wavenumber emissivity' row"
                     }
                 };
-                return Err(err(n, format!("unexpected line '{l}': expected {expected}")));
+                return Err(err(
+                    n,
+                    format!("unexpected line '{l}': expected {expected}"),
+                ));
             }
         }
     }
@@ -317,7 +322,7 @@ fn build_family(
             let wl: Vec<f64> = curves[0].grid.iter().map(|&(v, _)| 1e4 / v).collect();
             notes.push(format!(
                 "{}: old wavenumber format, {b} points {hi}–{lo} cm⁻¹ read as λ = 10⁴/ν \
-                 ({}–{} µm)",
+                 ({:.4}–{:.4} µm)",
                 path.display(),
                 wl[0],
                 wl[b - 1]
@@ -397,21 +402,31 @@ mod tests {
         let f = parse_ems(&t, Path::new("w.ems")).unwrap();
         assert_eq!(f.family.wavelengths().as_slice(), &[0.5, 1.0, 2.0]);
         assert_eq!(f.family.curve(0), &[0.1, 0.2, 0.3]);
-        assert!(f.notes[0].contains("old wavenumber format"), "{:?}", f.notes);
+        assert!(
+            f.notes[0].contains("old wavenumber format"),
+            "{:?}",
+            f.notes
+        );
     }
 
     #[test]
     fn count_mismatch_names_both_counts() {
         let t = header("3") + "CURVE_BEGIN\n0.4 0.9\nCURVE_BEGIN\n0.4 0.8\n";
         let e = parse_ems(&t, Path::new("x.ems")).unwrap_err().to_string();
-        assert!(e.starts_with("x.ems:1:") && e.contains("says 3") && e.contains("holds 2"), "{e}");
+        assert!(
+            e.starts_with("x.ems:1:") && e.contains("says 3") && e.contains("holds 2"),
+            "{e}"
+        );
     }
 
     #[test]
     fn differing_grid_is_refused_at_its_line() {
         let t = header("2") + "CURVE_BEGIN\n0.4 0.9\n0.5 0.9\nCURVE_BEGIN\n0.4 0.8\n0.6 0.8\n";
         let e = parse_ems(&t, Path::new("x.ems")).unwrap_err().to_string();
-        assert!(e.starts_with("x.ems:98:") && e.contains("curve 1 has 0.6"), "{e}");
+        assert!(
+            e.starts_with("x.ems:98:") && e.contains("curve 1 has 0.6"),
+            "{e}"
+        );
         let t = header("2") + "CURVE_BEGIN\n0.4 0.9\n0.5 0.9\nCURVE_BEGIN\n0.4 0.8\n";
         let e = parse_ems(&t, Path::new("x.ems")).unwrap_err().to_string();
         assert!(e.contains("curve 1 has 1 points, but curve 0 has 2"), "{e}");
@@ -423,13 +438,31 @@ mod tests {
             ("", "empty"),
             ("two\n", "x.ems:1: 'two' is not a curve count"),
             (&header("1")[..20], "ends after"),
-            (&(header("1") + "CURVE_BEGIN\n0.4 abc\n"), "x.ems:94: emissivity 'abc'"),
-            (&(header("1") + "CURVE_BEGIN\n0.5 0.9\n0.4 0.9\n"), "x.ems:95: wavelength 0.4"),
-            (&(header("1") + "0\n350 0.9\n450 0.9\n"), "x.ems:95: wavenumber 450"),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 abc\n"),
+                "x.ems:94: emissivity 'abc'",
+            ),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.5 0.9\n0.4 0.9\n"),
+                "x.ems:95: wavelength 0.4",
+            ),
+            (
+                &(header("1") + "0\n350 0.9\n450 0.9\n"),
+                "x.ems:95: wavenumber 450",
+            ),
             (&(header("1") + "0.4 0.9\n"), "x.ems:93: data row"),
-            (&(header("1") + "CURVE_BEGIN\nCURVE_BEGIN\n0.4 0.9\n"), "x.ems:93: curve 0 has no"),
-            (&(header("1") + "CURVE_BEGIN\n0.4 0.9 7\n"), "x.ems:94: '0.4 0.9 7' has more"),
-            (&(header("1") + "CURVE_BEGIN\n0.4 nan\n"), "x.ems:94: emissivity 'nan'"),
+            (
+                &(header("1") + "CURVE_BEGIN\nCURVE_BEGIN\n0.4 0.9\n"),
+                "x.ems:93: curve 0 has no",
+            ),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 0.9 7\n"),
+                "x.ems:94: '0.4 0.9 7' has more",
+            ),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 nan\n"),
+                "x.ems:94: emissivity 'nan'",
+            ),
             (&header("1"), "no curve follows"),
         ];
         for (text, expected) in cases {

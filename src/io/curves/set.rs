@@ -15,7 +15,9 @@ use crate::spectral::CurveFamily;
 /// Read `paths` (any supported formats) into one family, curves in the order given.
 pub fn read_curve_set<P: AsRef<Path>>(paths: &[P], opts: &ReadOptions) -> Result<CurveFile> {
     if paths.is_empty() {
-        return Err(Error::usage("no curve file given: expected at least one input"));
+        return Err(Error::usage(
+            "no curve file given: expected at least one input",
+        ));
     }
     let paths: Vec<&Path> = paths.iter().map(AsRef::as_ref).collect();
     // Every extension is checked before anything is read.
@@ -29,14 +31,14 @@ pub fn read_curve_set<P: AsRef<Path>>(paths: &[P], opts: &ReadOptions) -> Result
         .filter(|(_, f)| **f == CurveFormat::UsgsAscii)
         .map(|(p, _)| *p)
         .collect();
-    if let Some(w) = &opts.wavelengths {
-        if usgs_paths.is_empty() {
-            return Err(Error::usage(format!(
-                "a wavelength file ({}) was given, but no input is a USGS splib07 ASCII record \
-                 (.txt): other formats carry their own wavelengths",
-                w.display()
-            )));
-        }
+    if let Some(w) = &opts.wavelengths
+        && usgs_paths.is_empty()
+    {
+        return Err(Error::usage(format!(
+            "a wavelength file ({}) was given, but no input is a USGS splib07 ASCII record \
+             (.txt): other formats carry their own wavelengths",
+            w.display()
+        )));
     }
 
     let mut notes = Vec::new();

@@ -106,7 +106,8 @@ impl UsgsColumn {
         let t = self.title.to_ascii_lowercase();
         let declared = if t.contains("micron") || t.contains("micromet") {
             Some(WavelengthUnit::Micrometers)
-        } else if t.contains("nanomet") || t.split(|c: char| !c.is_alphanumeric()).any(|w| w == "nm")
+        } else if t.contains("nanomet")
+            || t.split(|c: char| !c.is_alphanumeric()).any(|w| w == "nm")
         {
             Some(WavelengthUnit::Nanometers)
         } else {
@@ -131,9 +132,16 @@ pub fn record_name(title: &str, path: &Path) -> String {
         None => title,
     };
     let mut tokens: Vec<&str> = after.split_whitespace().collect();
-    let is_measurement = |t: &str| (3..=5).contains(&t.len()) && t.bytes().all(|c| c.is_ascii_uppercase());
-    let is_instrument = |t: &str| t.starts_with(|c: char| c.is_ascii_uppercase()) && t.bytes().all(|c| c.is_ascii_alphanumeric());
-    if tokens.len() >= 3 && is_measurement(tokens[tokens.len() - 1]) && is_instrument(tokens[tokens.len() - 2]) {
+    let is_measurement =
+        |t: &str| (3..=5).contains(&t.len()) && t.bytes().all(|c| c.is_ascii_uppercase());
+    let is_instrument = |t: &str| {
+        t.starts_with(|c: char| c.is_ascii_uppercase())
+            && t.bytes().all(|c| c.is_ascii_alphanumeric())
+    };
+    if tokens.len() >= 3
+        && is_measurement(tokens[tokens.len() - 1])
+        && is_instrument(tokens[tokens.len() - 2])
+    {
         tokens.truncate(tokens.len() - 2);
     }
     let mut name = String::new();
@@ -211,7 +219,11 @@ pub fn read_usgs_set(paths: &[&Path], wavelengths: Option<&Path>) -> Result<Curv
 }
 
 fn is_wavelength_file(col: &UsgsColumn) -> bool {
-    let name = col.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = col
+        .path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     name.contains("Wavelengths") || col.title.contains("Wavelengths")
 }
 
@@ -267,14 +279,20 @@ fn build_family(records: &[(UsgsColumn, UsgsColumn)]) -> Result<CurveFile> {
             ));
         }
     }
-    let bad_wl: Vec<usize> = (0..b).filter(|&i| wl_col.values[i] <= DELETED_BELOW).collect();
+    let bad_wl: Vec<usize> = (0..b)
+        .filter(|&i| wl_col.values[i] <= DELETED_BELOW)
+        .collect();
     if !bad_wl.is_empty() {
         notes.push(format!(
             "{}: {} deleted wavelength{} dropped (lines {})",
             wl_col.path.display(),
             bad_wl.len(),
             if bad_wl.len() == 1 { "" } else { "s" },
-            bad_wl.iter().map(|&i| wl_col.lines[i].to_string()).collect::<Vec<_>>().join(", ")
+            bad_wl
+                .iter()
+                .map(|&i| wl_col.lines[i].to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     if records.len() > 1 && kept.len() < b {
@@ -344,7 +362,7 @@ impl WavelengthFinder {
         let mut seen: Vec<String> = Vec::new();
         let parent = folder.parent().filter(|p| !p.as_os_str().is_empty());
         for dir in std::iter::once(folder.as_path()).chain(parent) {
-            let cands = self.candidates(&dir)?;
+            let cands = self.candidates(dir)?;
             let matching: Vec<&UsgsColumn> = cands.iter().filter(|c| c.values.len() == n).collect();
             match matching.len() {
                 1 => return Ok(matching[0].clone()),
@@ -355,12 +373,20 @@ impl WavelengthFinder {
                          choose one with --wavelengths",
                         rec.path.display(),
                         dir.display(),
-                        matching.iter().map(|c| c.path.display().to_string()).collect::<Vec<_>>().join(", ")
+                        matching
+                            .iter()
+                            .map(|c| c.path.display().to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     )));
                 }
             }
             let had_candidates = !cands.is_empty();
-            seen.extend(cands.iter().map(|c| format!("{} ({} values)", c.path.display(), c.values.len())));
+            seen.extend(
+                cands
+                    .iter()
+                    .map(|c| format!("{} ({} values)", c.path.display(), c.values.len())),
+            );
             searched.push(dir.display().to_string());
             if had_candidates {
                 break; // the record's own folder has wavelength files, none fitting: stop here
@@ -385,7 +411,11 @@ impl WavelengthFinder {
             let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
             let mut paths: Vec<PathBuf> = entries
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && p.file_name().is_some_and(|n| n.to_string_lossy().contains("Wavelengths")))
+                .filter(|p| {
+                    p.is_file()
+                        && p.file_name()
+                            .is_some_and(|n| n.to_string_lossy().contains("Wavelengths"))
+                })
                 .collect();
             paths.sort();
             for p in paths {
@@ -405,25 +435,40 @@ mod tests {
     fn record_names_follow_the_csv_convention() {
         let p = Path::new("x.txt");
         assert_eq!(
-            record_name("splib07a Record=7536: Brick GDS347 Paving Tan      ASDFRb AREF", p),
+            record_name(
+                "splib07a Record=7536: Brick GDS347 Paving Tan      ASDFRb AREF",
+                p
+            ),
             "Brick_GDS347_Paving_Tan"
         );
         assert_eq!(
             record_name(" splib07a Record=5932: Kaolinite CM5  BECKb AREF", p),
             "Kaolinite_CM5"
         );
-        assert_eq!(record_name("splib07a Record=1: Cotton_Fabric GDS437 White", p), "Cotton_Fabric_GDS437_White");
-        assert_eq!(record_name("splib07a Record=1: Sage (dry), 1.5% H2O", p), "Sage_dry_1.5_H2O");
+        assert_eq!(
+            record_name("splib07a Record=1: Cotton_Fabric GDS437 White", p),
+            "Cotton_Fabric_GDS437_White"
+        );
+        assert_eq!(
+            record_name("splib07a Record=1: Sage (dry), 1.5% H2O", p),
+            "Sage_dry_1.5_H2O"
+        );
         assert_eq!(record_name("splib07a Record=1:", p), "x");
     }
 
     #[test]
     fn column_errors_name_the_line() {
-        let e = UsgsColumn::parse("0.1\n0.2\n", Path::new("r.txt")).unwrap_err().to_string();
+        let e = UsgsColumn::parse("0.1\n0.2\n", Path::new("r.txt"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("r.txt:1:") && e.contains("title"), "{e}");
-        let e = UsgsColumn::parse("t\n0.1\n\nabc\n", Path::new("r.txt")).unwrap_err().to_string();
+        let e = UsgsColumn::parse("t\n0.1\n\nabc\n", Path::new("r.txt"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("r.txt:4:") && e.contains("'abc'"), "{e}");
-        let e = UsgsColumn::parse("t\n", Path::new("r.txt")).unwrap_err().to_string();
+        let e = UsgsColumn::parse("t\n", Path::new("r.txt"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no values"), "{e}");
     }
 }
