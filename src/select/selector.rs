@@ -19,7 +19,7 @@ pub struct TextureBand {
 /// a ≤ λ ≤ b. P = 0 is an error naming the bandpass and the grid spacing there.
 pub fn bandpass_mean(family: &CurveFamily, a: f64, b: f64) -> Result<Vec<f64>> {
     let wl = family.wavelengths();
-    if !(a < b) {
+    if a >= b || a.is_nan() || b.is_nan() {
         return Err(Error::usage(format!(
             "bandpass {a}:{b} µm: the lower edge must be below the upper edge"
         )));

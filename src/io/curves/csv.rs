@@ -63,18 +63,11 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
             "the header has one column: expected a wavelength column and at least one curve",
         ));
     }
-    let first = header[0].to_ascii_lowercase();
-    let declared = if first.contains("nm") || first.contains("nanomet") {
-        Some(WavelengthUnit::Nanometers)
-    } else if first.contains("um")
-        || first.contains("µm")
-        || first.contains("microm")
-        || first.contains("micron")
-    {
-        Some(WavelengthUnit::Micrometers)
-    } else {
-        None
-    };
+    // The unit is a word of the first header cell: `wavelength_nm`, `Wavelength (um)`, `nm` …
+    // (whole words only, so a column called `wavenumber` declares nothing).
+    let declared = header[0]
+        .split(|c: char| !c.is_alphanumeric())
+        .find_map(WavelengthUnit::parse);
     let names: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
     if let Some(i) = names.iter().position(|n| n.is_empty()) {
         return Err(Error::parse(
@@ -215,6 +208,17 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unit_is_a_whole_word_of_the_first_header_cell() {
+        let t = "Wavelength (nm),a\n400,0.1\n500,0.3\n";
+        let f = parse_csv(t, Path::new("x.csv")).unwrap();
+        assert_eq!(f.family.wavelengths().as_slice(), &[0.4, 0.5]);
+        // "wavenumber" contains "um" but declares no unit; 4000 and 5000 are then taken as nm.
+        let t = "wavenumber,a\n4000,0.1\n5000,0.3\n";
+        let f = parse_csv(t, Path::new("x.csv")).unwrap();
+        assert_eq!(f.family.wavelengths().as_slice(), &[4.0, 5.0]);
+    }
 
     #[test]
     fn reads_nm_header_and_converts() {

@@ -66,7 +66,9 @@ impl Raster {
             return Err(Error::parse(
                 &source,
                 None,
-                format!("image is {width}×{height} with {bands} band(s): expected a non-empty image"),
+                format!(
+                    "image is {width}×{height} with {bands} band(s): expected a non-empty image"
+                ),
             ));
         }
         let expect = width
@@ -83,20 +85,20 @@ impl Raster {
                 ),
             ));
         }
-        if let Samples::F32(v) = &samples {
-            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(Error::parse(
-                    &source,
-                    None,
-                    format!(
-                        "pixel (col {}, row {}) of band {} is {}: expected a finite value",
-                        i % width,
-                        (i / width) % height,
-                        i / (width * height) + 1,
-                        v[i]
-                    ),
-                ));
-            }
+        if let Samples::F32(v) = &samples
+            && let Some(i) = v.iter().position(|x| !x.is_finite())
+        {
+            return Err(Error::parse(
+                &source,
+                None,
+                format!(
+                    "pixel (col {}, row {}) of band {} is {}: expected a finite value",
+                    i % width,
+                    (i / width) % height,
+                    i / (width * height) + 1,
+                    v[i]
+                ),
+            ));
         }
         Ok(Raster {
             width,
