@@ -1,16 +1,198 @@
-//! ENVI spectral libraries (`.sli` + `.hdr`). (Implementation to come with the foundation issue.)
+//! ENVI spectral libraries (`.sli` data + `.hdr` header).
+//!
+//! A library is a one-band ENVI image whose `samples` run along the spectrum and whose `lines` are
+//! the spectra: `file type = ENVI Spectral Library`, `samples` = B bands of the curves,
+//! `lines` = N spectra, `bands = 1`, with `spectra names` and `wavelength`. This is the layout
+//! ENVI, Spectral Python (`SpectralLibrary.save`) and GDAL's ENVI driver use.
+//!
+//! Reading accepts data types 4 (f32) and 5 (f64) in either byte order and the header as
+//! `name.hdr` or `name.sli.hdr`. Writing uses f32 little endian: the format's usual type (ENVI's
+//! own libraries, USGS splib07 and earthlib ship f32), half the size of f64, and its 7 significant
+//! digits are far finer than any measured reflectance (1e-4 at best).
 
 use std::path::Path;
 
+use super::header::{DataType, EnviHeader, Interleave};
+use super::reader::{check_data_size, locate_envi_files};
 use crate::error::{Error, Result};
-use crate::spectral::CurveFamily;
+use crate::io::atomic::AtomicFile;
+use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
-/// Read an ENVI spectral library (the `.sli` path; its header beside it).
+/// Read an ENVI spectral library (the `.sli` path, or its header).
+///
+/// Wavelengths are converted to µm by `wavelength units`, or without it by the SPEC §1 rule
+/// (all > 100 ⇒ nm). A `reflectance scale factor` key divides the values. Missing
+/// `spectra names` become `spectrum 1`, `spectrum 2`, …
 pub fn read_sli(path: &Path) -> Result<CurveFamily> {
-    Err(Error::invalid(format!("{}: SLI reading is not implemented yet", path.display())))
+    let (header_path, data_path) = locate_envi_files(path)?;
+    let h = EnviHeader::read(&header_path)?;
+    let bad = |msg: String| Error::parse(&header_path, None, msg);
+    if !h
+        .file_type
+        .to_ascii_lowercase()
+        .contains("spectral library")
+    {
+        return Err(bad(format!(
+            "'file type = {}': expected 'ENVI Spectral Library' (an image cube is not a curve \
+             file)",
+            h.file_type
+        )));
+    }
+    if h.bands != 1 {
+        return Err(bad(format!(
+            "'bands = {}': a spectral library has 1 band (samples = wavelengths, lines = spectra)",
+            h.bands
+        )));
+    }
+    if !matches!(h.data_type, DataType::F32 | DataType::F64) {
+        return Err(bad(format!(
+            "'data type = {}': a spectral library must be 4 (f32) or 5 (f64)",
+            h.data_type.code()
+        )));
+    }
+    let Some(raw_wl) = &h.wavelength else {
+        return Err(bad(
+            "no 'wavelength' list: a spectral library needs one value per sample".into(),
+        ));
+    };
+    let unit = WavelengthUnit::resolve(h.wavelength_units, raw_wl)
+        .map_err(|e| e.context(header_path.display()))?;
+    let wavelengths = Wavelengths::from_unit(raw_wl.clone(), unit)
+        .map_err(|e| e.context(header_path.display()))?;
+    let scale = match h
+        .extra
+        .iter()
+        .find(|(k, _)| k == "reflectance scale factor")
+    {
+        None => 1.0,
+        Some((_, v)) => match v.trim().parse::<f64>() {
+            Ok(f) if f.is_finite() && f > 0.0 => f,
+            _ => {
+                return Err(bad(format!(
+                    "'reflectance scale factor = {v}': expected a finite positive number"
+                )));
+            }
+        },
+    };
+
+    check_data_size(&h, &header_path, &data_path)?;
+    // The size check bounds this read by the header's declaration.
+    let bytes = std::fs::read(&data_path).map_err(|e| Error::io(&data_path, e))?;
+    let data = &bytes[h.header_offset..];
+    let big = h.byte_order == 1;
+    let values: Vec<f64> = match h.data_type {
+        DataType::F32 => data
+            .chunks_exact(4)
+            .map(|c| {
+                let b = [c[0], c[1], c[2], c[3]];
+                (if big {
+                    f32::from_be_bytes(b)
+                } else {
+                    f32::from_le_bytes(b)
+                }) as f64
+            })
+            .collect(),
+        _ => data
+            .chunks_exact(8)
+            .map(|c| {
+                let b: [u8; 8] = c.try_into().expect("8-byte chunk");
+                if big {
+                    f64::from_be_bytes(b)
+                } else {
+                    f64::from_le_bytes(b)
+                }
+            })
+            .collect(),
+    };
+    let values = if scale == 1.0 {
+        values
+    } else {
+        values.into_iter().map(|v| v / scale).collect()
+    };
+    let names = h
+        .spectra_names
+        .clone()
+        .unwrap_or_else(|| (1..=h.lines).map(|i| format!("spectrum {i}")).collect());
+    CurveFamily::new(wavelengths, names, values).map_err(|e| e.context(data_path.display()))
 }
 
-/// Write an ENVI spectral library with `spectra names`, `wavelength` and `description`.
-pub fn write_sli(path: &Path, _family: &CurveFamily, _description: Option<&str>) -> Result<()> {
-    Err(Error::invalid(format!("{}: SLI writing is not implemented yet", path.display())))
+/// Write an ENVI spectral library: `path` (`.sli`) gets the f32 little-endian data, `name.hdr`
+/// beside it the header with `spectra names`, `wavelength` (µm, `wavelength units =
+/// Micrometers`) and `description`. Both files are written under temporary names and renamed,
+/// data first, so no reader ever sees a header without its data.
+///
+/// Commas and braces in curve names would break the header's `{…}` list; they become `_`.
+pub fn write_sli(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
+    let header_path = super::header_path_for(path);
+    if header_path == path {
+        return Err(Error::usage(format!(
+            "{}: a spectral library's data file cannot end in .hdr; use .sli",
+            path.display()
+        )));
+    }
+    if let Some((i, v)) = family
+        .values()
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.abs() > f32::MAX as f64)
+    {
+        let b = family.n_bands();
+        return Err(Error::invalid(format!(
+            "{}: curve '{}' has {v} at {} µm, which does not fit a float32 library",
+            path.display(),
+            family.names()[i / b],
+            family.wavelengths().as_slice()[i % b]
+        )));
+    }
+    let mut h = EnviHeader::new(
+        family.n_bands(),
+        family.n_curves(),
+        1,
+        DataType::F32,
+        Interleave::Bsq,
+    );
+    h.file_type = "ENVI Spectral Library".into();
+    h.wavelength_units = Some(WavelengthUnit::Micrometers);
+    h.wavelength = Some(family.wavelengths().as_slice().to_vec());
+    h.spectra_names = Some(family.names().to_vec());
+    h.description = description.map(str::to_string);
+
+    let mut bytes = Vec::with_capacity(family.values().len() * 4);
+    for &v in family.values() {
+        bytes.extend_from_slice(&(v as f32).to_le_bytes());
+    }
+    let mut data = AtomicFile::create(path)?;
+    data.write_all(&bytes)?;
+    let mut hdr = AtomicFile::create(&header_path)?;
+    hdr.write_all(h.to_text().as_bytes())?;
+    data.commit()?;
+    hdr.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_layout_matches_envi_convention() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("lib.sli");
+        let wl = Wavelengths::new(vec![0.4, 0.5, 0.6]).unwrap();
+        let f = CurveFamily::new(
+            wl,
+            vec!["a".into(), "b".into()],
+            vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+        )
+        .unwrap();
+        write_sli(&p, &f, Some("seed 1")).unwrap();
+        let h = EnviHeader::read(&dir.path().join("lib.hdr")).unwrap();
+        assert_eq!((h.samples, h.lines, h.bands), (3, 2, 1));
+        assert_eq!(h.file_type, "ENVI Spectral Library");
+        assert_eq!(
+            h.spectra_names.as_deref(),
+            Some(&["a".to_string(), "b".to_string()][..])
+        );
+        assert_eq!(std::fs::metadata(&p).unwrap().len(), 24);
+        assert_eq!(h.description.as_deref(), Some("seed 1"));
+    }
 }
