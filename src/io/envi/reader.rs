@@ -137,7 +137,7 @@ pub(crate) fn check_data_size(
         .len();
     if declared != actual {
         return Err(Error::invalid(format!(
-            "{} declares {s} samples × {l} lines × {b} bands of {} ({} byte(s) each) after a \
+            "{} declares {s} samples × {l} lines × {b} bands of {}, {} byte(s) each, after a \
              {}-byte header offset = {declared} bytes, but the data file {} has {actual} bytes",
             header_path.display(),
             type_name(header.data_type),
