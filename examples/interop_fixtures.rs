@@ -47,7 +47,12 @@ fn dtype_name(dt: DataType) -> &'static str {
     }
 }
 
-fn write_cube(dir: &Path, name: &str, dt: DataType, il: Interleave) -> mottle::Result<serde_json::Value> {
+fn write_cube(
+    dir: &Path,
+    name: &str,
+    dt: DataType,
+    il: Interleave,
+) -> mottle::Result<serde_json::Value> {
     let data = dir.join(name);
     let mut h = EnviHeader::new(SAMPLES, LINES, WAVELENGTHS.len(), dt, il);
     h.description = Some(format!("mottle interop fixture {name}"));
@@ -104,7 +109,11 @@ fn run(out: &Path) -> mottle::Result<()> {
 
     let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/spectra/earthlib/built_asphalt.csv");
     let family = read_curves(&csv, &ReadOptions::default())?.family;
-    write_sli(&out.join("asphalt.sli"), &family, Some("earthlib built_asphalt, written by mottle"))?;
+    write_sli(
+        &out.join("asphalt.sli"),
+        &family,
+        Some("earthlib built_asphalt, written by mottle"),
+    )?;
     // The expected spectra in the CSV layout: wavelength column, one column per spectrum.
     let mut text = String::from("wavelength_um");
     for n in family.names() {

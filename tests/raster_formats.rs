@@ -436,7 +436,7 @@ fn envi_rasters_keep_native_types_through_read_raster() {
     let pixels = |f: &dyn Fn(u8) -> f32| -> Vec<f32> {
         (0..w * h)
             .flat_map(|i| bands.iter().map(move |b| b[i]).collect::<Vec<_>>())
-            .map(|v| f(v))
+            .map(f)
             .collect()
     };
     for (dt, il, ext) in [

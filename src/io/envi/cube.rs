@@ -134,7 +134,7 @@ impl CubeWriter {
     /// Check a block of `values` samples is whole lines that fit; returns the line count.
     fn check_block(&self, values: usize) -> Result<usize> {
         let per_line = self.header.samples * self.header.bands;
-        if values % per_line != 0 {
+        if !values.is_multiple_of(per_line) {
             return Err(Error::invalid(format!(
                 "{}: a block of {values} values is not a whole number of lines of {per_line}",
                 self.data.path().display()

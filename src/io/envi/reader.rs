@@ -169,6 +169,8 @@ pub struct EnviLineReader {
     next_line: usize,
     /// Reused buffer holding one block of lines as raw file bytes.
     raw: Vec<u8>,
+    /// Reused buffer holding that block decoded to f32, still in block layout.
+    decoded: Vec<f32>,
 }
 
 impl EnviLineReader {
@@ -194,6 +196,7 @@ impl EnviLineReader {
             file,
             next_line: 0,
             raw: Vec::new(),
+            decoded: Vec::new(),
         })
     }
 
@@ -233,21 +236,16 @@ impl EnviLineReader {
         }
         self.read_raw_block(n)?;
         let (s, b) = (self.header.samples, self.header.bands);
-        let mut values = vec![0f32; n * per_line];
-        decode_to_f32(
-            self.header.data_type,
-            self.header.byte_order,
-            &self.raw,
-            &mut values,
-        );
-        block_to_bip(
-            &values,
-            self.header.interleave,
-            n,
-            s,
-            b,
-            &mut out[..n * per_line],
-        );
+        let (dt, order) = (self.header.data_type, self.header.byte_order);
+        let out = &mut out[..n * per_line];
+        if self.header.interleave == Interleave::Bip {
+            // Already in BIP order: decode straight into the caller's buffer.
+            decode_to_f32(dt, order, &self.raw, out);
+        } else {
+            self.decoded.resize(n * per_line, 0.0);
+            decode_to_f32(dt, order, &self.raw, &mut self.decoded);
+            block_to_bip(&self.decoded, self.header.interleave, n, s, b, out);
+        }
         Ok(n)
     }
 
@@ -381,17 +379,26 @@ fn block_to_bsq<T: Copy>(
     lines: usize,
     dst: &mut [T],
 ) {
+    if il == Interleave::Bip {
+        // Read each pixel's spectrum once and spread it over the band planes: `b` sequential
+        // write streams are far kinder to the cache than `b` strided passes over the block.
+        let plane = lines * s;
+        for l in 0..n {
+            let row = (first + l) * s;
+            for x in 0..s {
+                let px = &src[(l * s + x) * b..][..b];
+                for (k, &v) in px.iter().enumerate() {
+                    dst[k * plane + row + x] = v;
+                }
+            }
+        }
+        return;
+    }
     for k in 0..b {
         for l in 0..n {
             let row = &mut dst[((k * lines) + first + l) * s..][..s];
-            if il == Interleave::Bip {
-                for (x, v) in row.iter_mut().enumerate() {
-                    *v = src[(l * s + x) * b + k];
-                }
-            } else {
-                let start = block_index(il, n, s, b, l, 0, k);
-                row.copy_from_slice(&src[start..start + s]);
-            }
+            let start = block_index(il, n, s, b, l, 0, k);
+            row.copy_from_slice(&src[start..start + s]);
         }
     }
 }
