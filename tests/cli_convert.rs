@@ -387,9 +387,8 @@ fn help_explains_formats_and_flags() {
     }
 }
 
-/// SLI belongs to another area; it is tested here only once it works.
 #[test]
-fn csv_sli_csv_round_trip_when_sli_is_available() {
+fn csv_sli_csv_round_trip() {
     let t = tempfile::tempdir().unwrap();
     let src = repo().join("data/spectra/earthlib/npv_bark.csv");
     let (csv1, sli, csv2) = (
@@ -403,17 +402,20 @@ fn csv_sli_csv_round_trip_when_sli_is_available() {
             .success()
     );
     let o = mottle(&[&"-q", &"convert", &csv1, &"-o", &sli]);
-    if stderr(&o).contains("not implemented") {
-        eprintln!(
-            "note: SLI writing is not implemented in this build; skipping the SLI round trip"
-        );
-        return;
-    }
     assert!(o.status.success(), "{}", stderr(&o));
     let o = mottle(&[&"-q", &"convert", &sli, &"-o", &csv2]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(
-        fs::read_to_string(&csv1).unwrap(),
-        fs::read_to_string(&csv2).unwrap()
-    );
+    // SLI stores float32 (see docs/formats-envi.md): names and wavelengths come back exactly,
+    // values to float32 precision.
+    let read = |p: &std::path::Path| {
+        mottle::io::curves::read_curves(p, &Default::default())
+            .unwrap()
+            .family
+    };
+    let (a, b) = (read(&csv1), read(&csv2));
+    assert_eq!(a.names(), b.names());
+    assert_eq!(a.wavelengths(), b.wavelengths());
+    for (x, y) in a.values().iter().zip(b.values()) {
+        assert_eq!(*x as f32, *y as f32, "value {x} came back as {y}");
+    }
 }

@@ -23,11 +23,12 @@ impl WavelengthUnit {
         }
     }
 
-    /// Factor that turns a value in this unit into micrometres.
-    pub fn to_um_factor(self) -> f64 {
+    /// A value in this unit, in micrometres (nm are divided by 1000, which gives the double
+    /// nearest the decimal value a user wrote).
+    pub fn to_um(self, value: f64) -> f64 {
         match self {
-            WavelengthUnit::Micrometers => 1.0,
-            WavelengthUnit::Nanometers => 1e-3,
+            WavelengthUnit::Micrometers => value,
+            WavelengthUnit::Nanometers => value / 1000.0,
         }
     }
 
@@ -85,8 +86,7 @@ impl Wavelengths {
 
     /// Values in `unit`, converted to µm, then checked as [`Wavelengths::new`].
     pub fn from_unit(values: Vec<f64>, unit: WavelengthUnit) -> Result<Self> {
-        let f = unit.to_um_factor();
-        Self::new(values.into_iter().map(|v| v * f).collect())
+        Self::new(values.into_iter().map(|v| unit.to_um(v)).collect())
     }
 
     pub fn as_slice(&self) -> &[f64] {
@@ -183,6 +183,12 @@ mod tests {
         let w = Wavelengths::new(vec![0.4, 0.5, 0.6, 0.7]).unwrap();
         assert_eq!(w.indices_within(0.5, 0.6), 1..3);
         assert_eq!(w.indices_within(0.51, 0.59), 2..2);
+    }
+
+    #[test]
+    fn nanometres_convert_to_the_nearest_micrometre_value() {
+        let w = Wavelengths::from_unit(vec![500.5, 2151.3], WavelengthUnit::Nanometers).unwrap();
+        assert_eq!(w.as_slice(), &[0.5005, 2.1513]);
     }
 
     #[test]

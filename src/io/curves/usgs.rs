@@ -231,7 +231,6 @@ fn build_family(records: &[(UsgsColumn, UsgsColumn)]) -> Result<CurveFile> {
     let wl_col = &records[0].1;
     let b = wl_col.values.len();
     let unit = wl_col.wavelength_unit()?;
-    let to_um = unit.to_um_factor();
     // A band is kept when its wavelength and every record's value are valid.
     let mut keep: Vec<bool> = wl_col.values.iter().map(|&w| w > DELETED_BELOW).collect();
     for (rec, _) in records {
@@ -240,7 +239,7 @@ fn build_family(records: &[(UsgsColumn, UsgsColumn)]) -> Result<CurveFile> {
         }
     }
     let kept: Vec<usize> = (0..b).filter(|&i| keep[i]).collect();
-    let um = |i: usize| wl_col.values[i] * to_um;
+    let um = |i: usize| unit.to_um(wl_col.values[i]);
     if kept.is_empty() {
         return Err(Error::invalid(format!(
             "{}: every channel is deleted (−1.23e34) in at least one record: no band is left",

@@ -157,7 +157,7 @@ impl EnviHeader {
             None => Ok(None),
             Some(w) => {
                 let unit = WavelengthUnit::resolve(self.wavelength_units, w)?;
-                Ok(Some(w.iter().map(|v| v * unit.to_um_factor()).collect()))
+                Ok(Some(w.iter().map(|&v| unit.to_um(v)).collect()))
             }
         }
     }
