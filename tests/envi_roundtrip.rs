@@ -236,9 +236,15 @@ fn percent_sli_needs_scale() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("pct.sli") && e.contains("percent"), "{e}");
-    let ok = read_curves(&p, &ReadOptions { scale: Some(0.01), ..Default::default() })
-        .unwrap()
-        .family;
+    let ok = read_curves(
+        &p,
+        &ReadOptions {
+            scale: Some(0.01),
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .family;
     assert!((ok.curve(0)[1] - 0.6).abs() < 1e-7);
 }
 
