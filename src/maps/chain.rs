@@ -1,0 +1,438 @@
+//! `MapSet`: every map of a scene, attached to materials, and the evaluation of a hit through
+//! them (SPEC §5: "the material a map assigns may carry maps of its own, applied in turn").
+//!
+//! # The chaining rule
+//!
+//! A material carries at most one *material-level* map (a [`MaterialMap`] or a [`MixtureMap`]:
+//! it decides which materials are there) and at most one *curve-level* map (a [`TextureMap`] or
+//! a [`CurveMap`]: it decides which curve of the material's family is used). A hit on material
+//! `m`:
+//!
+//! 1. goes through `m`'s material-level map, if any. Each material it assigns, other than `m`
+//!    itself, is evaluated in turn from step 1 with its share of the weight; a hole adds hole
+//!    weight; `keep`, an unmapped point, or `m` itself go on to step 2 for `m`;
+//! 2. takes its curve from `m`'s curve-level map (curve 0 without one, or off that map's image
+//!    where its extend is `none`).
+//!
+//! Cycles (`a` assigns `b`, whose map assigns `a`) are refused when the set is built, as are
+//! chains of more than [`MAX_CHAIN_DEPTH`] material-level maps and chains that could produce more
+//! than [`MAX_CONTRIBUTIONS`] entries for one hit. So evaluation never allocates and never fails.
+
+use super::curve_map::CurveMap;
+use super::evaluation::{Accumulator, Evaluation, MAX_CONTRIBUTIONS};
+use super::lut::{Assignment, Target};
+use super::material_map::MaterialMap;
+use super::mixture_map::MixtureMap;
+use super::registry::{MaterialId, MaterialRegistry};
+use super::texture_map::TextureMap;
+use crate::error::{Error, Result};
+use crate::project::{Extend, Hit, Projector};
+
+/// The most material-level maps one hit may pass through.
+pub const MAX_CHAIN_DEPTH: usize = 8;
+
+/// A map that decides which materials are at a point.
+#[derive(Debug, Clone)]
+pub enum MaterialLevelMap {
+    Material(MaterialMap),
+    Mixture(MixtureMap),
+}
+
+/// A map that decides which curve of a material's family is used at a point.
+#[derive(Debug, Clone)]
+pub enum CurveLevelMap {
+    Texture(TextureMap),
+    Curve(CurveMap),
+}
+
+impl MaterialLevelMap {
+    pub fn name(&self) -> &str {
+        match self {
+            MaterialLevelMap::Material(m) => m.name(),
+            MaterialLevelMap::Mixture(m) => m.name(),
+        }
+    }
+    fn kind(&self) -> &'static str {
+        match self {
+            MaterialLevelMap::Material(_) => "material map",
+            MaterialLevelMap::Mixture(_) => "mixture map",
+        }
+    }
+    fn projector(&self) -> &Projector {
+        match self {
+            MaterialLevelMap::Material(m) => m.projector(),
+            MaterialLevelMap::Mixture(m) => m.projector(),
+        }
+    }
+}
+
+impl CurveLevelMap {
+    pub fn name(&self) -> &str {
+        match self {
+            CurveLevelMap::Texture(m) => m.name(),
+            CurveLevelMap::Curve(m) => m.name(),
+        }
+    }
+    fn kind(&self) -> &'static str {
+        match self {
+            CurveLevelMap::Texture(_) => "texture map",
+            CurveLevelMap::Curve(_) => "curve map",
+        }
+    }
+    fn projector(&self) -> &Projector {
+        match self {
+            CurveLevelMap::Texture(m) => m.projector(),
+            CurveLevelMap::Curve(m) => m.projector(),
+        }
+    }
+    #[inline]
+    fn curve_at(&self, hit: &Hit) -> Option<u32> {
+        match self {
+            CurveLevelMap::Texture(m) => m.curve_at(hit),
+            CurveLevelMap::Curve(m) => m.curve_at(hit),
+        }
+    }
+}
+
+/// The maps attached to one material (indices into the set's map lists).
+#[derive(Debug, Clone, Copy, Default)]
+struct Slots {
+    material_level: Option<usize>,
+    curve_level: Option<usize>,
+}
+
+/// Collects maps and their attachments, then checks the whole chain in [`MapSetBuilder::build`].
+#[derive(Debug)]
+pub struct MapSetBuilder<'r> {
+    registry: &'r MaterialRegistry,
+    slots: Vec<Slots>,
+    material_level: Vec<MaterialLevelMap>,
+    curve_level: Vec<CurveLevelMap>,
+}
+
+impl<'r> MapSetBuilder<'r> {
+    pub fn new(registry: &'r MaterialRegistry) -> Self {
+        MapSetBuilder {
+            registry,
+            slots: vec![Slots::default(); registry.len()],
+            material_level: Vec::new(),
+            curve_level: Vec::new(),
+        }
+    }
+
+    /// Attach a material or mixture map to each of `materials` (one shared copy).
+    pub fn add_material_level(
+        &mut self,
+        map: MaterialLevelMap,
+        materials: &[MaterialId],
+    ) -> Result<()> {
+        let index = self.material_level.len();
+        for &m in materials {
+            let slot = &mut self.slots[m.index()];
+            if let Some(other) = slot.material_level {
+                return Err(Error::invalid(format!(
+                    "material '{}' gets two material-level maps, {} '{}' and {} '{}': a material \
+                     carries at most one material or mixture map (chain further maps through the \
+                     materials it assigns)",
+                    self.registry.name(m),
+                    self.material_level[other].kind(),
+                    self.material_level[other].name(),
+                    map.kind(),
+                    map.name()
+                )));
+            }
+            slot.material_level = Some(index);
+        }
+        self.material_level.push(map);
+        Ok(())
+    }
+
+    /// Attach a texture or curve map to `material`; the map's indices are checked against the
+    /// material's family size.
+    pub fn add_curve_level(&mut self, map: CurveLevelMap, material: MaterialId) -> Result<()> {
+        let name = self.registry.name(material);
+        let n = self.registry.n_curves(material);
+        match &map {
+            CurveLevelMap::Curve(c) => c.check_family(name, n)?,
+            CurveLevelMap::Texture(t) if t.n_curves() != n => {
+                return Err(Error::invalid(format!(
+                    "texture map '{}' was built for {} curves but material '{name}' has {n}",
+                    t.name(),
+                    t.n_curves()
+                )));
+            }
+            CurveLevelMap::Texture(_) => {}
+        }
+        let slot = &mut self.slots[material.index()];
+        if let Some(other) = slot.curve_level {
+            return Err(Error::invalid(format!(
+                "material '{name}' gets two curve-level maps, {} '{}' and {} '{}': a material \
+                 carries at most one texture or curve map",
+                self.curve_level[other].kind(),
+                self.curve_level[other].name(),
+                map.kind(),
+                map.name()
+            )));
+        }
+        slot.curve_level = Some(self.curve_level.len());
+        self.curve_level.push(map);
+        Ok(())
+    }
+
+    /// Check the chains (cycles, depth, capacity) and freeze the set.
+    pub fn build(self) -> Result<MapSet> {
+        let n = self.slots.len();
+        let mut set = MapSet {
+            names: self.registry.ids().map(|m| self.registry.name(m).to_string()).collect(),
+            slots: self.slots,
+            material_level: self.material_level,
+            curve_level: self.curve_level,
+            uv_need: vec![None; n],
+        };
+        let mut state = vec![Visit::New; n];
+        let mut path = Vec::new();
+        for m in 0..n {
+            set.analyse(MaterialId(m as u16), &mut state, &mut path)?;
+        }
+        set.uv_need = state
+            .into_iter()
+            .map(|s| match s {
+                Visit::Done(info) => info.uv_map,
+                _ => unreachable!("every material was analysed"),
+            })
+            .collect();
+        Ok(set)
+    }
+}
+
+/// What the chain analysis knows about a material.
+#[derive(Debug, Clone, PartialEq)]
+struct ChainInfo {
+    /// Material-level maps on the longest chain from here.
+    depth: usize,
+    /// The most contributions one hit on this material can produce.
+    leaves: usize,
+    /// The first UV-projected map reachable from here (map name, material it is attached to).
+    uv_map: Option<(String, String)>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Visit {
+    New,
+    InProgress,
+    Done(ChainInfo),
+}
+
+/// Every map of a scene, by material; evaluates hits.
+#[derive(Debug, Clone)]
+pub struct MapSet {
+    names: Vec<String>,
+    slots: Vec<Slots>,
+    material_level: Vec<MaterialLevelMap>,
+    curve_level: Vec<CurveLevelMap>,
+    /// Per material: the first UV map reachable from it (map, material).
+    uv_need: Vec<Option<(String, String)>>,
+}
+
+impl MapSet {
+    /// A set without maps: every hit keeps its material and uses curve 0.
+    pub fn empty(registry: &MaterialRegistry) -> MapSet {
+        MapSetBuilder::new(registry)
+            .build()
+            .expect("a set without maps has no chains to refuse")
+    }
+
+    /// Evaluate the maps at a hit (no allocation; see the module documentation for the rule).
+    #[inline]
+    pub fn evaluate(&self, hit: &Hit) -> Evaluation {
+        let mut acc = Accumulator::new();
+        self.visit(hit, hit.material, 1.0, &mut acc);
+        acc.finish()
+    }
+
+    fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Accumulator) {
+        let slots = self.slots.get(m.index()).copied().unwrap_or_default();
+        if let Some(i) = slots.material_level {
+            match &self.material_level[i] {
+                MaterialLevelMap::Material(map) => match map.assign(hit) {
+                    Assignment::Keep => {}
+                    Assignment::One(t) => return self.target(hit, m, t, w, acc),
+                    Assignment::Mix {
+                        low,
+                        high,
+                        weight_high,
+                    } => {
+                        self.target(hit, m, low, w * (1.0 - weight_high), acc);
+                        self.target(hit, m, high, w * weight_high, acc);
+                        return;
+                    }
+                },
+                MaterialLevelMap::Mixture(map) => {
+                    let blend = map.blend(hit);
+                    for &(t, a) in blend.materials() {
+                        self.target(hit, m, Target::Material(t), w * a, acc);
+                    }
+                    if blend.keep > 0.0 {
+                        self.leaf(hit, m, w * blend.keep, acc);
+                    }
+                    return;
+                }
+            }
+        }
+        self.leaf(hit, m, w, acc)
+    }
+
+    #[inline]
+    fn target(&self, hit: &Hit, m: MaterialId, t: Target, w: f64, acc: &mut Accumulator) {
+        match t {
+            Target::Hole => acc.hole(w),
+            Target::Material(t) if t == m => self.leaf(hit, m, w, acc),
+            Target::Material(t) => self.visit(hit, t, w, acc),
+        }
+    }
+
+    #[inline]
+    fn leaf(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Accumulator) {
+        let curve = self
+            .slots
+            .get(m.index())
+            .and_then(|s| s.curve_level)
+            .and_then(|i| self.curve_level[i].curve_at(hit))
+            .unwrap_or(0);
+        acc.push(w, m, curve);
+    }
+
+    /// Refuse geometry without texture coordinates when a UV-projected map can be reached from
+    /// its material: call it for every object when the scene is loaded.
+    pub fn check_geometry(&self, material: MaterialId, object: &str, has_uvs: bool) -> Result<()> {
+        if has_uvs {
+            return Ok(());
+        }
+        match self.uv_need.get(material.index()).and_then(Option::as_ref) {
+            None => Ok(()),
+            Some((map, on)) => {
+                let via = if *on == self.names[material.index()] {
+                    String::new()
+                } else {
+                    format!(" (through material '{on}', which a map of it assigns)")
+                };
+                Err(Error::invalid(format!(
+                    "object '{object}' has no texture coordinates (OBJ vt), but its material '{}' \
+                     uses the UV-projected map '{map}'{via}: give the object UVs or use a drape \
+                     projector",
+                    self.names[material.index()]
+                )))
+            }
+        }
+    }
+
+    /// Depth-first analysis of the chain from `m`: cycle detection, depth, capacity, UV need.
+    fn analyse(
+        &self,
+        m: MaterialId,
+        state: &mut Vec<Visit>,
+        path: &mut Vec<(MaterialId, String)>,
+    ) -> Result<ChainInfo> {
+        match &state[m.index()] {
+            Visit::Done(info) => return Ok(info.clone()),
+            Visit::InProgress => {
+                let start = path.iter().position(|(p, _)| *p == m).unwrap_or(0);
+                let cycle: Vec<String> = path[start..]
+                    .iter()
+                    .map(|(p, map)| format!("'{}' (map '{map}')", self.names[p.index()]))
+                    .collect();
+                return Err(Error::invalid(format!(
+                    "maps form a cycle: {} → '{}' again: a material may not be assigned back \
+                     by the maps it leads to",
+                    cycle.join(" → "),
+                    self.names[m.index()]
+                )));
+            }
+            Visit::New => {}
+        }
+        state[m.index()] = Visit::InProgress;
+        let slots = self.slots[m.index()];
+        let own_uv = slots
+            .curve_level
+            .map(|i| &self.curve_level[i])
+            .filter(|c| c.projector().needs_uvs())
+            .map(|c| c.name().to_string())
+            .or_else(|| {
+                slots
+                    .material_level
+                    .map(|i| &self.material_level[i])
+                    .filter(|c| c.projector().needs_uvs())
+                    .map(|c| c.name().to_string())
+            })
+            .map(|map| (map, self.names[m.index()].clone()));
+        let mut info = ChainInfo {
+            depth: 0,
+            leaves: 1,
+            uv_map: own_uv,
+        };
+        if let Some(i) = slots.material_level {
+            let map = &self.material_level[i];
+            path.push((m, map.name().to_string()));
+            // Leaves of one assigned target, and the chain below it.
+            let mut child = |t: Target, info: &mut ChainInfo| -> Result<usize> {
+                match t {
+                    Target::Hole => Ok(0),
+                    Target::Material(t) if t == m => Ok(1),
+                    Target::Material(t) => {
+                        let c = self.analyse(t, state, path)?;
+                        info.depth = info.depth.max(c.depth);
+                        if info.uv_map.is_none() {
+                            info.uv_map = c.uv_map.clone();
+                        }
+                        Ok(c.leaves)
+                    }
+                }
+            };
+            let mut leaves = 1; // `keep` or an unmapped point
+            match map {
+                MaterialLevelMap::Material(mm) => {
+                    for a in mm.outcomes() {
+                        let mut sum = 0;
+                        for t in a.targets() {
+                            sum += child(t, &mut info)?;
+                        }
+                        leaves = leaves.max(sum);
+                    }
+                }
+                MaterialLevelMap::Mixture(mx) => {
+                    // The share kept by `m` itself: zero texels, or off the image with `none`.
+                    let f = mx.projector().frame();
+                    let off = f.extend_x == Extend::None || f.extend_y == Extend::None;
+                    let mut sum = usize::from(mx.has_zero_texel() || off);
+                    for &t in mx.materials() {
+                        sum += child(Target::Material(t), &mut info)?;
+                    }
+                    leaves = leaves.max(sum);
+                }
+            }
+            path.pop();
+            info.depth += 1;
+            info.leaves = leaves;
+            if info.depth > MAX_CHAIN_DEPTH {
+                return Err(Error::invalid(format!(
+                    "the maps starting at material '{}' (map '{}') chain more than \
+                     {MAX_CHAIN_DEPTH} material-level maps: shorten the chain",
+                    self.names[m.index()],
+                    map.name()
+                )));
+            }
+            if info.leaves > MAX_CONTRIBUTIONS {
+                return Err(Error::invalid(format!(
+                    "a hit on material '{}' (map '{}') can blend up to {} material/curve pairs \
+                     through its chain of maps: at most {MAX_CONTRIBUTIONS} are supported (use \
+                     fewer mixture materials or the `nearest` rule instead of `mix`)",
+                    self.names[m.index()],
+                    map.name(),
+                    info.leaves
+                )));
+            }
+        }
+        state[m.index()] = Visit::Done(info.clone());
+        Ok(info)
+    }
+}

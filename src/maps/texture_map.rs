@@ -1,0 +1,103 @@
+//! `TextureMap`: the curve of a material's family at each texel, chosen from one or more texture
+//! images (SPEC §3) or, without an image, uniformly at random per texel (SPEC §2).
+
+use super::random::random_curve;
+use crate::error::{Error, Result};
+use crate::project::{Hit, Projector, Texel};
+use crate::select::TextureSelector;
+
+/// How a texture map picks the curve of a texel.
+#[derive(Debug, Clone)]
+pub enum TextureMode {
+    /// The z-score match of the texture bands against the family's bandpass means, resolved for
+    /// every texel by [`TextureSelector`].
+    Image(TextureSelector),
+    /// Uniform choice by [`random_curve`]`(seed, material key, col, row)` over a virtual image
+    /// of the projector's size.
+    Random { seed: u64, material_key: u64 },
+}
+
+/// A texture map attached to one material (its selection depends on that material's family).
+#[derive(Debug, Clone)]
+pub struct TextureMap {
+    name: String,
+    projector: Projector,
+    mode: TextureMode,
+    n_curves: u32,
+}
+
+impl TextureMap {
+    /// An image-driven texture map; the selector was built on the material's family of
+    /// `n_curves` curves, and `projector` must be bound to the texture's size.
+    pub fn from_selector(
+        name: &str,
+        projector: Projector,
+        selector: TextureSelector,
+        n_curves: usize,
+    ) -> Result<Self> {
+        let f = projector.frame();
+        if (f.width(), f.height()) != (selector.width(), selector.height()) {
+            return Err(Error::invalid(format!(
+                "texture map '{name}': projector is bound to {}×{} texels but the texture is \
+                 {}×{}",
+                f.width(),
+                f.height(),
+                selector.width(),
+                selector.height()
+            )));
+        }
+        Ok(TextureMap {
+            name: name.to_string(),
+            projector,
+            mode: TextureMode::Image(selector),
+            n_curves: n_curves as u32,
+        })
+    }
+
+    /// A random-mode texture map over the texels of `projector`'s frame.
+    pub fn random(
+        name: &str,
+        projector: Projector,
+        seed: u64,
+        material_key: u64,
+        n_curves: usize,
+    ) -> Self {
+        TextureMap {
+            name: name.to_string(),
+            projector,
+            mode: TextureMode::Random { seed, material_key },
+            n_curves: n_curves as u32,
+        }
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn projector(&self) -> &Projector {
+        &self.projector
+    }
+    pub fn mode(&self) -> &TextureMode {
+        &self.mode
+    }
+    /// Size of the family the indices point into.
+    pub fn n_curves(&self) -> usize {
+        self.n_curves as usize
+    }
+
+    /// The curve index at a hit; `None` off the image where extend is `none`.
+    #[inline]
+    pub fn curve_at(&self, hit: &Hit) -> Option<u32> {
+        Some(self.curve_at_texel(self.projector.nearest(hit)?))
+    }
+
+    /// The curve index of one texel.
+    #[inline]
+    pub fn curve_at_texel(&self, t: Texel) -> u32 {
+        match &self.mode {
+            TextureMode::Image(s) => s.index_at(t.col, t.row),
+            TextureMode::Random { seed, material_key } => {
+                random_curve(*seed, *material_key, t.col as u64, t.row as u64, self.n_curves)
+            }
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! `TexelFrame`: a map image of W × H texels with its flips and per-axis extends, and the rule
+//! that turns continuous grid coordinates into a texel.
+//!
+//! # Grid coordinates and the border rule
+//!
+//! A projector turns a hit into *grid coordinates* (c, r): texel (i, j) of the unflipped,
+//! unbounded grid covers `i ≤ c < i + 1`, `j ≤ r < j + 1`. Intervals are half open, so **a point
+//! exactly on a border between two texels belongs to the texel on its right (larger column) and
+//! below it (larger row)**, and a point on a corner to the texel right-below it; the grid index is
+//! simply `floor(c)`, `floor(r)`. For the drape projector "right" is +x and "below" is −y (for
+//! either origin); for the UV projector right is +u and below is −v.
+//!
+//! Then, per axis, the [`Extend`] rule brings the grid index into the image (or gives up with
+//! `none`), and `flip_x`/`flip_y` mirror the image itself: image column `W − 1 − i` instead of `i`.
+//! Extend and flip commute, so their order does not matter.
+
+use glam::DVec2;
+
+use super::extend::Extend;
+
+/// One texel of an image: column from the left, row from the top.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Texel {
+    pub col: usize,
+    pub row: usize,
+}
+
+/// The size of a map image and its edge and flip rules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TexelFrame {
+    width: usize,
+    height: usize,
+    pub flip_x: bool,
+    pub flip_y: bool,
+    pub extend_x: Extend,
+    pub extend_y: Extend,
+}
+
+impl TexelFrame {
+    /// A `width × height` frame with default rules (no flips, repeat on both axes).
+    /// Both sizes must be at least 1 (checked by the [`crate::io::raster::Raster`] they come from);
+    /// zero is treated as one.
+    pub fn new(width: usize, height: usize) -> Self {
+        TexelFrame {
+            width: width.max(1),
+            height: height.max(1),
+            flip_x: false,
+            flip_y: false,
+            extend_x: Extend::Repeat,
+            extend_y: Extend::Repeat,
+        }
+    }
+
+    /// The same frame with flips.
+    pub fn with_flips(mut self, flip_x: bool, flip_y: bool) -> Self {
+        self.flip_x = flip_x;
+        self.flip_y = flip_y;
+        self
+    }
+
+    /// The same frame with per-axis extend rules.
+    pub fn with_extend(mut self, extend_x: Extend, extend_y: Extend) -> Self {
+        self.extend_x = extend_x;
+        self.extend_y = extend_y;
+        self
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Row-major index of a texel (`row · W + col`).
+    #[inline]
+    pub fn index(&self, t: Texel) -> usize {
+        t.row * self.width + t.col
+    }
+
+    /// The texel that contains grid point `g` (the border rule above), or `None` when `g` is off
+    /// the image on an axis whose extend is `none` (or is not finite).
+    #[inline]
+    pub fn nearest(&self, g: DVec2) -> Option<Texel> {
+        if !g.is_finite() {
+            return None;
+        }
+        self.texel(g.x.floor() as i64, g.y.floor() as i64)
+    }
+
+    /// The image texel read by grid texel (`i`, `j`) after extend and flip.
+    #[inline]
+    pub fn texel(&self, i: i64, j: i64) -> Option<Texel> {
+        let col = self.extend_x.apply(i, self.width)?;
+        let row = self.extend_y.apply(j, self.height)?;
+        Some(self.flip(col, row))
+    }
+
+    #[inline]
+    fn flip(&self, col: usize, row: usize) -> Texel {
+        Texel {
+            col: if self.flip_x { self.width - 1 - col } else { col },
+            row: if self.flip_y { self.height - 1 - row } else { row },
+        }
+    }
+}
