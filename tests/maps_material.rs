@@ -125,7 +125,7 @@ fn at_col(col: usize, m: MaterialId) -> Hit {
 }
 
 fn weights(e: &Evaluation) -> Vec<(MaterialId, f64)> {
-    e.contributions().iter().map(|c| (c.material, c.weight)).collect()
+    e.contributions().iter().map(|c| (c.material, c.weight as f64)).collect()
 }
 
 #[test]
@@ -156,7 +156,8 @@ fn mix_rule_blends_the_bracketing_entries_by_dc_distance() {
         assert_eq!(got.len(), w.len(), "col {col}: {got:?}");
         for ((gm, gw), (wm, ww)) in got.iter().zip(w) {
             assert_eq!(gm, wm, "col {col}");
-            assert!((gw - ww).abs() < 1e-12, "col {col}: weight {gw}, expected {ww}");
+            // Weights are f32: equal to the hand value within f32 rounding.
+            assert!((gw - ww).abs() < 1e-7, "col {col}: weight {gw}, expected {ww}");
         }
     }
 }
@@ -179,7 +180,7 @@ fn mix_rule_outside_the_listed_range_uses_the_single_neighbour() {
     // 50 lies between the range's top (19) and 100: weight of b = (50 − 19)/(100 − 19).
     let w = weights(&set.evaluate(&at_col(1, ids[0])));
     assert_eq!(w[0].0, ids[1]);
-    assert!((w[1].1 - 31.0 / 81.0).abs() < 1e-12, "{w:?}");
+    assert!((w[1].1 - 31.0 / 81.0).abs() < 1e-7, "{w:?}");
     assert_eq!(set.evaluate(&at_col(2, ids[0])).single(), Some((ids[2], 0)));
 }
 

@@ -19,7 +19,7 @@
 //! than [`MAX_CONTRIBUTIONS`] entries for one hit. So evaluation never allocates and never fails.
 
 use super::curve_map::CurveMap;
-use super::evaluation::{Accumulator, Evaluation, MAX_CONTRIBUTIONS};
+use super::evaluation::{Evaluation, MAX_CONTRIBUTIONS};
 use super::lut::{Assignment, Target};
 use super::material_map::MaterialMap;
 use super::mixture_map::MixtureMap;
@@ -86,7 +86,7 @@ impl CurveLevelMap {
         }
     }
     #[inline]
-    fn curve_at(&self, hit: &Hit) -> Option<u32> {
+    pub fn curve_at(&self, hit: &Hit) -> Option<u32> {
         match self {
             CurveLevelMap::Texture(m) => m.curve_at(hit),
             CurveLevelMap::Curve(m) => m.curve_at(hit),
@@ -245,12 +245,14 @@ impl MapSet {
     /// Evaluate the maps at a hit (no allocation; see the module documentation for the rule).
     #[inline]
     pub fn evaluate(&self, hit: &Hit) -> Evaluation {
-        let mut acc = Accumulator::new();
-        self.visit(hit, hit.material, 1.0, &mut acc);
-        acc.finish()
+        let mut e = Evaluation::start();
+        self.visit(hit, hit.material, 1.0, &mut e);
+        e.finish();
+        e
     }
 
-    fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Accumulator) {
+    #[inline]
+    fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
         let slots = self.slots.get(m.index()).copied().unwrap_or_default();
         if let Some(i) = slots.material_level {
             match &self.material_level[i] {
@@ -283,16 +285,16 @@ impl MapSet {
     }
 
     #[inline]
-    fn target(&self, hit: &Hit, m: MaterialId, t: Target, w: f64, acc: &mut Accumulator) {
+    fn target(&self, hit: &Hit, m: MaterialId, t: Target, w: f64, acc: &mut Evaluation) {
         match t {
-            Target::Hole => acc.hole(w),
+            Target::Hole => acc.add_hole(w),
             Target::Material(t) if t == m => self.leaf(hit, m, w, acc),
             Target::Material(t) => self.visit(hit, t, w, acc),
         }
     }
 
     #[inline]
-    fn leaf(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Accumulator) {
+    fn leaf(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
         let curve = self
             .slots
             .get(m.index())
@@ -436,3 +438,9 @@ impl MapSet {
         Ok(info)
     }
 }
+
+// A map set is shared by every render thread.
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<MapSet>();
+};

@@ -85,8 +85,9 @@ impl MixtureMap {
                     let a = raster.value(band, col, row);
                     if a < 0.0 {
                         return Err(Error::invalid(format!(
-                            "mixture map '{name}': abundance {a} in band {} at texel (col {col}, \
+                            "mixture map '{name}': abundance {} in band {} at texel (col {col}, \
                              row {row}) of {}: expected abundances ≥ 0",
+                            a as f32, // as stored (samples are at most 32-bit)
                             band + 1,
                             raster.source().display()
                         )));

@@ -32,7 +32,7 @@ pub use config::{
     RandomConfig, TextureBandConfig, TextureMapConfig, WavelengthSpec,
 };
 pub use curve_map::CurveMap;
-pub use evaluation::{Contribution, Contributions, Evaluation, MAX_CONTRIBUTIONS};
+pub use evaluation::{Contribution, Evaluation, MAX_CONTRIBUTIONS};
 pub use load::load_maps;
 pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 pub use material_map::MaterialMap;

@@ -65,9 +65,11 @@ impl TexelFrame {
         self
     }
 
+    #[inline]
     pub fn width(&self) -> usize {
         self.width
     }
+    #[inline]
     pub fn height(&self) -> usize {
         self.height
     }
@@ -85,7 +87,7 @@ impl TexelFrame {
         if !g.is_finite() {
             return None;
         }
-        self.texel(g.x.floor() as i64, g.y.floor() as i64)
+        self.texel(floor_i64(g.x), floor_i64(g.y))
     }
 
     /// The image texel read by grid texel (`i`, `j`) after extend and flip.
@@ -102,5 +104,36 @@ impl TexelFrame {
             col: if self.flip_x { self.width - 1 - col } else { col },
             row: if self.flip_y { self.height - 1 - row } else { row },
         }
+    }
+}
+
+/// ⌊x⌋ as an integer (saturating far beyond ±2⁶³).
+///
+/// Hand-written because `f64::floor` is a call into libm on the x86-64 baseline target (which
+/// has no SSE4.1 `roundsd`), and that call was a fifth of the cost of a whole map evaluation.
+/// Truncation toward zero, then one step down for negative non-integers, is exact for every
+/// finite `x` with |x| < 2⁶³.
+#[inline]
+pub(crate) fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t.saturating_sub(1) } else { t }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_i64;
+
+    #[test]
+    fn floor_i64_matches_f64_floor() {
+        let xs = [
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.999999999999, -2.000000001, 1e15 + 0.5,
+            -1e15 - 0.5, 4503599627370495.5, -4503599627370495.5, 9.0e18, -9.0e18,
+            f64::MIN_POSITIVE, -f64::MIN_POSITIVE,
+        ];
+        for x in xs {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+        assert_eq!(floor_i64(1e300), i64::MAX);
+        assert_eq!(floor_i64(-1e300), i64::MIN);
     }
 }

@@ -16,8 +16,16 @@ pub struct Hit {
     pub triangle: u32,
     /// Barycentric weights of the triangle's vertices 0, 1, 2 at the hit (they sum to 1).
     pub barycentric: DVec3,
-    /// The triangle's per-vertex texture coordinates (OBJ `vt`), if the geometry has any.
-    pub uvs: Option<[DVec2; 3]>,
+    /// The triangle's per-vertex texture coordinates (OBJ `vt`); all zero when `has_uvs` is
+    /// false.
+    ///
+    /// Not an `Option`: with `None`, the bytes of the payload are left uninitialised, the
+    /// optimiser may evaluate the UV interpolation speculatively on them, and when they happen to
+    /// hold subnormal floats every hit pays microcode assists — measured at 4× the cost of a
+    /// whole drape → material → texture evaluation. Zeros are always cheap.
+    pub uvs: [DVec2; 3],
+    /// Whether the geometry carries texture coordinates.
+    pub has_uvs: bool,
     /// Index of the hit object (instance) in the scene.
     pub object: u32,
     /// The surface's own material, before any map changes it.
@@ -31,17 +39,28 @@ impl Hit {
             point,
             triangle: 0,
             barycentric: DVec3::new(1.0, 0.0, 0.0),
-            uvs: None,
+            uvs: [DVec2::ZERO; 3],
+            has_uvs: false,
             object: 0,
             material,
         }
+    }
+
+    /// The same hit on a triangle with vertex texture coordinates `uvs`.
+    pub fn with_uvs(mut self, uvs: [DVec2; 3]) -> Self {
+        self.uvs = uvs;
+        self.has_uvs = true;
+        self
     }
 
     /// The texture coordinate at the hit: the barycentric interpolation
     /// (u, v) = Σᵢ bᵢ·(uᵢ, vᵢ) of the vertex UVs (SPEC §4, UV projector). `None` without UVs.
     #[inline]
     pub fn uv(&self) -> Option<DVec2> {
-        let [a, b, c] = self.uvs?;
+        if !self.has_uvs {
+            return None;
+        }
+        let [a, b, c] = self.uvs;
         let w = self.barycentric;
         Some(a * w.x + b * w.y + c * w.z)
     }

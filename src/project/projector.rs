@@ -17,6 +17,7 @@ pub enum Projector {
 
 impl Projector {
     /// The image frame (size, flips, extends).
+    #[inline]
     pub fn frame(&self) -> &TexelFrame {
         match self {
             Projector::Drape(d) => d.frame(),

@@ -4,7 +4,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use super::extend::Extend;
-use super::frame::{Texel, TexelFrame};
+use super::frame::{Texel, TexelFrame, floor_i64};
 
 /// How a continuous map is read at a hit.
 ///
@@ -49,9 +49,8 @@ impl TexelFrame {
     pub fn bilinear(&self, g: DVec2) -> Option<Bilinear> {
         self.nearest(g)?; // off the image with `none`, or not finite
         let p = g - DVec2::splat(0.5);
-        let base = p.floor();
-        let (s, t) = (p.x - base.x, p.y - base.y);
-        let (i, j) = (base.x as i64, base.y as i64);
+        let (i, j) = (floor_i64(p.x), floor_i64(p.y));
+        let (s, t) = (p.x - i as f64, p.y - j as f64);
         let col = |k: i64| axis(self.extend_x, k, self.width());
         let row = |k: i64| axis(self.extend_y, k, self.height());
         let (c0, c1, r0, r1) = (col(i), col(i + 1), row(j), row(j + 1));

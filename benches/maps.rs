@@ -1,0 +1,114 @@
+//! Map evaluation speed: 10 million hits through drape projector → material map (the real
+//! Landsat classification) → texture map (the grass photo over a measured marsh family, or the
+//! random mode), on one core.
+//!
+//! `cargo bench --bench maps`; criterion reports the time of 10 M hits and the throughput
+//! (hits/s); ns per hit = time / 10⁷.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::{DVec2, DVec3};
+use mottle::io::curves::{ReadOptions, read_curves};
+use mottle::io::raster::{BandSelection, read_raster};
+use mottle::maps::*;
+use mottle::project::{DrapeProjector, Hit, Origin, Projector, TexelFrame};
+use mottle::select::{TextureBand, TextureSelector};
+
+const HITS: u64 = 10_000_000;
+const X0: f64 = 500_000.0;
+const Y0: f64 = 4_200_000.0;
+
+fn data(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data").join(rel)
+}
+
+/// The chain: "island" → material map (30 m classification) → vegetation carries an image
+/// texture map (grass photo, 0.5 m texels), bare soil a random-mode texture map.
+fn chain() -> (MapSet, MaterialId) {
+    let family = Arc::new(
+        read_curves(data("spectra/usgs_splib07/vegetation_marsh_canopy.csv"), &ReadOptions::default())
+            .unwrap()
+            .family,
+    );
+    let mut reg = MaterialRegistry::new();
+    let island = reg.add("island", 1).unwrap();
+    let water = reg.add("water", 1).unwrap();
+    let veg = reg.add_family("vegetation", family.clone()).unwrap();
+    let bare = reg.add("bare", 17).unwrap();
+    let cloud = reg.add("cloud", 1).unwrap();
+
+    let classes = read_raster(data("maps/bahamas_classes.png"), BandSelection::Single).unwrap();
+    let lut = DcLut::new(
+        [(0, water), (85, veg), (170, bare), (255, cloud)]
+            .into_iter()
+            .map(|(dc, m)| LutEntry::exact(dc, Target::Material(m)))
+            .collect(),
+        UnlistedRule::Nearest,
+        8,
+    )
+    .unwrap();
+    let frame = TexelFrame::new(classes.width(), classes.height());
+    let p = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(30.0), Origin::UpperLeft, frame).unwrap();
+    let mmap = MaterialMap::new("landcover", &classes, Projector::Drape(p), &lut).unwrap();
+
+    let grass = read_raster(data("textures/grass.png"), BandSelection::Single).unwrap();
+    let selector =
+        TextureSelector::new(&family, &[TextureBand { raster: grass, bandpass: (0.4, 0.7) }]).unwrap();
+    let tp = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(0.5), Origin::UpperLeft, TexelFrame::new(512, 512)).unwrap();
+    let tmap = TextureMap::from_selector("grass", Projector::Drape(tp), selector, family.n_curves()).unwrap();
+    let rp = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(1.0), Origin::UpperLeft, TexelFrame::new(1024, 1024)).unwrap();
+    let rmap = TextureMap::random("soil", Projector::Drape(rp), 9, material_key("bare"), 17);
+
+    let mut b = MapSetBuilder::new(&reg);
+    b.add_material_level(MaterialLevelMap::Material(mmap), &[island]).unwrap();
+    b.add_curve_level(CurveLevelMap::Texture(tmap), veg).unwrap();
+    b.add_curve_level(CurveLevelMap::Texture(rmap), bare).unwrap();
+    (b.build().unwrap(), island)
+}
+
+/// Sum of (material + curve) over the hits, so nothing is optimised away.
+fn run(set: &MapSet, island: MaterialId, point: impl Fn(u64) -> DVec3) -> u64 {
+    let mut acc = 0u64;
+    for i in 0..HITS {
+        let e = set.evaluate(&Hit::at_point(point(i), island));
+        for c in e.contributions() {
+            acc = acc.wrapping_add(c.material.0 as u64 + c.curve as u64);
+        }
+    }
+    acc
+}
+
+fn bench(c: &mut Criterion) {
+    let (set, island) = chain();
+    let mut g = c.benchmark_group("maps");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(HITS));
+    // A camera-like raster scan: 4000 hits per line, 1.3 m apart, over 2500 lines (beyond the
+    // 7.68 km image, so tiling is exercised too).
+    g.bench_function("drape+material+texture, 10M hits, scan", |b| {
+        b.iter(|| {
+            run(&set, island, |i| {
+                DVec3::new(X0 + (i % 4000) as f64 * 1.3, Y0 - (i / 4000) as f64 * 1.3, 0.0)
+            })
+        })
+    });
+    // Incoherent hits: points scattered by a hash over a 20 km square.
+    g.bench_function("drape+material+texture, 10M hits, scattered", |b| {
+        b.iter(|| {
+            run(&set, island, |i| {
+                let h = splitmix64(i);
+                let x = (h & 0xFFFF_FFFF) as f64 / 4294967296.0 * 20_000.0;
+                let y = (h >> 32) as f64 / 4294967296.0 * 20_000.0;
+                DVec3::new(X0 - 5000.0 + x, Y0 + 5000.0 - y, 0.0)
+            })
+        })
+    });
+    g.finish();
+    black_box(&set);
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
