@@ -22,16 +22,21 @@ const X0: f64 = 500_000.0;
 const Y0: f64 = 4_200_000.0;
 
 fn data(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data").join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(rel)
 }
 
 /// The chain: "island" → material map (30 m classification) → vegetation carries an image
 /// texture map (grass photo, 0.5 m texels), bare soil a random-mode texture map.
 fn chain() -> (MapSet, MaterialId) {
     let family = Arc::new(
-        read_curves(data("spectra/usgs_splib07/vegetation_marsh_canopy.csv"), &ReadOptions::default())
-            .unwrap()
-            .family,
+        read_curves(
+            data("spectra/usgs_splib07/vegetation_marsh_canopy.csv"),
+            &ReadOptions::default(),
+        )
+        .unwrap()
+        .family,
     );
     let mut reg = MaterialRegistry::new();
     let island = reg.add("island", 1).unwrap();
@@ -51,21 +56,50 @@ fn chain() -> (MapSet, MaterialId) {
     )
     .unwrap();
     let frame = TexelFrame::new(classes.width(), classes.height());
-    let p = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(30.0), Origin::UpperLeft, frame).unwrap();
+    let p = DrapeProjector::new(
+        DVec2::new(X0, Y0),
+        DVec2::splat(30.0),
+        Origin::UpperLeft,
+        frame,
+    )
+    .unwrap();
     let mmap = MaterialMap::new("landcover", &classes, Projector::Drape(p), &lut).unwrap();
 
     let grass = read_raster(data("textures/grass.png"), BandSelection::Single).unwrap();
-    let selector =
-        TextureSelector::new(&family, &[TextureBand { raster: grass, bandpass: (0.4, 0.7) }]).unwrap();
-    let tp = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(0.5), Origin::UpperLeft, TexelFrame::new(512, 512)).unwrap();
-    let tmap = TextureMap::from_selector("grass", Projector::Drape(tp), selector, family.n_curves()).unwrap();
-    let rp = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(1.0), Origin::UpperLeft, TexelFrame::new(1024, 1024)).unwrap();
+    let selector = TextureSelector::new(
+        &family,
+        &[TextureBand {
+            raster: grass,
+            bandpass: (0.4, 0.7),
+        }],
+    )
+    .unwrap();
+    let tp = DrapeProjector::new(
+        DVec2::new(X0, Y0),
+        DVec2::splat(0.5),
+        Origin::UpperLeft,
+        TexelFrame::new(512, 512),
+    )
+    .unwrap();
+    let tmap =
+        TextureMap::from_selector("grass", Projector::Drape(tp), selector, family.n_curves())
+            .unwrap();
+    let rp = DrapeProjector::new(
+        DVec2::new(X0, Y0),
+        DVec2::splat(1.0),
+        Origin::UpperLeft,
+        TexelFrame::new(1024, 1024),
+    )
+    .unwrap();
     let rmap = TextureMap::random("soil", Projector::Drape(rp), 9, material_key("bare"), 17);
 
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(mmap), &[island]).unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(tmap), veg).unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(rmap), bare).unwrap();
+    b.add_material_level(MaterialLevelMap::Material(mmap), &[island])
+        .unwrap();
+    b.add_curve_level(CurveLevelMap::Texture(tmap), veg)
+        .unwrap();
+    b.add_curve_level(CurveLevelMap::Texture(rmap), bare)
+        .unwrap();
     (b.build().unwrap(), island)
 }
 
@@ -91,7 +125,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("drape+material+texture, 10M hits, scan", |b| {
         b.iter(|| {
             run(&set, island, |i| {
-                DVec3::new(X0 + (i % 4000) as f64 * 1.3, Y0 - (i / 4000) as f64 * 1.3, 0.0)
+                DVec3::new(
+                    X0 + (i % 4000) as f64 * 1.3,
+                    Y0 - (i / 4000) as f64 * 1.3,
+                    0.0,
+                )
             })
         })
     });

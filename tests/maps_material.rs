@@ -16,12 +16,18 @@ use mottle::select::{TextureBand, TextureSelector};
 fn classification_png_is_the_thresholded_landsat_image() {
     let gray = read_single(LANDSAT_GRAY);
     let classes = read_single(CLASSES_PNG);
-    assert_eq!((classes.width(), classes.height()), (gray.width(), gray.height()));
+    assert_eq!(
+        (classes.width(), classes.height()),
+        (gray.width(), gray.height())
+    );
     let (Samples::U8(g), Samples::U8(c)) = (gray.samples(), classes.samples()) else {
         panic!("both images are 8-bit")
     };
     let expect: Vec<u8> = g.iter().map(|&v| classify(v)).collect();
-    assert!(expect == *c, "data/maps/bahamas_classes.png differs from the thresholded source");
+    assert!(
+        expect == *c,
+        "data/maps/bahamas_classes.png differs from the thresholded source"
+    );
     // Every class is present in the real image.
     for (name, dc, _) in CLASSES {
         assert!(c.contains(&dc), "class {name} (DC {dc}) missing");
@@ -33,7 +39,9 @@ fn classification_png_is_the_thresholded_landsat_image() {
 #[ignore]
 fn regenerate_classification_png() {
     let gray = read_single(LANDSAT_GRAY);
-    let Samples::U8(g) = gray.samples() else { panic!() };
+    let Samples::U8(g) = gray.samples() else {
+        panic!()
+    };
     let c: Vec<u8> = g.iter().map(|&v| classify(v)).collect();
     write_gray_png(&data(CLASSES_PNG), gray.width(), gray.height(), &c);
 }
@@ -66,11 +74,17 @@ fn draped_classification_reproduces_its_labels_on_a_pixel_grid_including_tiled_c
     )
     .unwrap();
     let frame = TexelFrame::new(w, h);
-    let drape = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::splat(GSD), Origin::UpperLeft, frame)
-        .unwrap();
+    let drape = DrapeProjector::new(
+        DVec2::new(X0, Y0),
+        DVec2::splat(GSD),
+        Origin::UpperLeft,
+        frame,
+    )
+    .unwrap();
     let map = MaterialMap::new("landcover", &classes, Projector::Drape(drape), &lut).unwrap();
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(map), &[ids[0]]).unwrap();
+    b.add_material_level(MaterialLevelMap::Material(map), &[ids[0]])
+        .unwrap();
     let set = b.build().unwrap();
     let label = |dc: f64| ids[1 + CLASSES.iter().position(|c| c.1 as f64 == dc).unwrap()];
 
@@ -79,7 +93,10 @@ fn draped_classification_reproduces_its_labels_on_a_pixel_grid_including_tiled_c
     let mut checked = 0;
     for gr in -(h as i64)..2 * h as i64 {
         for gc in -(w as i64)..2 * w as i64 {
-            let (c, r) = (gc.rem_euclid(w as i64) as usize, gr.rem_euclid(h as i64) as usize);
+            let (c, r) = (
+                gc.rem_euclid(w as i64) as usize,
+                gr.rem_euclid(h as i64) as usize,
+            );
             let want = label(classes.value(0, c, r));
             for offset in [0.5, 0.0] {
                 let p = DVec3::new(
@@ -88,7 +105,11 @@ fn draped_classification_reproduces_its_labels_on_a_pixel_grid_including_tiled_c
                     12.5,
                 );
                 let got = set.evaluate(&Hit::at_point(p, ids[0])).single();
-                assert_eq!(got, Some((want, 0)), "grid texel ({gc}, {gr}), offset {offset}");
+                assert_eq!(
+                    got,
+                    Some((want, 0)),
+                    "grid texel ({gc}, {gr}), offset {offset}"
+                );
                 checked += 1;
             }
         }
@@ -110,12 +131,18 @@ fn lut_strip(rule: UnlistedRule) -> (MapSet, Vec<MaterialId>) {
     (set, ids)
 }
 
-fn one_map_set(reg: &MaterialRegistry, on: MaterialId, raster: &mottle::io::raster::Raster, lut: &DcLut) -> MapSet {
+fn one_map_set(
+    reg: &MaterialRegistry,
+    on: MaterialId,
+    raster: &mottle::io::raster::Raster,
+    lut: &DcLut,
+) -> MapSet {
     let frame = TexelFrame::new(raster.width(), raster.height());
     let p = DrapeProjector::new(DVec2::ZERO, DVec2::ONE, Origin::UpperLeft, frame).unwrap();
     let map = MaterialMap::new("strip", raster, Projector::Drape(p), lut).unwrap();
     let mut b = MapSetBuilder::new(reg);
-    b.add_material_level(MaterialLevelMap::Material(map), &[on]).unwrap();
+    b.add_material_level(MaterialLevelMap::Material(map), &[on])
+        .unwrap();
     b.build().unwrap()
 }
 
@@ -125,7 +152,10 @@ fn at_col(col: usize, m: MaterialId) -> Hit {
 }
 
 fn weights(e: &Evaluation) -> Vec<(MaterialId, f64)> {
-    e.contributions().iter().map(|c| (c.material, c.weight as f64)).collect()
+    e.contributions()
+        .iter()
+        .map(|c| (c.material, c.weight as f64))
+        .collect()
 }
 
 #[test]
@@ -135,7 +165,11 @@ fn nearest_rule_takes_the_nearest_listed_dc_and_ties_go_low() {
     // DCs 10, 13 (→10), 15 (half-way: →10), 20, 26 (→30), 30.
     let want = [a, a, a, b, c, c];
     for (col, m) in want.into_iter().enumerate() {
-        assert_eq!(set.evaluate(&at_col(col, ids[0])).single(), Some((m, 0)), "col {col}");
+        assert_eq!(
+            set.evaluate(&at_col(col, ids[0])).single(),
+            Some((m, 0)),
+            "col {col}"
+        );
     }
 }
 
@@ -157,7 +191,10 @@ fn mix_rule_blends_the_bracketing_entries_by_dc_distance() {
         for ((gm, gw), (wm, ww)) in got.iter().zip(w) {
             assert_eq!(gm, wm, "col {col}");
             // Weights are f32: equal to the hand value within f32 rounding.
-            assert!((gw - ww).abs() < 1e-7, "col {col}: weight {gw}, expected {ww}");
+            assert!(
+                (gw - ww).abs() < 1e-7,
+                "col {col}: weight {gw}, expected {ww}"
+            );
         }
     }
 }
@@ -195,8 +232,18 @@ fn keep_rule_and_dc_ranges() {
     )
     .unwrap();
     let set = one_map_set(&reg, ids[0], &raster, &lut);
-    let got: Vec<_> = (0..4).map(|c| set.evaluate(&at_col(c, ids[0])).single()).collect();
-    assert_eq!(got, [Some((ids[1], 0)), Some((ids[1], 0)), Some((ids[1], 0)), Some((ids[0], 0))]);
+    let got: Vec<_> = (0..4)
+        .map(|c| set.evaluate(&at_col(c, ids[0])).single())
+        .collect();
+    assert_eq!(
+        got,
+        [
+            Some((ids[1], 0)),
+            Some((ids[1], 0)),
+            Some((ids[1], 0)),
+            Some((ids[0], 0))
+        ]
+    );
 }
 
 #[test]
@@ -205,7 +252,10 @@ fn null_material_cuts_a_hole_and_partial_holes_follow_the_majority() {
     // DC 0 → a, DC 10 → null; under `mix`, 3 is 30 % hole (kept, renormalised), 6 is 60 % (hole).
     let raster = gray8(4, 1, vec![10, 0, 3, 6]);
     let lut = DcLut::new(
-        vec![LutEntry::exact(0, Target::Material(ids[1])), LutEntry::exact(10, Target::Hole)],
+        vec![
+            LutEntry::exact(0, Target::Material(ids[1])),
+            LutEntry::exact(10, Target::Hole),
+        ],
         UnlistedRule::Mix,
         8,
     )
@@ -222,13 +272,21 @@ fn null_material_cuts_a_hole_and_partial_holes_follow_the_majority() {
 fn off_the_image_with_extend_none_keeps_the_surface_material() {
     let (reg, ids) = registry(&["surface", "a"]);
     let raster = gray8(2, 1, vec![1, 1]);
-    let lut = DcLut::new(vec![LutEntry::exact(1, Target::Material(ids[1]))], UnlistedRule::Error, 8)
-        .unwrap();
-    let frame = TexelFrame::new(2, 1).with_extend(mottle::project::Extend::None, mottle::project::Extend::Repeat);
+    let lut = DcLut::new(
+        vec![LutEntry::exact(1, Target::Material(ids[1]))],
+        UnlistedRule::Error,
+        8,
+    )
+    .unwrap();
+    let frame = TexelFrame::new(2, 1).with_extend(
+        mottle::project::Extend::None,
+        mottle::project::Extend::Repeat,
+    );
     let p = DrapeProjector::new(DVec2::ZERO, DVec2::ONE, Origin::UpperLeft, frame).unwrap();
     let map = MaterialMap::new("strip", &raster, Projector::Drape(p), &lut).unwrap();
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(map), &[ids[0]]).unwrap();
+    b.add_material_level(MaterialLevelMap::Material(map), &[ids[0]])
+        .unwrap();
     let set = b.build().unwrap();
     assert_eq!(set.evaluate(&at_col(1, ids[0])).single(), Some((ids[1], 0)));
     assert_eq!(set.evaluate(&at_col(2, ids[0])).single(), Some((ids[0], 0)));
@@ -251,29 +309,62 @@ fn chained_material_map_then_texture_map_yields_the_texture_curve_indices() {
     let dcs: Vec<u8> = (0..64).map(|i| if i % 8 < 4 { 1 } else { 2 }).collect();
     let classes = gray8(8, 8, dcs);
     let lut = DcLut::new(
-        vec![LutEntry::exact(1, Target::Material(grass)), LutEntry::exact(2, Target::Material(soil))],
+        vec![
+            LutEntry::exact(1, Target::Material(grass)),
+            LutEntry::exact(2, Target::Material(soil)),
+        ],
         UnlistedRule::Error,
         8,
     )
     .unwrap();
-    let mp = DrapeProjector::new(DVec2::new(0.0, 32.0), DVec2::splat(4.0), Origin::UpperLeft, TexelFrame::new(8, 8)).unwrap();
+    let mp = DrapeProjector::new(
+        DVec2::new(0.0, 32.0),
+        DVec2::splat(4.0),
+        Origin::UpperLeft,
+        TexelFrame::new(8, 8),
+    )
+    .unwrap();
     let mmap = MaterialMap::new("classes", &classes, Projector::Drape(mp), &lut).unwrap();
 
     // Texture map: the 512 × 512 grass photo at 1/16 m per texel, 0.4–0.7 µm.
     let texture = read_single("textures/grass.png");
-    let band = TextureBand { raster: texture.clone(), bandpass: (0.4, 0.7) };
+    let band = TextureBand {
+        raster: texture.clone(),
+        bandpass: (0.4, 0.7),
+    };
     let selector = TextureSelector::new(&grass_family, std::slice::from_ref(&band)).unwrap();
     let reference = TextureSelector::new(&grass_family, &[band]).unwrap();
-    let tp = DrapeProjector::new(DVec2::new(0.0, 32.0), DVec2::splat(0.0625), Origin::UpperLeft, TexelFrame::new(512, 512)).unwrap();
-    let tmap = TextureMap::from_selector("grass texture", Projector::Drape(tp), selector, grass_family.n_curves()).unwrap();
-    let rp = DrapeProjector::new(DVec2::new(0.0, 32.0), DVec2::splat(0.5), Origin::UpperLeft, TexelFrame::new(64, 64)).unwrap();
+    let tp = DrapeProjector::new(
+        DVec2::new(0.0, 32.0),
+        DVec2::splat(0.0625),
+        Origin::UpperLeft,
+        TexelFrame::new(512, 512),
+    )
+    .unwrap();
+    let tmap = TextureMap::from_selector(
+        "grass texture",
+        Projector::Drape(tp),
+        selector,
+        grass_family.n_curves(),
+    )
+    .unwrap();
+    let rp = DrapeProjector::new(
+        DVec2::new(0.0, 32.0),
+        DVec2::splat(0.5),
+        Origin::UpperLeft,
+        TexelFrame::new(64, 64),
+    )
+    .unwrap();
     let key = material_key("soil");
     let rmap = TextureMap::random("soil random", Projector::Drape(rp), 42, key, 17);
 
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(mmap), &[terrain]).unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(tmap), grass).unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(rmap), soil).unwrap();
+    b.add_material_level(MaterialLevelMap::Material(mmap), &[terrain])
+        .unwrap();
+    b.add_curve_level(CurveLevelMap::Texture(tmap), grass)
+        .unwrap();
+    b.add_curve_level(CurveLevelMap::Texture(rmap), soil)
+        .unwrap();
     let set = b.build().unwrap();
 
     let mut distinct = std::collections::BTreeSet::new();
@@ -282,15 +373,29 @@ fn chained_material_map_then_texture_map_yields_the_texture_curve_indices() {
     for row in 0..512 {
         for col in 0..256 {
             // The centre of texture texel (col, row), then a point of the soil's random grid.
-            let p = DVec3::new((col as f64 + 0.5) * 0.0625, 32.0 - (row as f64 + 0.5) * 0.0625, 0.0);
+            let p = DVec3::new(
+                (col as f64 + 0.5) * 0.0625,
+                32.0 - (row as f64 + 0.5) * 0.0625,
+                0.0,
+            );
             let got = set.evaluate(&Hit::at_point(p, terrain)).single().unwrap();
-            assert_eq!(got, (grass, reference.index_at(col, row)), "texel ({col}, {row})");
+            assert_eq!(
+                got,
+                (grass, reference.index_at(col, row)),
+                "texel ({col}, {row})"
+            );
             distinct.insert(got.1);
             let q = p + DVec3::new(16.0, 0.0, 0.0);
-            let (rc, rr) = ((q.x / 0.5).floor() as u64, ((32.0 - q.y) / 0.5).floor() as u64);
+            let (rc, rr) = (
+                (q.x / 0.5).floor() as u64,
+                ((32.0 - q.y) / 0.5).floor() as u64,
+            );
             let got = set.evaluate(&Hit::at_point(q, terrain)).single().unwrap();
             assert_eq!(got, (soil, random_curve(42, key, rc, rr, 17)));
         }
     }
-    assert!(distinct.len() > 5, "the texture should drive several curves: {distinct:?}");
+    assert!(
+        distinct.len() > 5,
+        "the texture should drive several curves: {distinct:?}"
+    );
 }

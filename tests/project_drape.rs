@@ -2,8 +2,15 @@
 //! combination; the border rule; repeat's period; mirror's continuity; bad parameters.
 
 use glam::{DVec2, DVec3};
-use mottle::project::{DrapeConfig, DrapeProjector, Extend, Origin, ProjectorConfig, Texel, TexelFrame};
+use mottle::project::{
+    DrapeConfig, DrapeProjector, Extend, Origin, ProjectorConfig, Texel, TexelFrame,
+};
 use proptest::prelude::*;
+
+/// A world (or UV) point and the grid texel it must land on.
+type Case = ((f64, f64), (i64, i64));
+/// A grid index and the image index under repeat, mirror, clamp and none.
+type AxisRow = (i64, [Option<usize>; 4]);
 
 /// A 4 × 3 image of 30 m × 10 m texels with its origin corner at UTM-like (500 000, 4 200 000).
 const W: usize = 4;
@@ -16,7 +23,7 @@ const GY: f64 = 10.0;
 /// (x, y) → grid texel (i, j) of the *unflipped, unbounded* grid, worked by hand from
 /// col = (x − x₀)/gsd_x and row = (y₀ − y)/gsd_y (upper-left) or row = H − (y − y₀)/gsd_y
 /// (lower-left). Points exactly on a border go right (+x) and below (−y).
-const UPPER_LEFT: &[((f64, f64), (i64, i64))] = &[
+const UPPER_LEFT: &[Case] = &[
     ((500_000.0, 4_200_000.0), (0, 0)),   // the insert corner itself
     ((500_029.9, 4_199_990.1), (0, 0)),   // col 0.997, row 0.99
     ((500_030.0, 4_199_990.0), (1, 1)),   // exactly on a texel corner → right-below
@@ -29,19 +36,19 @@ const UPPER_LEFT: &[((f64, f64), (i64, i64))] = &[
     ((500_250.0, 4_199_905.0), (8, 9)),   // col 8.33, row 9.5
 ];
 
-const LOWER_LEFT: &[((f64, f64), (i64, i64))] = &[
-    ((500_000.0, 4_200_000.5), (0, 2)),   // row 3 − 0.05
-    ((500_000.0, 4_200_000.0), (0, 3)),   // on the bottom edge: the texel below (next tile)
-    ((500_030.0, 4_200_010.0), (1, 2)),   // a corner → right-below
-    ((500_045.0, 4_200_030.0), (1, 0)),   // on the top edge: the texel below is row 0
-    ((500_045.0, 4_200_030.5), (1, -1)),  // just above the top edge
-    ((499_999.0, 4_199_995.0), (-1, 3)),  // row 3 + 0.5
-    ((500_120.0, 4_199_970.0), (4, 6)),   // one tile below-right of the insert point
+const LOWER_LEFT: &[Case] = &[
+    ((500_000.0, 4_200_000.5), (0, 2)),  // row 3 − 0.05
+    ((500_000.0, 4_200_000.0), (0, 3)),  // on the bottom edge: the texel below (next tile)
+    ((500_030.0, 4_200_010.0), (1, 2)),  // a corner → right-below
+    ((500_045.0, 4_200_030.0), (1, 0)),  // on the top edge: the texel below is row 0
+    ((500_045.0, 4_200_030.5), (1, -1)), // just above the top edge
+    ((499_999.0, 4_199_995.0), (-1, 3)), // row 3 + 0.5
+    ((500_120.0, 4_199_970.0), (4, 6)),  // one tile below-right of the insert point
 ];
 
 /// Grid index → image index on a 4-texel axis, by hand from the definitions in `Extend`.
 fn axis4(e: Extend, i: i64) -> Option<usize> {
-    let table: &[(i64, [Option<usize>; 4])] = &[
+    let table: &[AxisRow] = &[
         //        repeat    mirror    clamp     none
         (-4, [Some(0), Some(3), Some(0), None]),
         (-1, [Some(3), Some(0), Some(0), None]),
@@ -56,7 +63,7 @@ fn axis4(e: Extend, i: i64) -> Option<usize> {
 
 /// The same for a 3-texel axis.
 fn axis3(e: Extend, j: i64) -> Option<usize> {
-    let table: &[(i64, [Option<usize>; 4])] = &[
+    let table: &[AxisRow] = &[
         (-3, [Some(0), Some(2), Some(0), None]),
         (-1, [Some(2), Some(0), Some(0), None]),
         (0, [Some(0), Some(0), Some(0), Some(0)]),
@@ -69,9 +76,13 @@ fn axis3(e: Extend, j: i64) -> Option<usize> {
     lookup(table, e, j)
 }
 
-fn lookup(table: &[(i64, [Option<usize>; 4])], e: Extend, k: i64) -> Option<usize> {
+fn lookup(table: &[AxisRow], e: Extend, k: i64) -> Option<usize> {
     let col = EXTENDS.iter().position(|&x| x == e).unwrap();
-    table.iter().find(|r| r.0 == k).unwrap_or_else(|| panic!("no hand value for {k}")).1[col]
+    table
+        .iter()
+        .find(|r| r.0 == k)
+        .unwrap_or_else(|| panic!("no hand value for {k}"))
+        .1[col]
 }
 
 const EXTENDS: [Extend; 4] = [Extend::Repeat, Extend::Mirror, Extend::Clamp, Extend::None];
@@ -79,7 +90,10 @@ const EXTENDS: [Extend; 4] = [Extend::Repeat, Extend::Mirror, Extend::Clamp, Ext
 #[test]
 fn known_points_land_on_known_texels_for_every_origin_flip_and_extend() {
     let mut cases = 0;
-    for (origin, table) in [(Origin::UpperLeft, UPPER_LEFT), (Origin::LowerLeft, LOWER_LEFT)] {
+    for (origin, table) in [
+        (Origin::UpperLeft, UPPER_LEFT),
+        (Origin::LowerLeft, LOWER_LEFT),
+    ] {
         for flip_x in [false, true] {
             for flip_y in [false, true] {
                 for ex in EXTENDS {
@@ -135,15 +149,27 @@ fn config_builds_the_same_projector_and_axis_overrides_apply() {
     let config: ProjectorConfig = toml::from_str(toml).unwrap();
     let p = config.build(W, H).unwrap();
     let f = p.frame();
-    assert_eq!((f.extend_x, f.extend_y, f.flip_x, f.flip_y), (Extend::Mirror, Extend::None, false, true));
-    let mottle::project::Projector::Drape(d) = p else { panic!("a drape") };
-    assert_eq!((d.insert(), d.gsd(), d.origin()), (DVec2::new(X0, Y0), DVec2::new(GX, GY), Origin::LowerLeft));
+    assert_eq!(
+        (f.extend_x, f.extend_y, f.flip_x, f.flip_y),
+        (Extend::Mirror, Extend::None, false, true)
+    );
+    let mottle::project::Projector::Drape(d) = p else {
+        panic!("a drape")
+    };
+    assert_eq!(
+        (d.insert(), d.gsd(), d.origin()),
+        (DVec2::new(X0, Y0), DVec2::new(GX, GY), Origin::LowerLeft)
+    );
 }
 
 #[test]
 fn bad_drape_parameters_are_refused_with_the_value() {
     let build = |toml: &str| {
-        toml::from_str::<ProjectorConfig>(toml).unwrap().build(4, 4).unwrap_err().to_string()
+        toml::from_str::<ProjectorConfig>(toml)
+            .unwrap()
+            .build(4, 4)
+            .unwrap_err()
+            .to_string()
     };
     for (gsd, shown) in [("0.0", "gsd_x = 0"), ("-2.5", "gsd_x = -2.5")] {
         let e = build(&format!("type = \"drape\"\ninsert = [0, 0]\ngsd = {gsd}"));
@@ -159,13 +185,16 @@ fn bad_drape_parameters_are_refused_with_the_value() {
     assert!(e.contains("no texel size"), "{e}");
     let e = build("type = \"drape\"\ninsert = [0, 0]\ngsd = 1.0\ngsd_x = 2.0");
     assert!(e.contains("either gsd alone"), "{e}");
-    let e = toml::from_str::<ProjectorConfig>("type = \"drape\"\ninsert = [0, 0]\ngsd = 1\nextend = \"wrap\"")
-        .unwrap_err()
-        .to_string();
+    let e = toml::from_str::<ProjectorConfig>(
+        "type = \"drape\"\ninsert = [0, 0]\ngsd = 1\nextend = \"wrap\"",
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("wrap") && e.contains("repeat"), "{e}");
-    let e = toml::from_str::<ProjectorConfig>("type = \"drape\"\ninsert = [0, 0]\ngsd = 1\ngds_x = 2")
-        .unwrap_err()
-        .to_string();
+    let e =
+        toml::from_str::<ProjectorConfig>("type = \"drape\"\ninsert = [0, 0]\ngsd = 1\ngds_x = 2")
+            .unwrap_err()
+            .to_string();
     assert!(e.contains("gds_x"), "{e}");
 }
 
@@ -174,7 +203,13 @@ fn mirror_is_continuous_across_every_edge() {
     // Walking across the image edge in small steps, the texel index changes by at most one and
     // the texels just either side of an edge are the same edge texel.
     let frame = TexelFrame::new(W, H).with_extend(Extend::Mirror, Extend::Mirror);
-    let d = DrapeProjector::new(DVec2::new(X0, Y0), DVec2::new(GX, GY), Origin::UpperLeft, frame).unwrap();
+    let d = DrapeProjector::new(
+        DVec2::new(X0, Y0),
+        DVec2::new(GX, GY),
+        Origin::UpperLeft,
+        frame,
+    )
+    .unwrap();
     let eps = 1e-6;
     for k in -3..=3i64 {
         let edge = X0 + k as f64 * W as f64 * GX;
@@ -199,11 +234,22 @@ fn mirror_is_continuous_across_every_edge() {
 #[test]
 fn decimal_gsd_borders_follow_the_rounded_quotient() {
     // 0.1 is not exact in f64: the border at 3 × 0.1 is where (x − x₀)/0.1 reaches 3.
-    let d = DrapeProjector::new(DVec2::ZERO, DVec2::splat(0.1), Origin::UpperLeft, TexelFrame::new(10, 10)).unwrap();
+    let d = DrapeProjector::new(
+        DVec2::ZERO,
+        DVec2::splat(0.1),
+        Origin::UpperLeft,
+        TexelFrame::new(10, 10),
+    )
+    .unwrap();
     // In f64, 0.3 / 0.1 = 2.9999999999999996: the point is still in texel 2 (a multiplication
     // by 1/0.1 would give 3.0000000000000004 and texel 3).
     assert_eq!(d.texel(DVec3::new(0.3, -0.05, 0.0)).unwrap().col, 2);
-    assert_eq!(d.texel(DVec3::new(0.30000000000000004, -0.05, 0.0)).unwrap().col, 3);
+    assert_eq!(
+        d.texel(DVec3::new(0.30000000000000004, -0.05, 0.0))
+            .unwrap()
+            .col,
+        3
+    );
     assert_eq!(d.texel(DVec3::new(0.25, -0.05, 0.0)).unwrap().col, 2);
 }
 

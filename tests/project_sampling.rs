@@ -11,7 +11,13 @@ fn image(c: usize, r: usize) -> f64 {
 
 fn bilinear_value(f: &TexelFrame, g: DVec2) -> Option<f64> {
     let b = f.bilinear(g)?;
-    Some(b.texels.iter().zip(b.weights).map(|(t, w)| w * image(t.col, t.row)).sum())
+    Some(
+        b.texels
+            .iter()
+            .zip(b.weights)
+            .map(|(t, w)| w * image(t.col, t.row))
+            .sum(),
+    )
 }
 
 /// Naive reference: the tent-filter sum over every texel centre of the (extended) image within
@@ -39,7 +45,11 @@ fn bilinear_at_texel_centres_equals_the_texel() {
             for c in 0..5 {
                 let g = DVec2::new(c as f64 + 0.5, r as f64 + 0.5);
                 let t = f.nearest(g).unwrap();
-                assert_eq!(bilinear_value(&f, g), Some(image(t.col, t.row)), "centre ({c}, {r})");
+                assert_eq!(
+                    bilinear_value(&f, g),
+                    Some(image(t.col, t.row)),
+                    "centre ({c}, {r})"
+                );
                 assert_eq!(f.bilinear(g).unwrap().weights, [1.0, 0.0, 0.0, 0.0]);
             }
         }
@@ -52,7 +62,10 @@ fn bilinear_half_way_between_centres_is_the_mean() {
     let v = bilinear_value(&f, DVec2::new(2.0, 1.5)).unwrap();
     assert_eq!(v, (image(1, 1) + image(2, 1)) / 2.0);
     let v = bilinear_value(&f, DVec2::new(2.0, 2.0)).unwrap();
-    assert_eq!(v, (image(1, 1) + image(2, 1) + image(1, 2) + image(2, 2)) / 4.0);
+    assert_eq!(
+        v,
+        (image(1, 1) + image(2, 1) + image(1, 2) + image(2, 2)) / 4.0
+    );
     // Across the repeat seam: between the last and the first column.
     let v = bilinear_value(&f, DVec2::new(5.0, 0.5)).unwrap();
     assert_eq!(v, (image(4, 0) + image(0, 0)) / 2.0);

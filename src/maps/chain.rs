@@ -183,7 +183,11 @@ impl<'r> MapSetBuilder<'r> {
     pub fn build(self) -> Result<MapSet> {
         let n = self.slots.len();
         let mut set = MapSet {
-            names: self.registry.ids().map(|m| self.registry.name(m).to_string()).collect(),
+            names: self
+                .registry
+                .ids()
+                .map(|m| self.registry.name(m).to_string())
+                .collect(),
             slots: self.slots,
             material_level: self.material_level,
             curve_level: self.curve_level,

@@ -97,7 +97,10 @@ pub struct LutEntryConfig {
 
 /// `dc = 12` or `dc = [10, 19]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(untagged, expecting = "a DC (an integer ≥ 0) or a DC range [low, high]")]
+#[serde(
+    untagged,
+    expecting = "a DC (an integer ≥ 0) or a DC range [low, high]"
+)]
 pub enum DcSpec {
     One(i64),
     Range([i64; 2]),
@@ -135,7 +138,10 @@ pub struct TextureBandConfig {
 
 /// A wavelength: `0.55` (µm) or `"550nm"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged, expecting = "a wavelength: a number of µm, or a string such as \"550nm\"")]
+#[serde(
+    untagged,
+    expecting = "a wavelength: a number of µm, or a string such as \"550nm\""
+)]
 pub enum WavelengthSpec {
     Micrometres(f64),
     Text(String),

@@ -27,7 +27,7 @@ pub struct Contribution {
 /// `null`, or a mixed-in material whose own material map cuts a hole there). If the hole weight
 /// is more than one half the hit is a hole; otherwise the hole part is dropped and the other
 /// weights are scaled back to sum 1.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 pub struct Evaluation {
     items: [Contribution; MAX_CONTRIBUTIONS],
     len: u8,
@@ -37,6 +37,23 @@ pub struct Evaluation {
 
 // The size the layout above is chosen for (see `Contribution`).
 const _: () = assert!(std::mem::size_of::<Evaluation>() <= 128);
+
+/// Two evaluations are equal when their contributions are (all holes are equal).
+impl PartialEq for Evaluation {
+    fn eq(&self, other: &Self) -> bool {
+        self.contributions() == other.contributions()
+    }
+}
+
+impl std::fmt::Debug for Evaluation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_hole() {
+            f.write_str("Hole")
+        } else {
+            f.debug_list().entries(self.contributions()).finish()
+        }
+    }
+}
 
 impl Evaluation {
     const EMPTY: Contribution = Contribution {
@@ -94,7 +111,10 @@ impl Evaluation {
             return;
         }
         // The chain analysis at load time guarantees room; stay safe if it were ever wrong.
-        debug_assert!(len < MAX_CONTRIBUTIONS, "map chain exceeded its checked capacity");
+        debug_assert!(
+            len < MAX_CONTRIBUTIONS,
+            "map chain exceeded its checked capacity"
+        );
         if len < MAX_CONTRIBUTIONS {
             self.items[len] = Contribution {
                 weight,

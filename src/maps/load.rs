@@ -51,7 +51,10 @@ fn load_one(
             let attach = attach_to(&c.attach_to, registry, what)?;
             categorical(c.sampling, what)?;
             let raster = read_image(base, &c.image, c.band, what)?;
-            let projector = c.projector.build(raster.width(), raster.height()).map_err(ctx)?;
+            let projector = c
+                .projector
+                .build(raster.width(), raster.height())
+                .map_err(ctx)?;
             let bits = raster.bit_depth().ok_or_else(|| {
                 Error::invalid(format!(
                     "{what}: {} holds float samples: a material map needs integer DCs (an 8- \
@@ -89,7 +92,10 @@ fn load_one(
         MapConfig::Mixture(c) => {
             let attach = attach_to(&c.attach_to, registry, what)?;
             let raster = read_raster(base.join(&c.image), BandSelection::All).map_err(ctx)?;
-            let projector = c.projector.build(raster.width(), raster.height()).map_err(ctx)?;
+            let projector = c
+                .projector
+                .build(raster.width(), raster.height())
+                .map_err(ctx)?;
             let materials = c
                 .materials
                 .iter()
@@ -102,7 +108,10 @@ fn load_one(
             let attach = attach_to(&c.attach_to, registry, what)?;
             categorical(c.sampling, what)?;
             let raster = read_image(base, &c.image, c.band, what)?;
-            let projector = c.projector.build(raster.width(), raster.height()).map_err(ctx)?;
+            let projector = c
+                .projector
+                .build(raster.width(), raster.height())
+                .map_err(ctx)?;
             let map = CurveMap::new(name, &raster, projector)?;
             for m in attach {
                 builder.add_curve_level(CurveLevelMap::Curve(map.clone()), m)?;
@@ -194,7 +203,9 @@ fn attach_to(names: &[String], registry: &MaterialRegistry, what: &str) -> Resul
     for n in names {
         let id = registry.require(n, &format!("{what}: attach_to"))?;
         if ids.contains(&id) {
-            return Err(Error::invalid(format!("{what}: attach_to lists material '{n}' twice")));
+            return Err(Error::invalid(format!(
+                "{what}: attach_to lists material '{n}' twice"
+            )));
         }
         ids.push(id);
     }
@@ -213,10 +224,11 @@ fn categorical(s: Sampling, what: &str) -> Result<()> {
 
 /// Read one band of a map image: `band` (1-based) or the only one.
 fn read_image(base: &Path, image: &Path, band: Option<usize>, what: &str) -> Result<Raster> {
-    let raster =
-        read_raster(base.join(image), BandSelection::All).map_err(|e| in_map(what, e))?;
+    let raster = read_raster(base.join(image), BandSelection::All).map_err(|e| in_map(what, e))?;
     match band {
-        Some(k) => raster.select_bands(BandSelection::One(k)).map_err(|e| in_map(what, e)),
+        Some(k) => raster
+            .select_bands(BandSelection::One(k))
+            .map_err(|e| in_map(what, e)),
         None if raster.bands() == 1 => Ok(raster),
         None => Err(Error::invalid(format!(
             "{what}: {} has {} bands: this map reads one, so set band = k (1-based)",

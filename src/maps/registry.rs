@@ -68,7 +68,9 @@ impl MaterialRegistry {
             return Err(Error::invalid("a material needs a non-empty name"));
         }
         if self.id(name).is_some() {
-            return Err(Error::invalid(format!("material '{name}' is defined twice")));
+            return Err(Error::invalid(format!(
+                "material '{name}' is defined twice"
+            )));
         }
         if n_curves == 0 || n_curves > u32::MAX as usize {
             return Err(Error::invalid(format!(
@@ -100,7 +102,9 @@ impl MaterialRegistry {
         if name == NULL_MATERIAL {
             return Ok(None);
         }
-        self.id(name).map(Some).ok_or_else(|| self.unknown(name, what))
+        self.id(name)
+            .map(Some)
+            .ok_or_else(|| self.unknown(name, what))
     }
 
     /// Resolve a name that must be a real material (not `null`).

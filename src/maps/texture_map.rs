@@ -95,9 +95,13 @@ impl TextureMap {
     pub fn curve_at_texel(&self, t: Texel) -> u32 {
         match &self.mode {
             TextureMode::Image(s) => s.index_at(t.col, t.row),
-            TextureMode::Random { seed, material_key } => {
-                random_curve(*seed, *material_key, t.col as u64, t.row as u64, self.n_curves)
-            }
+            TextureMode::Random { seed, material_key } => random_curve(
+                *seed,
+                *material_key,
+                t.col as u64,
+                t.row as u64,
+                self.n_curves,
+            ),
         }
     }
 }

@@ -130,7 +130,9 @@ impl ProjectorConfig {
                         ));
                     }
                 };
-                Ok(Projector::Drape(DrapeProjector::new(insert, gsd, c.origin, frame)?))
+                Ok(Projector::Drape(DrapeProjector::new(
+                    insert, gsd, c.origin, frame,
+                )?))
             }
             ProjectorConfig::Uv(c) => Ok(Projector::Uv(UvProjector::new(frame(
                 width,

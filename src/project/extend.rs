@@ -69,9 +69,18 @@ mod tests {
         let ks = -7..=7i64;
         let got = |e: Extend| ks.clone().map(|k| e.apply(k, 3)).collect::<Vec<_>>();
         let s = |v: &[usize]| v.iter().map(|&i| Some(i)).collect::<Vec<_>>();
-        assert_eq!(got(Extend::Repeat), s(&[2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1]));
-        assert_eq!(got(Extend::Mirror), s(&[0, 0, 1, 2, 2, 1, 0, 0, 1, 2, 2, 1, 0, 0, 1]));
-        assert_eq!(got(Extend::Clamp), s(&[0, 0, 0, 0, 0, 0, 0, 0, 1, 2, 2, 2, 2, 2, 2]));
+        assert_eq!(
+            got(Extend::Repeat),
+            s(&[2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1])
+        );
+        assert_eq!(
+            got(Extend::Mirror),
+            s(&[0, 0, 1, 2, 2, 1, 0, 0, 1, 2, 2, 1, 0, 0, 1])
+        );
+        assert_eq!(
+            got(Extend::Clamp),
+            s(&[0, 0, 0, 0, 0, 0, 0, 0, 1, 2, 2, 2, 2, 2, 2])
+        );
         let none = got(Extend::None);
         assert_eq!(none[7..10], [Some(0), Some(1), Some(2)]);
         assert!(none[..7].iter().chain(&none[10..]).all(Option::is_none));

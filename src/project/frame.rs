@@ -101,8 +101,16 @@ impl TexelFrame {
     #[inline]
     fn flip(&self, col: usize, row: usize) -> Texel {
         Texel {
-            col: if self.flip_x { self.width - 1 - col } else { col },
-            row: if self.flip_y { self.height - 1 - row } else { row },
+            col: if self.flip_x {
+                self.width - 1 - col
+            } else {
+                col
+            },
+            row: if self.flip_y {
+                self.height - 1 - row
+            } else {
+                row
+            },
         }
     }
 }
@@ -116,7 +124,11 @@ impl TexelFrame {
 #[inline]
 pub(crate) fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
-    if (t as f64) > x { t.saturating_sub(1) } else { t }
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
 }
 
 #[cfg(test)]
@@ -126,9 +138,22 @@ mod tests {
     #[test]
     fn floor_i64_matches_f64_floor() {
         let xs = [
-            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.999999999999, -2.000000001, 1e15 + 0.5,
-            -1e15 - 0.5, 4503599627370495.5, -4503599627370495.5, 9.0e18, -9.0e18,
-            f64::MIN_POSITIVE, -f64::MIN_POSITIVE,
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.999999999999,
+            -2.000000001,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+            4503599627370495.5,
+            -4503599627370495.5,
+            9.0e18,
+            -9.0e18,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
         ];
         for x in xs {
             assert_eq!(floor_i64(x), x.floor() as i64, "{x}");

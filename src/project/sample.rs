@@ -56,7 +56,11 @@ impl TexelFrame {
         let (c0, c1, r0, r1) = (col(i), col(i + 1), row(j), row(j + 1));
         let at = |c: usize, r: usize| Texel {
             col: if self.flip_x { self.width() - 1 - c } else { c },
-            row: if self.flip_y { self.height() - 1 - r } else { r },
+            row: if self.flip_y {
+                self.height() - 1 - r
+            } else {
+                r
+            },
         };
         Some(Bilinear {
             texels: [at(c0, r0), at(c1, r0), at(c0, r1), at(c1, r1)],

@@ -4,13 +4,15 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use mottle::io::raster::{BandSelection, Raster, Samples, read_raster};
 use mottle::io::curves::{ReadOptions, read_curves};
+use mottle::io::raster::{BandSelection, Raster, Samples, read_raster};
 use mottle::spectral::CurveFamily;
 
 /// A file of the repository's `data/` folder.
 pub fn data(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data").join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(rel)
 }
 
 /// The real Landsat-7 gray image the classification is derived from.
@@ -51,7 +53,11 @@ pub fn float(width: usize, height: usize, bands: usize, v: Vec<f32>) -> Raster {
 
 /// A measured curve family from the repository data.
 pub fn family(rel: &str) -> Arc<CurveFamily> {
-    Arc::new(read_curves(data(rel), &ReadOptions::default()).unwrap().family)
+    Arc::new(
+        read_curves(data(rel), &ReadOptions::default())
+            .unwrap()
+            .family,
+    )
 }
 
 /// Write an 8-bit gray PNG with the `png` crate.
