@@ -3,12 +3,15 @@
 //! random mode), on one core.
 //!
 //! `cargo bench --bench maps`; criterion reports the time of 10 M hits and the throughput
-//! (hits/s); ns per hit = time / 10⁷.
+//! (hits/s); ns per hit = time / 10⁷. Each case is measured twice: in wall-clock time
+//! (`maps/…`) and in CPU time of the benchmark thread (`maps-cpu/…`, from the kernel's
+//! `/proc/thread-self/schedstat`), which stays meaningful on a machine shared with other jobs.
 
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
 use mottle::io::curves::{ReadOptions, read_curves};
@@ -115,9 +118,45 @@ fn run(set: &MapSet, island: MaterialId, point: impl Fn(u64) -> DVec3) -> u64 {
     acc
 }
 
-fn bench(c: &mut Criterion) {
+/// CPU time of the calling thread in nanoseconds (Linux); wall time elsewhere.
+struct CpuTime;
+
+static WALL: WallTime = WallTime;
+
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = (Option<u64>, std::time::Instant);
+    type Value = u64;
+    fn start(&self) -> Self::Intermediate {
+        (thread_cpu_ns(), std::time::Instant::now())
+    }
+    fn end(&self, (cpu, wall): Self::Intermediate) -> u64 {
+        match (cpu, thread_cpu_ns()) {
+            (Some(a), Some(b)) => b - a,
+            _ => wall.elapsed().as_nanos() as u64,
+        }
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        WALL.formatter() // nanoseconds, like wall time
+    }
+}
+
+fn bench<M: Measurement>(c: &mut Criterion<M>, group: &str) {
     let (set, island) = chain();
-    let mut g = c.benchmark_group("maps");
+    let mut g = c.benchmark_group(group);
     g.sample_size(10);
     g.throughput(Throughput::Elements(HITS));
     // A camera-like raster scan: 4000 hits per line, 1.3 m apart, over 2500 lines (beyond the
@@ -148,5 +187,18 @@ fn bench(c: &mut Criterion) {
     black_box(&set);
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+fn wall(c: &mut Criterion) {
+    bench(c, "maps");
+}
+
+fn cpu(c: &mut Criterion<CpuTime>) {
+    bench(c, "maps-cpu");
+}
+
+criterion_group!(benches, wall);
+criterion_group! {
+    name = cpu_benches;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = cpu
+}
+criterion_main!(benches, cpu_benches);

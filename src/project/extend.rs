@@ -34,10 +34,15 @@ impl Extend {
     /// [`Extend::None`]. `n` must be at least 1.
     #[inline]
     pub fn apply(self, k: i64, n: usize) -> Option<usize> {
-        let n = n as i64;
-        if (0..n).contains(&k) {
+        // Inside the image (the common case): one unsigned compare covers k < 0 too.
+        if (k as u64) < n as u64 {
             return Some(k as usize);
         }
+        self.beyond(k, n as i64)
+    }
+
+    /// [`Extend::apply`] for an index off the image.
+    fn beyond(self, k: i64, n: i64) -> Option<usize> {
         match self {
             Extend::Repeat => Some(k.rem_euclid(n) as usize),
             Extend::Mirror => {
