@@ -387,6 +387,8 @@ fn texture_map_configuration_errors() {
     assert_has(&e, &["texture map 'grassy'", "both bands and random"]);
     let e = load_err(&t("random = { seed = 1, width = 0, height = 4 }"));
     assert_has(&e, &["texture map 'grassy'", "0×4"]);
+    let e = load_err(&t("random = { seed = 1, width = 4, height = 9999999999 }"));
+    assert_has(&e, &["texture map 'grassy'", "4×9999999999", "4294967295"]);
     // The registry knows only grass's size, not its curves.
     let e = load_err(&t(
         "bands = [{ image = \"labels.png\", bandpass = [\"400nm\", \"700nm\"] }]",

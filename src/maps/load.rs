@@ -131,9 +131,11 @@ fn load_one(
                      random = {{ seed, width, height }}"
                 ))),
                 (true, Some(r)) => {
-                    if r.width == 0 || r.height == 0 {
+                    let limit = u32::MAX as usize;
+                    if r.width == 0 || r.height == 0 || r.width > limit || r.height > limit {
                         return Err(Error::invalid(format!(
-                            "{what}: random virtual image is {}×{} texels: expected both ≥ 1",
+                            "{what}: random virtual image is {}×{} texels: expected both from 1 \
+                             to {limit}",
                             r.width, r.height
                         )));
                     }
