@@ -1,6 +1,26 @@
 //! Texture-driven curve selection (SPEC §3): bandpass means, z-scores and the per-pixel choice of
-//! a curve of a family from the brightness of one or more texture images.
+//! a curve of a family from the brightness of one or more texture images; the uniform random
+//! choice of SPEC §2 for a material without texture; and the outputs of `mottle select` (the
+//! cube, the index map and the SPEC §6 report).
+//!
+//! Reading order: [`bandpass`](bandpass_mean) and [`moments`](BandMoments) hold the statistics,
+//! `rule` the nearest-z choice, [`TextureSelector`] applies it to every pixel, [`random_curve`]
+//! is the texture-less choice, and `cube`, `index_map`, `report` write the results.
 
+mod bandpass;
+mod cube;
+mod index_map;
+mod moments;
+mod random;
+mod report;
+mod rule;
 mod selector;
 
-pub use selector::{BandMoments, TextureBand, TextureSelector, bandpass_mean};
+pub use bandpass::{bandpass_indices, bandpass_mean};
+pub use cube::{BLOCK_BYTES, BUFFERS, cube_header, write_selection_cube};
+pub use index_map::{IndexMapPath, MAX_INDEXED_CURVES, PendingIndexMap};
+pub use moments::{BandMoments, mean_std, texture_mean_std, z};
+pub use random::{random_curve, random_index_map};
+pub use report::{BandReport, SelectionReport};
+pub use rule::ZRule;
+pub use selector::{TextureBand, TextureSelector};

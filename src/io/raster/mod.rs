@@ -200,4 +200,5 @@ pub fn read_raster(path: impl AsRef<Path>, sel: BandSelection) -> Result<Raster>
 
 pub mod pgm;
 pub mod png;
+pub mod png_write;
 pub mod tiff;

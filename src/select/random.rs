@@ -1,0 +1,55 @@
+//! The uniform random choice of SPEC §2 for a textured material without a texture image: a
+//! deterministic hash of (seed, material, texel), so every ray that lands in the same texel gets
+//! the same curve, on any thread, in any order.
+//!
+//! Hand-written (a few lines) rather than a keyed ChaCha8 stream per texel: the choice must be a
+//! pure function of the texel, and SplitMix64's finaliser is a well-tested bijective mixer
+//! (Steele, Lea & Flood, OOPSLA 2014) that costs a few nanoseconds.
+
+use rayon::prelude::*;
+
+/// SplitMix64's increment and output finaliser: a bijection of u64 with full avalanche.
+#[inline]
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The curve (0..n_curves) of texel (col, row) of material `material_id` under `seed`.
+///
+/// Each input passes through the mixer in turn, so changing any one of them changes the result
+/// unpredictably. The 64-bit hash is mapped to `0..n_curves` by a multiply-shift (Lemire 2019);
+/// its bias is below n_curves / 2⁶⁴, far below anything a scene can show.
+///
+/// Panics when `n_curves` is 0.
+#[inline]
+pub fn random_curve(seed: u64, material_id: u64, col: u64, row: u64, n_curves: u32) -> u32 {
+    assert!(n_curves > 0, "random_curve needs at least one curve");
+    let mut h = splitmix64(seed);
+    h = splitmix64(h ^ material_id);
+    h = splitmix64(h ^ col);
+    h = splitmix64(h ^ row);
+    ((h as u128 * n_curves as u128) >> 64) as u32
+}
+
+/// The random choice for every texel of a `width × height` map, row-major (rows in parallel).
+pub fn random_index_map(
+    seed: u64,
+    material_id: u64,
+    width: usize,
+    height: usize,
+    n_curves: u32,
+) -> Vec<u32> {
+    let mut index = vec![0u32; width * height];
+    index
+        .par_chunks_mut(width.max(1))
+        .enumerate()
+        .for_each(|(row, out)| {
+            for (col, o) in out.iter_mut().enumerate() {
+                *o = random_curve(seed, material_id, col as u64, row as u64, n_curves);
+            }
+        });
+    index
+}
