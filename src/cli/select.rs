@@ -379,8 +379,9 @@ fn parse_bandpass(text: &str) -> Result<(f64, f64)> {
     Ok((a, b))
 }
 
-/// `WxH` (or `W×H`), both positive.
+/// `WxH` (or `W×H`), both positive, at most 2³⁰ pixels (the index map is held in memory).
 fn parse_size(text: &str) -> Result<(usize, usize)> {
+    const MAX_PIXELS: usize = 1 << 30;
     let parsed = text
         .split_once(['x', 'X', '×'])
         .and_then(|(w, h)| {
@@ -390,11 +391,17 @@ fn parse_size(text: &str) -> Result<(usize, usize)> {
             ))
         })
         .filter(|&(w, h)| w > 0 && h > 0);
-    parsed.ok_or_else(|| {
+    let (w, h) = parsed.ok_or_else(|| {
         Error::usage(format!(
             "--size {text}: expected WxH, two positive pixel counts such as 512x512"
         ))
-    })
+    })?;
+    if w.checked_mul(h).is_none_or(|n| n > MAX_PIXELS) {
+        return Err(Error::usage(format!(
+            "--size {text}: {w}×{h} pixels is more than the {MAX_PIXELS} a map may have"
+        )));
+    }
+    Ok((w, h))
 }
 
 /// The cube's data file and interleave from `-o` and `--interleave` (see `RawArgs::output`).

@@ -143,6 +143,16 @@ impl TextureSelector {
                     Samples::U16(v) => gather(out, &v[range], &t.choice),
                     Samples::F32(_) => unreachable!("tables are built for integer textures only"),
                 },
+                // One float band: binary search over the sorted curve z-scores.
+                (None, [b]) if let Samples::F32(v) = b.raster.samples() => {
+                    let m = this.moments[0];
+                    for (o, &dc) in out.iter_mut().zip(&v[range]) {
+                        *o = this
+                            .rule
+                            .nearest_sorted(z(dc as f64, m.texture_mean, m.texture_std));
+                    }
+                }
+                // Several bands: the least sum of squared z differences.
                 _ => {
                     let mut dcs = vec![0.0; bands.len()];
                     for (col, o) in out.iter_mut().enumerate() {
