@@ -109,3 +109,64 @@ impl PendingIndexMap {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_choose_the_format() {
+        assert_eq!(
+            IndexMapPath::for_name(Path::new("a/i.png")),
+            IndexMapPath::Png("a/i.png".into())
+        );
+        assert_eq!(
+            IndexMapPath::for_name(Path::new("i.hdr")),
+            IndexMapPath::Envi {
+                data: "i.img".into(),
+                header: "i.hdr".into()
+            }
+        );
+        assert_eq!(
+            IndexMapPath::for_name(Path::new("i.raw")),
+            IndexMapPath::Envi {
+                data: "i.raw".into(),
+                header: "i.hdr".into()
+            }
+        );
+    }
+
+    #[test]
+    fn too_many_curves_for_16_bits_is_refused_before_writing() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = IndexMapPath::for_name(&dir.path().join("i.png"));
+        let e = PendingIndexMap::prepare(&p, &[0; 4], 2, 2, 70_000)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("70000 curves") && e.contains("at most 65536"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn an_uncommitted_map_leaves_nothing_and_a_committed_one_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = IndexMapPath::for_name(&dir.path().join("i.hdr"));
+        drop(PendingIndexMap::prepare(&p, &[0, 1, 2, 65535], 2, 2, 65536).unwrap());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        PendingIndexMap::prepare(&p, &[0, 1, 2, 65535], 2, 2, 65536)
+            .unwrap()
+            .commit()
+            .unwrap();
+        let bytes = std::fs::read(dir.path().join("i.img")).unwrap();
+        assert_eq!(bytes, [0, 0, 1, 0, 2, 0, 255, 255]);
+        let h = EnviHeader::read(&dir.path().join("i.hdr")).unwrap();
+        assert_eq!(
+            (h.samples, h.lines, h.bands, h.data_type),
+            (2, 2, 1, DataType::U16)
+        );
+    }
+}
