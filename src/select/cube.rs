@@ -44,23 +44,37 @@ struct Gather {
     bands: usize,
     n_curves: usize,
     table: Vec<f32>,
+    /// BIL and BSQ with at most 256 curves: each band's values padded to 256 entries, looked up
+    /// by u8 indices, so the look-up needs no bounds check (about a third faster).
+    small: Option<Vec<[f32; 256]>>,
 }
 
 impl Gather {
     fn new(family: &CurveFamily, width: usize, interleave: Interleave) -> Self {
         let (n, b) = (family.n_curves(), family.n_bands());
-        let table = match interleave {
+        let table: Vec<f32> = match interleave {
             Interleave::Bip => family.values().iter().map(|&v| v as f32).collect(),
             Interleave::Bil | Interleave::Bsq => (0..b)
                 .flat_map(|k| (0..n).map(move |i| family.curve(i)[k] as f32))
                 .collect(),
         };
+        let small = (n <= 256 && interleave != Interleave::Bip).then(|| {
+            table
+                .chunks_exact(n)
+                .map(|band| {
+                    let mut t = [0f32; 256];
+                    t[..n].copy_from_slice(band);
+                    t
+                })
+                .collect()
+        });
         Gather {
             interleave,
             width,
             bands: b,
             n_curves: n,
             table,
+            small,
         }
     }
 
@@ -74,6 +88,26 @@ impl Gather {
     fn fill(&self, index: &[u32], out: &mut [f32]) {
         let (w, b, n) = (self.width, self.bands, self.n_curves);
         let t = &self.table;
+        if let Some(small) = &self.small {
+            // Indices are checked below the curve count (≤ 256) before any block is filled.
+            let idx8: Vec<u8> = index.iter().map(|&i| i as u8).collect();
+            match self.interleave {
+                Interleave::Bil => {
+                    out.par_chunks_mut(w * b)
+                        .zip(idx8.par_chunks(w))
+                        .for_each(|(line, idx)| {
+                            for (dst, band) in line.chunks_exact_mut(w).zip(small) {
+                                gather_band_u8(dst, idx, band);
+                            }
+                        })
+                }
+                _ => out
+                    .par_chunks_mut(index.len())
+                    .zip(small.par_iter())
+                    .for_each(|(dst, band)| gather_band_u8(dst, &idx8, band)),
+            }
+            return;
+        }
         match self.interleave {
             Interleave::Bil => {
                 out.par_chunks_mut(w * b)
@@ -107,6 +141,14 @@ impl Gather {
 /// `dst[x] = band[index[x]]`: one band of one or more rows.
 #[inline]
 fn gather_band(dst: &mut [f32], index: &[u32], band: &[f32]) {
+    for (d, &i) in dst.iter_mut().zip(index) {
+        *d = band[i as usize];
+    }
+}
+
+/// `dst[x] = band[index[x]]` with u8 indices into a 256-entry band: no bounds check needed.
+#[inline]
+fn gather_band_u8(dst: &mut [f32], index: &[u8], band: &[f32; 256]) {
     for (d, &i) in dst.iter_mut().zip(index) {
         *d = band[i as usize];
     }
@@ -248,6 +290,44 @@ mod tests {
         // BSQ: band 0 plane (a b / b a), then band 1, band 2.
         let bsq = vec![0.1, 0.4, 0.4, 0.1, 0.2, 0.5, 0.5, 0.2, 0.3, 0.6, 0.6, 0.3];
         assert_eq!(cube(Interleave::Bsq), bsq);
+    }
+
+    #[test]
+    fn families_beyond_256_curves_take_the_general_path() {
+        // 300 curves (no u8 indices): value of curve i at band k is i + k/10.
+        let wl = Wavelengths::new(vec![0.4, 0.5, 0.6]).unwrap();
+        let values = (0..300)
+            .flat_map(|i| (0..3).map(move |k| i as f64 + k as f64 / 10.0))
+            .collect();
+        let f = CurveFamily::new(wl, (0..300).map(|i| format!("c{i}")).collect(), values).unwrap();
+        let (w, h) = (7, 5);
+        let index: Vec<u32> = (0..w * h).map(|p| (p as u32 * 37) % 300).collect();
+        for il in [Interleave::Bil, Interleave::Bsq, Interleave::Bip] {
+            let dir = tempfile::tempdir().unwrap();
+            let p = dir.path().join("c.img");
+            let cw = CubeWriter::create(&p, cube_header(&f, w, h, il)).unwrap();
+            write_selection_cube(cw, &f, &index, |_| {}).unwrap();
+            let v: Vec<f32> = std::fs::read(&p)
+                .unwrap()
+                .chunks(4)
+                .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+                .collect();
+            for (px, &i) in index.iter().enumerate() {
+                let (row, col) = (px / w, px % w);
+                for k in 0..3 {
+                    let at = match il {
+                        Interleave::Bil => (row * 3 + k) * w + col,
+                        Interleave::Bsq => (k * h + row) * w + col,
+                        Interleave::Bip => px * 3 + k,
+                    };
+                    assert_eq!(
+                        v[at],
+                        (i as f64 + k as f64 / 10.0) as f32,
+                        "{il:?} pixel {px} band {k}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
