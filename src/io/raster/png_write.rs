@@ -136,9 +136,10 @@ mod tests {
     fn gray16_round_trips_every_value() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("i.png");
-        let v: Vec<u16> = (0..12)
-            .map(|i| [0, 1, 255, 256, 65535, 40000][i % 6] + (i / 6) as u16)
-            .collect();
+        // Both bytes of each sample matter: low and high byte extremes, and their order.
+        let v: Vec<u16> = vec![
+            0, 1, 255, 256, 65535, 40000, 2, 258, 65534, 4660, 22136, 512,
+        ];
         write_png_gray16(&p, 4, 3, &v).unwrap();
         let r = read_png(&p).unwrap();
         assert_eq!((r.width(), r.height(), r.bands()), (4, 3, 1));
