@@ -18,6 +18,7 @@ use mottle::io::curves::{ReadOptions, read_curves};
 use mottle::io::raster::{BandSelection, read_raster};
 use mottle::maps::*;
 use mottle::project::{DrapeProjector, Hit, Origin, Projector, TexelFrame};
+use mottle::select::splitmix64;
 use mottle::select::{TextureBand, TextureSelector};
 
 const HITS: u64 = 10_000_000;

@@ -10,12 +10,12 @@ use super::curve_map::CurveMap;
 use super::lut::{DcLut, LutEntry, Target};
 use super::material_map::MaterialMap;
 use super::mixture_map::MixtureMap;
-use super::random::material_key;
 use super::registry::{MaterialId, MaterialRegistry};
 use super::texture_map::TextureMap;
 use crate::error::{Error, Result};
 use crate::io::raster::{BandSelection, Raster, read_raster};
 use crate::project::Sampling;
+use crate::select::material_key;
 use crate::select::{TextureBand, TextureSelector};
 use crate::spectral::parse_wavelength;
 

@@ -22,10 +22,10 @@ mod load;
 mod lut;
 mod material_map;
 mod mixture_map;
-mod random;
 mod registry;
 mod texture_map;
 
+pub use crate::select::{material_key, random_curve};
 pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
 pub use config::{
     CurveMapConfig, DcSpec, LutEntryConfig, MapConfig, MaterialMapConfig, MixtureMapConfig,
@@ -37,6 +37,5 @@ pub use load::load_maps;
 pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 pub use material_map::MaterialMap;
 pub use mixture_map::{Blend, MixtureMap};
-pub use random::{material_key, random_curve, splitmix64, texel_hash, uniform_index};
 pub use registry::{MaterialId, MaterialRegistry, NULL_MATERIAL};
 pub use texture_map::{TextureMap, TextureMode};

@@ -1,17 +1,17 @@
 //! `TextureMap`: the curve of a material's family at each texel, chosen from one or more texture
 //! images (SPEC §3) or, without an image, uniformly at random per texel (SPEC §2).
 
-use super::random::random_curve;
 use crate::error::{Error, Result};
 use crate::project::{Hit, Projector, Texel};
 use crate::select::TextureSelector;
+use crate::select::random_curve;
 
 /// How a texture map picks the curve of a texel.
 #[derive(Debug, Clone)]
 pub enum TextureMode {
     /// The z-score match of the texture bands against the family's bandpass means, resolved for
     /// every texel by [`TextureSelector`].
-    Image(TextureSelector),
+    Image(Box<TextureSelector>),
     /// Uniform choice by [`random_curve`]`(seed, material key, col, row)` over a virtual image
     /// of the projector's size.
     Random { seed: u64, material_key: u64 },
@@ -49,7 +49,7 @@ impl TextureMap {
         Ok(TextureMap {
             name: name.to_string(),
             projector,
-            mode: TextureMode::Image(selector),
+            mode: TextureMode::Image(Box::new(selector)),
             n_curves: n_curves as u32,
         })
     }
