@@ -10,11 +10,13 @@
 //! 5. [`project`] — turning a ray hit into a texel (SPEC §4);
 //! 6. [`maps`] — material, texture, mixture and curve maps (SPEC §5);
 //! 7. [`scene`] and [`trace`] — the scene file, geometry and ray tracing;
-//! 8. [`render`] — the hyperspectral cube and its companions.
+//! 8. [`render`] — the hyperspectral cube and its companions;
+//! 9. [`plot`] — figures of curve families (PNG).
 
 pub mod error;
 pub mod io;
 pub mod maps;
+pub mod plot;
 pub mod project;
 pub mod render;
 pub mod scene;

@@ -1,12 +1,355 @@
-//! `mottle expand`. (To be written by its issue.)
+//! `mottle expand`: from a few measured curves of one material class, a family of many synthetic
+//! curves with the same mean vector and covariance (SPEC §2, seed §6.2.2.1).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Global;
+use mottle::io::curves::{CurveFormat, ReadOptions, WriteOptions, read_curves, write_curves};
+use mottle::spectral::CurveFamily;
+use mottle::stats::{
+    Clip, ClipCounts, DEFAULT_SEED, Expansion, ExpansionOptions, Model, QualityReport,
+};
 use mottle::{Error, Result};
 
-/// (Not yet implemented.)
+/// Expand measured curves of one class into a family of synthetic curves (SPEC §2).
+///
+/// The family has the measured mean vector and covariance: mean (6-1), covariance with 1/(N−1)
+/// (6-2), its eigen-basis (6-3, 6-4; the thin SVD of the centred curves when N − 1 < B),
+/// independent normal draws with the eigenvalues as variances (6-8) and the back-transform
+/// (6-9). The output is a pure function of the inputs, --count and --seed (the same bytes on any
+/// number of threads); the seed is written into the output's metadata.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Measured curve files of one class (.csv, .sli, .txt USGS splib07, .ems). Files on different
+    /// grids are resampled onto the first file's grid, within the range they all cover.
+    #[arg(required = true, value_name = "IN")]
+    pub inputs: Vec<PathBuf>,
 
-pub fn run(_args: Args, _g: Global) -> Result<()> {
-    Err(Error::invalid("mottle expand is not implemented yet"))
+    /// Output family; the format follows the extension: .csv, .sli (with its .hdr) or .ems.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+
+    /// Number of synthetic curves to generate.
+    #[arg(long, default_value_t = 100)]
+    pub count: usize,
+
+    /// Seed of the random streams (ChaCha8, one stream per curve). The default, 1995, is fixed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
+
+    /// What to do with values outside reflectance's range: zero (negatives set to 0, SPEC 6-9),
+    /// unit (clamped to 0..1) or none (raw draws, for analysis).
+    #[arg(long, default_value = "zero", value_parser = parse_clip)]
+    pub clip: Clip,
+
+    /// Distribution: gaussian (SPEC §2) or lognormal (moment-matched log-normal: positive without
+    /// clipping, so dark classes keep their mean and covariance; always an O(B³) eigensolve).
+    #[arg(long, default_value = "gaussian", value_parser = parse_model)]
+    pub model: Model,
+
+    /// Decimal places kept in the written values (0.1 ppm of reflectance by default, far below
+    /// any spectrometer's noise; a shorter file that writes faster).
+    #[arg(long, default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..=15),
+          conflicts_with = "full_precision")]
+    pub decimals: u32,
+
+    /// Write every value with full f64 precision (shortest round-trip) instead of rounding.
+    #[arg(long)]
+    pub full_precision: bool,
+
+    /// Multiply the input reflectance by this factor (0.01 for files in percent).
+    #[arg(long)]
+    pub scale: Option<f64>,
+
+    /// Print the quality report (SPEC §6) of the written family against the measured curves as
+    /// one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_clip(s: &str) -> std::result::Result<Clip, String> {
+    Clip::parse(s).map_err(|e| e.to_string())
+}
+fn parse_model(s: &str) -> std::result::Result<Model, String> {
+    Model::parse(s).map_err(|e| e.to_string())
+}
+
+/// What `--json` prints.
+#[derive(serde::Serialize)]
+struct ExpandReport<'a> {
+    output: String,
+    inputs: Vec<String>,
+    count: usize,
+    seed: u64,
+    model: Model,
+    clip: Clip,
+    decomposition: mottle::stats::DecompositionPath,
+    expansion_rank: usize,
+    decimals: Option<u32>,
+    clipped: ClipCounts,
+    quality: &'a QualityReport,
+}
+
+pub fn run(args: Args, g: Global) -> Result<()> {
+    if args.count == 0 {
+        return Err(Error::usage(
+            "--count 0: expected at least 1 synthetic curve",
+        ));
+    }
+    check_output(&args.output)?;
+    let (measured, notes) = load_class(&args.inputs, args.scale)?;
+    notes.iter().for_each(|n| g.note(n));
+
+    let bar = spinner(g, "decomposing the covariance");
+    let expansion = Expansion::with_options(
+        &measured,
+        &ExpansionOptions {
+            model: args.model,
+            ..Default::default()
+        },
+    )?;
+    bar.finish_and_clear();
+    if expansion.basis().negative_mass() > 1e-9 {
+        g.note(format!(
+            "the log-space covariance had negative eigenvalues ({:.3} % of its positive mass); \
+             they were set to zero, so the covariance is matched only approximately",
+            100.0 * expansion.basis().negative_mass()
+        ));
+    }
+    if expansion.unmatched_pairs() > 0 {
+        g.note(format!(
+            "{} band pairs are too anti-correlated for a log-normal to match",
+            expansion.unmatched_pairs()
+        ));
+    }
+
+    let bar = progress(g, args.count as u64, "drawing curves");
+    let (family, clipped) =
+        expansion.draw_with_progress(args.count, args.seed, args.clip, &|k| bar.inc(k as u64))?;
+    bar.finish_and_clear();
+    let decimals = (!args.full_precision).then_some(args.decimals);
+    let family = match decimals {
+        Some(d) => round_values(family, d)?,
+        None => family,
+    };
+
+    let description = provenance(&args, &measured, &expansion, decimals);
+    let bar = spinner(g, "writing");
+    write_curves(
+        &args.output,
+        &family,
+        &WriteOptions {
+            description: Some(description),
+        },
+    )?;
+    bar.finish_and_clear();
+
+    if args.json {
+        let quality = QualityReport::of(&family, Some(&measured))?;
+        let report = ExpandReport {
+            output: args.output.display().to_string(),
+            inputs: args
+                .inputs
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect(),
+            count: args.count,
+            seed: args.seed,
+            model: args.model,
+            clip: args.clip,
+            decomposition: expansion.path(),
+            expansion_rank: expansion.rank(),
+            decimals,
+            clipped,
+            quality: &quality,
+        };
+        println!(
+            "{}",
+            serde_json::to_string(&report).expect("report serialises")
+        );
+    }
+    g.note(format!(
+        "wrote {} curves × {} bands to {} (seed {}, {}, rank {} by {}, {:.3} % of values clipped)",
+        family.n_curves(),
+        family.n_bands(),
+        args.output.display(),
+        args.seed,
+        args.model.name(),
+        expansion.rank(),
+        expansion.path().name(),
+        100.0 * clipped.fraction()
+    ));
+    Ok(())
+}
+
+/// Refuse an output whose format mottle cannot write or whose folder is missing — before any
+/// work is done.
+pub(super) fn check_output(path: &Path) -> Result<()> {
+    if CurveFormat::from_path(path)? == CurveFormat::UsgsAscii {
+        return Err(Error::usage(format!(
+            "{}: writing USGS ASCII is not supported: choose .csv, .sli or .ems",
+            path.display()
+        )));
+    }
+    check_folder(path)
+}
+
+/// The folder an output goes into must exist.
+pub(super) fn check_folder(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if dir.is_dir() {
+        Ok(())
+    } else {
+        Err(Error::invalid(format!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        )))
+    }
+}
+
+/// Read one or more curve files of one class and join them on the first file's grid (restricted
+/// to the range all files cover), with a note for every band dropped or file resampled.
+pub(super) fn load_class(
+    paths: &[PathBuf],
+    scale: Option<f64>,
+) -> Result<(CurveFamily, Vec<String>)> {
+    let mut notes = Vec::new();
+    let mut files = Vec::new();
+    for p in paths {
+        let f = read_curves(p, &ReadOptions { scale })?;
+        notes.extend(f.notes);
+        files.push((p.display().to_string(), f.family));
+    }
+    let (mut joined, more) = onto_common_grid(files)?;
+    notes.extend(more);
+    let first = joined.remove(0);
+    let family = joined.into_iter().try_fold(first, |acc, f| acc.concat(f))?;
+    Ok((family, notes))
+}
+
+/// Put every family on the first one's grid, restricted to the range they all cover.
+pub(super) fn onto_common_grid(
+    files: Vec<(String, CurveFamily)>,
+) -> Result<(Vec<CurveFamily>, Vec<String>)> {
+    let lo = files
+        .iter()
+        .map(|f| f.1.wavelengths().first())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let hi = files
+        .iter()
+        .map(|f| f.1.wavelengths().last())
+        .fold(f64::INFINITY, f64::min);
+    if !(lo <= hi) {
+        let ranges: Vec<String> = files
+            .iter()
+            .map(|(n, f)| format!("{n} covers {}", f.wavelengths().describe()))
+            .collect();
+        return Err(Error::invalid(format!(
+            "the curve files share no wavelength range: {}",
+            ranges.join("; ")
+        )));
+    }
+    let mut notes = Vec::new();
+    let (first_name, first) = &files[0];
+    let target = if first.wavelengths().first() < lo || first.wavelengths().last() > hi {
+        let r = first.restrict(lo, hi)?;
+        notes.push(format!(
+            "{first_name}: kept {} of its {} bands ({}), the range all inputs cover",
+            r.n_bands(),
+            first.n_bands(),
+            r.wavelengths().describe()
+        ));
+        r
+    } else {
+        first.clone()
+    };
+    let grid = target.wavelengths().clone();
+    let mut out = vec![target];
+    for (name, f) in files.iter().skip(1) {
+        if f.wavelengths() == &grid {
+            out.push(f.clone());
+        } else {
+            out.push(f.resample(&grid).map_err(|e| e.context(name))?);
+            notes.push(format!(
+                "{name}: resampled from {} onto the grid of {first_name} ({}) by linear \
+                 interpolation",
+                f.wavelengths().describe(),
+                grid.describe()
+            ));
+        }
+    }
+    Ok((out, notes))
+}
+
+/// Round every value to `d` decimals: x → round(x·10^d)/10^d, the double nearest to that
+/// decimal, which the CSV writer then prints with at most `d` decimals. −0 becomes 0.
+fn round_values(family: CurveFamily, d: u32) -> Result<CurveFamily> {
+    use rayon::prelude::*;
+    let scale = 10f64.powi(d as i32);
+    let mut values = family.values().to_vec();
+    values.par_chunks_mut(1 << 16).for_each(|c| {
+        c.iter_mut()
+            .for_each(|v| *v = (*v * scale).round() / scale + 0.0);
+    });
+    CurveFamily::new(
+        family.wavelengths().clone(),
+        family.names().to_vec(),
+        values,
+    )
+}
+
+/// The metadata line that makes a family traceable.
+fn provenance(args: &Args, measured: &CurveFamily, e: &Expansion, decimals: Option<u32>) -> String {
+    let files: Vec<String> = args
+        .inputs
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    format!(
+        "mottle expand {}: {} synthetic curves from {} measured curves ({}); model {}, clip {}, \
+         seed {}, {} (rank {}); {}",
+        env!("CARGO_PKG_VERSION"),
+        args.count,
+        measured.n_curves(),
+        files.join(", "),
+        args.model.name(),
+        args.clip.name(),
+        args.seed,
+        e.path().name(),
+        e.rank(),
+        match decimals {
+            Some(d) => format!("values rounded to {d} decimals"),
+            None => "full precision".to_string(),
+        }
+    )
+}
+
+/// A progress bar on stderr (hidden with --quiet or when stderr is not a terminal).
+pub(super) fn progress(g: Global, len: u64, msg: &'static str) -> ProgressBar {
+    if g.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len).with_message(msg);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} ({eta})").expect("valid template"),
+    );
+    bar
+}
+
+/// A spinner for a phase of unknown length (hidden like [`progress`]).
+pub(super) fn spinner(g: Global, msg: &'static str) -> ProgressBar {
+    if g.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new_spinner().with_message(msg);
+    bar.enable_steady_tick(Duration::from_millis(120));
+    bar
 }

@@ -121,7 +121,9 @@ mod tests {
 
     #[test]
     fn missing_folder_is_named() {
-        let e = AtomicFile::create("/nonexistent-dir-xyz/out.bin").err().unwrap();
+        let e = AtomicFile::create("/nonexistent-dir-xyz/out.bin")
+            .err()
+            .unwrap();
         assert!(e.to_string().contains("/nonexistent-dir-xyz"));
     }
 }

@@ -80,7 +80,11 @@ impl CurveFamily {
                 Ok(self)
             }
             None => {
-                let max = self.values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                let max = self
+                    .values
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max);
                 if max > 1.5 {
                     Err(Error::invalid(format!(
                         "{source}: reflectance reaches {max}, which looks like percent; \
@@ -113,7 +117,9 @@ impl CurveFamily {
             .iter()
             .map(|&w| {
                 let w = w.clamp(lo, hi);
-                let j = src.partition_point(|&s| s <= w).clamp(1, src.len().max(2) - 1);
+                let j = src
+                    .partition_point(|&s| s <= w)
+                    .clamp(1, src.len().max(2) - 1);
                 if src.len() == 1 {
                     (0, 0.0)
                 } else {
@@ -173,8 +179,12 @@ mod tests {
 
     fn fam() -> CurveFamily {
         let wl = Wavelengths::new(vec![0.4, 0.5, 0.6]).unwrap();
-        CurveFamily::new(wl, vec!["a".into(), "b".into()], vec![0.1, 0.2, 0.3, 0.5, 0.5, 0.7])
-            .unwrap()
+        CurveFamily::new(
+            wl,
+            vec!["a".into(), "b".into()],
+            vec![0.1, 0.2, 0.3, 0.5, 0.5, 0.7],
+        )
+        .unwrap()
     }
 
     #[test]

@@ -117,7 +117,10 @@ impl Wavelengths {
         if self.0.len() < 2 {
             return 0.0;
         }
-        let i = self.0.partition_point(|&w| w < at).clamp(1, self.0.len() - 1);
+        let i = self
+            .0
+            .partition_point(|&w| w < at)
+            .clamp(1, self.0.len() - 1);
         self.0[i] - self.0[i - 1]
     }
 
@@ -156,7 +159,9 @@ mod tests {
 
     #[test]
     fn grid_rejects_duplicates_and_names_the_index() {
-        let e = Wavelengths::new(vec![0.4, 0.5, 0.5]).unwrap_err().to_string();
+        let e = Wavelengths::new(vec![0.4, 0.5, 0.5])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("#3") && e.contains("strictly increasing"), "{e}");
     }
 

@@ -1,1 +1,27 @@
-//! Statistics of curve families: the expansion of a few measured curves into many (SPEC §2) and the quality report (SPEC §6).
+//! Statistics of curve families: the expansion of a few measured curves into many (SPEC §2) and
+//! the quality report (SPEC §6).
+//!
+//! One concept a file, in the order the data flows:
+//!
+//! - [`moments`] — mean vector (6-1), centred data, covariance (6-2);
+//! - [`basis`] — the principal basis Σ = E Λ Eᵀ (6-3, 6-4), by thin SVD or eigendecomposition;
+//! - [`lognormal`] — the moment-matched log-normal alternative to clipping;
+//! - [`streams`] — one ChaCha8 random stream per synthetic curve;
+//! - [`synthesis`] — the back-transform x = E z + m (6-9) for a block of curves;
+//! - [`clip`] — what happens to values below 0 (and above 1);
+//! - [`expansion`] — [`Expansion`], the generator a renderer builds once and draws from;
+//! - [`quality`] — [`QualityReport`], SPEC §6.
+
+pub mod basis;
+pub mod clip;
+pub mod expansion;
+pub mod lognormal;
+pub mod moments;
+pub mod quality;
+pub mod streams;
+pub mod synthesis;
+
+pub use basis::{DecompositionPath, PrincipalBasis, RANK_TOLERANCE};
+pub use clip::{Clip, ClipCounts};
+pub use expansion::{DEFAULT_SEED, Expansion, ExpansionOptions, Model, PathChoice};
+pub use quality::{Comparison, QualityReport};

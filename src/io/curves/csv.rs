@@ -27,7 +27,13 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let mut records = reader.records();
     let header = match records.next() {
         Some(r) => r.map_err(|e| csv_error(path, e))?,
-        None => return Err(Error::parse(path, None, "the file is empty: expected a header row")),
+        None => {
+            return Err(Error::parse(
+                path,
+                None,
+                "the file is empty: expected a header row",
+            ));
+        }
     };
     let header_line = line_of(&header);
     if header.len() < 2 {
@@ -40,7 +46,11 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let first = header[0].to_ascii_lowercase();
     let declared = if first.contains("nm") || first.contains("nanomet") {
         Some(WavelengthUnit::Nanometers)
-    } else if first.contains("um") || first.contains("µm") || first.contains("microm") || first.contains("micron") {
+    } else if first.contains("um")
+        || first.contains("µm")
+        || first.contains("microm")
+        || first.contains("micron")
+    {
         Some(WavelengthUnit::Micrometers)
     } else {
         None
@@ -70,11 +80,19 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
             ));
         }
         for (c, cell) in rec.iter().enumerate() {
-            let what = if c == 0 { "wavelength".to_string() } else { format!("'{}'", names[c - 1]) };
+            let what = if c == 0 {
+                "wavelength".to_string()
+            } else {
+                format!("'{}'", names[c - 1])
+            };
             let v: f64 = match cell.parse() {
                 Ok(v) => v,
                 Err(_) if cell.is_empty() => {
-                    return Err(Error::parse(path, Some(line), format!("column {} ({what}) is empty", c + 1)));
+                    return Err(Error::parse(
+                        path,
+                        Some(line),
+                        format!("column {} ({what}) is empty", c + 1),
+                    ));
                 }
                 Err(_) => {
                     return Err(Error::parse(
@@ -88,7 +106,10 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
                 return Err(Error::parse(
                     path,
                     Some(line),
-                    format!("column {} ({what}) is {cell}: expected a finite number", c + 1),
+                    format!(
+                        "column {} ({what}) is {cell}: expected a finite number",
+                        c + 1
+                    ),
                 ));
             }
             if c == 0 {
@@ -116,7 +137,10 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let unit = WavelengthUnit::resolve(declared, &wl).map_err(|e| e.context(path.display()))?;
     let mut notes = Vec::new();
     if unit == WavelengthUnit::Nanometers {
-        notes.push(format!("{}: wavelengths read as nanometres and converted to µm", path.display()));
+        notes.push(format!(
+            "{}: wavelengths read as nanometres and converted to µm",
+            path.display()
+        ));
     }
     let grid = Wavelengths::from_unit(wl, unit).map_err(|e| e.context(path.display()))?;
     let values: Vec<f64> = columns.into_iter().flatten().collect();
@@ -135,30 +159,73 @@ fn csv_error(path: &Path, e: ::csv::Error) -> Error {
 
 /// Write a family as CSV (`wavelength_um` first column, shortest round-trip numbers), with
 /// `description` as `#` comment lines before the header.
+///
+/// Rows (one per band) are formatted in parallel batches and written in order, so the bytes do
+/// not depend on the thread count; a 10 000-curve × 2151-band family is ~200 MB of text.
 pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
+    use rayon::prelude::*;
     use std::fmt::Write as _;
-    let mut s = String::with_capacity(family.values().len() * 12);
+    /// Rows per task: neighbouring bands of one curve share a cache line of the curve-major values.
+    const ROWS_PER_TASK: usize = 8;
+    const TASKS_PER_BATCH: usize = 32;
+
+    let mut head = String::new();
     if let Some(d) = description {
         for l in d.lines() {
-            let _ = writeln!(s, "# {l}");
+            let _ = writeln!(head, "# {l}");
         }
     }
-    s.push_str("wavelength_um");
+    head.push_str("wavelength_um");
     for n in family.names() {
-        s.push(',');
-        s.push_str(&n.replace([',', '"', '\n'], "_"));
+        head.push(',');
+        head.push_str(&n.replace([',', '"', '\n'], "_"));
     }
-    s.push('\n');
-    for (b, w) in family.wavelengths().as_slice().iter().enumerate() {
-        let _ = write!(s, "{w}");
-        for i in 0..family.n_curves() {
-            let _ = write!(s, ",{}", family.curve(i)[b]);
-        }
-        s.push('\n');
-    }
+    head.push('\n');
     let mut f = AtomicFile::create(path)?;
-    f.write_all(s.as_bytes())?;
+    f.write_all(head.as_bytes())?;
+
+    let wl = family.wavelengths().as_slice();
+    let (n, b) = (family.n_curves(), family.n_bands());
+    let values = family.values();
+    let format_rows = |first: usize| {
+        let last = (first + ROWS_PER_TASK).min(b);
+        let mut out = Vec::with_capacity((last - first) * (n + 1) * 12);
+        let mut buf = zmij::Buffer::new();
+        for row in first..last {
+            push_number(&mut out, wl[row], &mut buf);
+            for i in 0..n {
+                out.push(b',');
+                push_number(&mut out, values[i * b + row], &mut buf);
+            }
+            out.push(b'\n');
+        }
+        out
+    };
+    for batch in (0..b).step_by(ROWS_PER_TASK * TASKS_PER_BATCH) {
+        let end = (batch + ROWS_PER_TASK * TASKS_PER_BATCH).min(b);
+        let starts: Vec<usize> = (batch..end).step_by(ROWS_PER_TASK).collect();
+        let parts: Vec<Vec<u8>> = starts.into_par_iter().map(format_rows).collect();
+        for p in parts {
+            f.write_all(&p)?;
+        }
+    }
     f.commit()
+}
+
+/// Append `v` as the shortest decimal that reads back as the same `f64`, in plain (never
+/// exponent) notation — what `format!("{v}")` prints. `zmij` does this several times faster than
+/// `fmt` for 1e-5 ≤ |v| < 1e16 (all reflectances and wavelengths), after removing the `.0` it
+/// puts after whole numbers; elsewhere it switches to exponent notation and `fmt` prints instead.
+/// (When two shortest decimals are equally close — only for values with a short exact binary
+/// expansion — zmij and `fmt` may pick different ones; both read back to the same `f64`.)
+fn push_number(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
+    let s = buf.format_finite(v);
+    if !s.as_bytes().contains(&b'e') {
+        out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
+    } else {
+        use std::io::Write as _;
+        let _ = write!(out, "{v}");
+    }
 }
 
 #[cfg(test)]
@@ -178,10 +245,77 @@ mod tests {
         let e = parse_csv("wavelength_um,a\n0.4,0.1\n0.4,0.2\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().starts_with("x.csv:3:"), "{e}");
         let e = parse_csv("wavelength_um,a\n0.4,\n", Path::new("x.csv")).unwrap_err();
-        assert!(e.to_string().contains("x.csv:2") && e.to_string().contains("empty"), "{e}");
+        assert!(
+            e.to_string().contains("x.csv:2") && e.to_string().contains("empty"),
+            "{e}"
+        );
         let e = parse_csv("wavelength_um,a\n0.4,nan\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().contains("finite"), "{e}");
         let e = parse_csv("wavelength_um,a,b\n0.4,0.1\n", Path::new("x.csv")).unwrap_err();
         assert!(e.to_string().contains("2 cells"), "{e}");
+    }
+
+    /// The fast number formatting reads back bit for bit, is as short as `{}` (both shortest),
+    /// never uses exponent notation, and equals `{}` outside exact ties: whole numbers, both
+    /// sides of the exponent-notation thresholds, signed zeros, random bit patterns.
+    #[test]
+    fn fast_numbers_round_trip_like_display() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            0.5,
+            1e-5,
+            9.999999e-6,
+            1.00000001e-5,
+            1e15,
+            9.999999999999998e15,
+            1e16,
+            1e22,
+            123456789012.0,
+            0.1 + 0.2,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            2.5e-7,
+            0.0427576,
+            2.151,
+        ];
+        for _ in 0..200_000 {
+            cases.push(f64::from_bits(rng.random::<u64>()));
+            cases.push(rng.random::<f64>());
+            cases.push((rng.random::<f64>() * 1e7).round() / 1e7);
+            cases.push(rng.random::<f64>() * 10f64.powi(rng.random_range(-8..18)));
+        }
+        let mut buf = zmij::Buffer::new();
+        let mut differ = 0;
+        for v in cases.iter().copied().filter(|v| v.is_finite()) {
+            let mut out = Vec::new();
+            push_number(&mut out, v, &mut buf);
+            let text = String::from_utf8(out).unwrap();
+            let display = format!("{v}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{text}"
+            );
+            assert_eq!(text.len(), display.len(), "{text} vs {display}");
+            assert!(!text.contains('e'), "{text}");
+            if v.abs() < 1e6 {
+                differ += usize::from(text != display);
+            }
+        }
+        // Ties need a short exact binary expansion; among random doubles below 10⁶ (with 20 or
+        // more fractional bits) there are none. Above, e.g. 725395297810742.25 prints as …742.2
+        // (zmij) or …742.3 (fmt).
+        assert_eq!(differ, 0);
+        for v in [0.0, -0.0, 1.0, 0.0427576, 2.151, 1e15, 3e-7] {
+            let mut out = Vec::new();
+            push_number(&mut out, v, &mut buf);
+            assert_eq!(String::from_utf8(out).unwrap(), format!("{v}"));
+        }
     }
 }

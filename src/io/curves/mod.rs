@@ -86,7 +86,11 @@ pub struct WriteOptions {
 }
 
 /// Write a family in the format its extension names (`.csv`, `.sli`, `.ems`), atomically.
-pub fn write_curves(path: impl AsRef<Path>, family: &CurveFamily, opts: &WriteOptions) -> Result<()> {
+pub fn write_curves(
+    path: impl AsRef<Path>,
+    family: &CurveFamily,
+    opts: &WriteOptions,
+) -> Result<()> {
     let path = path.as_ref();
     match CurveFormat::from_path(path)? {
         CurveFormat::Csv => csv::write_csv(path, family, opts.description.as_deref()),

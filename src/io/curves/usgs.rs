@@ -7,5 +7,8 @@ use crate::error::{Error, Result};
 
 /// Read a USGS splib07 ASCII record with its wavelength file.
 pub fn read_usgs(path: &Path) -> Result<CurveFile> {
-    Err(Error::invalid(format!("{}: USGS ASCII reading is not implemented yet", path.display())))
+    Err(Error::invalid(format!(
+        "{}: USGS ASCII reading is not implemented yet",
+        path.display()
+    )))
 }

@@ -227,18 +227,29 @@ mod tests {
     #[test]
     fn every_interleave_places_values_exactly() {
         // BIP: line, sample, band.
-        assert_eq!(cube(Interleave::Bip), [0, 1, 10, 11, 100, 101, 110, 111, 200, 201, 210, 211]);
+        assert_eq!(
+            cube(Interleave::Bip),
+            [0, 1, 10, 11, 100, 101, 110, 111, 200, 201, 210, 211]
+        );
         // BIL: line, band, sample.
-        assert_eq!(cube(Interleave::Bil), [0, 10, 1, 11, 100, 110, 101, 111, 200, 210, 201, 211]);
+        assert_eq!(
+            cube(Interleave::Bil),
+            [0, 10, 1, 11, 100, 110, 101, 111, 200, 210, 201, 211]
+        );
         // BSQ: band, line, sample.
-        assert_eq!(cube(Interleave::Bsq), [0, 10, 100, 110, 200, 210, 1, 11, 101, 111, 201, 211]);
+        assert_eq!(
+            cube(Interleave::Bsq),
+            [0, 10, 100, 110, 200, 210, 1, 11, 101, 111, 201, 211]
+        );
     }
 
     #[test]
     fn unfinished_cube_leaves_no_files() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("c.bil");
-        let mut w = CubeWriter::create(&p, EnviHeader::new(1, 2, 1, DataType::F32, Interleave::Bil)).unwrap();
+        let mut w =
+            CubeWriter::create(&p, EnviHeader::new(1, 2, 1, DataType::F32, Interleave::Bil))
+                .unwrap();
         w.write_lines(&[1.0]).unwrap();
         assert!(w.finish().is_err());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);

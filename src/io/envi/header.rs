@@ -115,7 +115,13 @@ pub struct EnviHeader {
 
 impl EnviHeader {
     /// A header for a little-endian image with no spectral metadata yet.
-    pub fn new(samples: usize, lines: usize, bands: usize, data_type: DataType, interleave: Interleave) -> Self {
+    pub fn new(
+        samples: usize,
+        lines: usize,
+        bands: usize,
+        data_type: DataType,
+        interleave: Interleave,
+    ) -> Self {
         EnviHeader {
             samples,
             lines,
@@ -161,8 +167,17 @@ impl EnviHeader {
         let err = |line: usize, msg: String| Error::parse(path, Some(line), msg);
         let mut lines = text.lines().enumerate();
         match lines.next() {
-            Some((_, first)) if first.trim_start_matches('\u{feff}').trim().starts_with("ENVI") => {}
-            _ => return Err(err(1, "an ENVI header must start with the line 'ENVI'".into())),
+            Some((_, first))
+                if first
+                    .trim_start_matches('\u{feff}')
+                    .trim()
+                    .starts_with("ENVI") => {}
+            _ => {
+                return Err(err(
+                    1,
+                    "an ENVI header must start with the line 'ENVI'".into(),
+                ));
+            }
         }
         // Collect (line number, key, value) with brace values joined across lines.
         let mut pairs: Vec<(usize, String, String)> = Vec::new();
@@ -172,7 +187,10 @@ impl EnviHeader {
                 continue;
             }
             let Some((k, v)) = line.split_once('=') else {
-                return Err(err(i + 1, format!("expected 'key = value', found '{line}'")));
+                return Err(err(
+                    i + 1,
+                    format!("expected 'key = value', found '{line}'"),
+                ));
             };
             let key = k.trim().to_ascii_lowercase();
             let mut value = v.trim().to_string();
@@ -198,15 +216,17 @@ impl EnviHeader {
 
         let find = |key: &str| pairs.iter().find(|(_, k, _)| k == key);
         let required = |key: &str| {
-            find(key).ok_or_else(|| {
-                Error::parse(path, None, format!("required key '{key}' is missing"))
-            })
+            find(key)
+                .ok_or_else(|| Error::parse(path, None, format!("required key '{key}' is missing")))
         };
         let int = |key: &str| -> Result<usize> {
             let (l, _, v) = required(key)?;
-            v.trim()
-                .parse::<usize>()
-                .map_err(|_| err(*l, format!("'{key} = {v}': expected a non-negative integer")))
+            v.trim().parse::<usize>().map_err(|_| {
+                err(
+                    *l,
+                    format!("'{key} = {v}': expected a non-negative integer"),
+                )
+            })
         };
         let samples = int("samples")?;
         let lines_n = int("lines")?;
@@ -224,7 +244,9 @@ impl EnviHeader {
             .ok_or_else(|| {
                 err(
                     *dl,
-                    format!("'data type = {dv}': expected 1, 2, 4, 5 or 12 (u8, i16, f32, f64, u16)"),
+                    format!(
+                        "'data type = {dv}': expected 1, 2, 4, 5 or 12 (u8, i16, f32, f64, u16)"
+                    ),
                 )
             })?;
         let interleave = match find("interleave") {
@@ -270,7 +292,10 @@ impl EnviHeader {
             if vals.len() != count {
                 return Err(err(
                     *l,
-                    format!("'{key}' has {} values, but the header declares {count}", vals.len()),
+                    format!(
+                        "'{key}' has {} values, but the header declares {count}",
+                        vals.len()
+                    ),
                 ));
             }
             Ok(Some(vals))
@@ -283,7 +308,10 @@ impl EnviHeader {
             if items.len() != count {
                 return Err(err(
                     *l,
-                    format!("'{key}' has {} names, but the header declares {count}", items.len()),
+                    format!(
+                        "'{key}' has {} names, but the header declares {count}",
+                        items.len()
+                    ),
                 ));
             }
             Ok(Some(items))
@@ -302,12 +330,13 @@ impl EnviHeader {
         } else {
             None
         };
-        let data_ignore_value = match find("data ignore value") {
-            Some((l, _, v)) => Some(v.trim().parse::<f64>().map_err(|_| {
-                err(*l, format!("'data ignore value = {v}': expected a number"))
-            })?),
-            None => None,
-        };
+        let data_ignore_value =
+            match find("data ignore value") {
+                Some((l, _, v)) => Some(v.trim().parse::<f64>().map_err(|_| {
+                    err(*l, format!("'data ignore value = {v}': expected a number"))
+                })?),
+                None => None,
+            };
         let text_of = |key: &str| {
             find(key).map(|(_, _, v)| {
                 let t = v.trim();
@@ -319,9 +348,22 @@ impl EnviHeader {
             })
         };
         const KNOWN: &[&str] = &[
-            "samples", "lines", "bands", "header offset", "file type", "data type", "interleave",
-            "byte order", "wavelength units", "wavelength", "fwhm", "band names", "spectra names",
-            "description", "map info", "data ignore value",
+            "samples",
+            "lines",
+            "bands",
+            "header offset",
+            "file type",
+            "data type",
+            "interleave",
+            "byte order",
+            "wavelength units",
+            "wavelength",
+            "fwhm",
+            "band names",
+            "spectra names",
+            "description",
+            "map info",
+            "data ignore value",
         ];
         let extra = pairs
             .iter()
@@ -354,7 +396,11 @@ impl EnviHeader {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         // A header is small text; refuse binary junk early instead of parsing megabytes.
         if bytes.len() > 64 << 20 {
-            return Err(Error::parse(path, None, "file is over 64 MiB: not an ENVI header"));
+            return Err(Error::parse(
+                path,
+                None,
+                "file is over 64 MiB: not an ENVI header",
+            ));
         }
         let text = String::from_utf8_lossy(&bytes);
         Self::parse(&text, path)
@@ -466,15 +512,23 @@ mod tests {
         let p = Path::new("cube.hdr");
         let e = EnviHeader::parse("ENVI\nsamples = 2\nlines = 2\ndata type = 4\n", p).unwrap_err();
         assert!(e.to_string().contains("'bands'"), "{e}");
-        let e = EnviHeader::parse("ENVI\nsamples = 2\nlines = 2\nbands = 1\ndata type = 9\n", p)
-            .unwrap_err();
-        assert!(e.to_string().contains("cube.hdr:5") && e.to_string().contains("data type"), "{e}");
+        let e = EnviHeader::parse(
+            "ENVI\nsamples = 2\nlines = 2\nbands = 1\ndata type = 9\n",
+            p,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("cube.hdr:5") && e.to_string().contains("data type"),
+            "{e}"
+        );
     }
 
     #[test]
     fn wavelength_count_must_match_bands() {
         let t = "ENVI\nsamples = 1\nlines = 1\nbands = 2\ndata type = 4\nwavelength = {0.4,\n0.5, 0.6}\n";
-        let e = EnviHeader::parse(t, Path::new("h.hdr")).unwrap_err().to_string();
+        let e = EnviHeader::parse(t, Path::new("h.hdr"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("h.hdr:6") && e.contains("3 values"), "{e}");
     }
 }

@@ -16,10 +16,16 @@ pub struct EnviImage {
 
 /// Read an ENVI image given its header or its data file.
 pub fn read_envi_image(path: &Path) -> Result<EnviImage> {
-    Err(Error::invalid(format!("{}: ENVI image reading is not implemented yet", path.display())))
+    Err(Error::invalid(format!(
+        "{}: ENVI image reading is not implemented yet",
+        path.display()
+    )))
 }
 
 /// Read an ENVI image (header or data path) as a map raster in its native sample type.
 pub fn read_envi_raster(path: &Path) -> Result<Raster> {
-    Err(Error::invalid(format!("{}: ENVI raster reading is not implemented yet", path.display())))
+    Err(Error::invalid(format!(
+        "{}: ENVI raster reading is not implemented yet",
+        path.display()
+    )))
 }

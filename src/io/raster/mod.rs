@@ -66,7 +66,9 @@ impl Raster {
             return Err(Error::parse(
                 &source,
                 None,
-                format!("image is {width}×{height} with {bands} band(s): expected a non-empty image"),
+                format!(
+                    "image is {width}×{height} with {bands} band(s): expected a non-empty image"
+                ),
             ));
         }
         let expect = width

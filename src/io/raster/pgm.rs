@@ -7,5 +7,8 @@ use crate::error::{Error, Result};
 
 /// Read every band of a pgm image.
 pub fn read_pgm(path: &Path) -> Result<Raster> {
-    Err(Error::invalid(format!("{}: pgm reading is not implemented yet", path.display())))
+    Err(Error::invalid(format!(
+        "{}: pgm reading is not implemented yet",
+        path.display()
+    )))
 }

@@ -18,7 +18,11 @@ pub fn read_png(path: &Path) -> Result<Raster> {
     let (w, h) = (info.width as usize, info.height as usize);
     // Refuse absurd headers before allocating the frame buffer.
     if w.saturating_mul(h) > 1 << 30 {
-        return Err(Error::parse(path, None, format!("PNG declares {w}×{h} pixels: too large")));
+        return Err(Error::parse(
+            path,
+            None,
+            format!("PNG declares {w}×{h} pixels: too large"),
+        ));
     }
     let size = reader
         .output_buffer_size()

@@ -7,5 +7,8 @@ use crate::error::{Error, Result};
 
 /// Read every band of a tiff image.
 pub fn read_tiff(path: &Path) -> Result<Raster> {
-    Err(Error::invalid(format!("{}: tiff reading is not implemented yet", path.display())))
+    Err(Error::invalid(format!(
+        "{}: tiff reading is not implemented yet",
+        path.display()
+    )))
 }

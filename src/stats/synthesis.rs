@@ -1,0 +1,120 @@
+//! The back-transform of SPEC 6-9 for a block of curves: x_c = location + Σⱼ z_cj·√λⱼ·eⱼ.
+//!
+//! Hand-written rather than a BLAS-style matrix product (faer's `matmul`) on purpose: a tuned
+//! matrix product splits the inner sum differently depending on the matrix sizes, so curve 7 of
+//! a 10 000-curve family would not be bit-identical to curve 7 drawn alone — and the renderer
+//! draws single curves by (seed, index). Here every output element is the same sequence of IEEE
+//! operations whatever the block size: start at location_b, then add z_cj·L_jb for j = 0, 1, …
+//! in that order (Rust never fuses a multiply and an add on its own, so the vector and scalar
+//! parts agree too). Register blocking over 8 bands and cache blocking over (basis rows × bands)
+//! keep it within a small factor of a BLAS product for the ranks that occur here.
+
+/// Bands per register tile.
+const LANES: usize = 8;
+/// Basis rows per cache block.
+const ROW_BLOCK: usize = 64;
+/// Bands per cache block (`ROW_BLOCK × BAND_BLOCK × 8` bytes = 512 KiB of loadings).
+const BAND_BLOCK: usize = 1024;
+
+/// Fill `out` (C curves × B bands, row-major) with `location + z · loadings`, where `z` is C×r
+/// row-major and `loadings` r×B row-major (row j = √λⱼ·eⱼ). B is `location.len()`.
+pub fn synthesise(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64]) {
+    let b = location.len();
+    if b == 0 {
+        return;
+    }
+    let c_count = out.len() / b;
+    let r = loadings.len() / b;
+    debug_assert_eq!(out.len(), c_count * b);
+    debug_assert_eq!(z.len(), c_count * r);
+    for row in out.chunks_exact_mut(b) {
+        row.copy_from_slice(location);
+    }
+    for j0 in (0..r).step_by(ROW_BLOCK) {
+        let j1 = (j0 + ROW_BLOCK).min(r);
+        for t0 in (0..b).step_by(BAND_BLOCK) {
+            let t1 = (t0 + BAND_BLOCK).min(b);
+            for c in 0..c_count {
+                let zc = &z[c * r + j0..c * r + j1];
+                let oc = &mut out[c * b + t0..c * b + t1];
+                accumulate(oc, t0, b, &loadings[j0 * b..j1 * b], zc);
+            }
+        }
+    }
+}
+
+/// out[i] += Σⱼ z[j]·rows[j·stride + offset + i], j ascending, for one band block of one curve.
+fn accumulate(out: &mut [f64], offset: usize, stride: usize, rows: &[f64], z: &[f64]) {
+    let n = out.len();
+    let full = n - n % LANES;
+    let mut i = 0;
+    while i < full {
+        let mut acc = [0.0f64; LANES];
+        acc.copy_from_slice(&out[i..i + LANES]);
+        for (j, &zj) in z.iter().enumerate() {
+            let l = &rows[j * stride + offset + i..j * stride + offset + i + LANES];
+            for k in 0..LANES {
+                acc[k] += zj * l[k];
+            }
+        }
+        out[i..i + LANES].copy_from_slice(&acc);
+        i += LANES;
+    }
+    for (ii, o) in out.iter_mut().enumerate().skip(full) {
+        let mut acc = *o;
+        for (j, &zj) in z.iter().enumerate() {
+            acc += zj * rows[j * stride + offset + ii];
+        }
+        *o = acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reference: the plain triple loop in the documented order.
+    fn naive(location: &[f64], loadings: &[f64], z: &[f64], c_count: usize) -> Vec<f64> {
+        let b = location.len();
+        let r = loadings.len() / b;
+        let mut out = vec![0.0; c_count * b];
+        for c in 0..c_count {
+            for k in 0..b {
+                let mut acc = location[k];
+                for j in 0..r {
+                    acc += z[c * r + j] * loadings[j * b + k];
+                }
+                out[c * b + k] = acc;
+            }
+        }
+        out
+    }
+
+    /// Bit-identical to the naive loop for sizes that cross every block boundary, and each curve
+    /// alone equals the same curve in the block.
+    #[test]
+    fn equals_naive_order_bit_for_bit() {
+        for &(b, r, c) in &[
+            (3usize, 1usize, 2usize),
+            (1030, 70, 3),
+            (17, 130, 5),
+            (2100, 5, 1),
+        ] {
+            let location: Vec<f64> = (0..b).map(|k| 0.1 + 1e-3 * k as f64).collect();
+            let loadings: Vec<f64> = (0..r * b)
+                .map(|i| ((i * 7919 % 1000) as f64 / 1000.0 - 0.5) * 0.01)
+                .collect();
+            let z: Vec<f64> = (0..c * r)
+                .map(|i| ((i * 104729 % 997) as f64 / 997.0) - 0.5)
+                .collect();
+            let mut out = vec![0.0; c * b];
+            synthesise(&location, &loadings, &z, &mut out);
+            assert_eq!(out, naive(&location, &loadings, &z, c));
+            for ci in 0..c {
+                let mut one = vec![0.0; b];
+                synthesise(&location, &loadings, &z[ci * r..(ci + 1) * r], &mut one);
+                assert_eq!(one, out[ci * b..(ci + 1) * b]);
+            }
+        }
+    }
+}
