@@ -105,13 +105,19 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     notes.iter().for_each(|n| g.note(n));
 
     let bar = spinner(g, "decomposing the covariance");
+    let sources: Vec<String> = args
+        .inputs
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
     let expansion = Expansion::with_options(
         &measured,
         &ExpansionOptions {
             model: args.model,
             ..Default::default()
         },
-    )?;
+    )
+    .map_err(|e| e.context(sources.join(" + ")))?;
     bar.finish_and_clear();
     if expansion.basis().negative_mass() > 1e-9 {
         g.note(format!(
@@ -262,10 +268,11 @@ pub(super) fn onto_common_grid(
     let target = if first.wavelengths().first() < lo || first.wavelengths().last() > hi {
         let r = first.restrict(lo, hi)?;
         notes.push(format!(
-            "{first_name}: kept {} of its {} bands ({}), the range all inputs cover",
+            "{first_name}: kept {} of its {} bands, {}–{} µm, the range all inputs cover",
             r.n_bands(),
             first.n_bands(),
-            r.wavelengths().describe()
+            r.wavelengths().first(),
+            r.wavelengths().last()
         ));
         r
     } else {

@@ -23,8 +23,8 @@ impl Clip {
             "none" => Ok(Clip::None),
             "unit" => Ok(Clip::Unit),
             _ => Err(Error::usage(format!(
-                "--clip {text}: expected zero (negatives set to 0), unit (clamped to 0..1) or \
-                 none (raw draws)"
+                "'{text}' is not a clipping rule: expected zero (negatives set to 0), unit \
+                 (clamped to 0..1) or none (raw draws)"
             ))),
         }
     }

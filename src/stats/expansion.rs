@@ -64,8 +64,8 @@ impl Model {
             "gaussian" | "normal" => Ok(Model::Gaussian),
             "lognormal" => Ok(Model::LogNormal),
             _ => Err(Error::usage(format!(
-                "--model {text}: expected gaussian (SPEC §2, clipped) or lognormal (positive by \
-                 construction, moment-matched)"
+                "'{text}' is not a model: expected gaussian (SPEC §2, clipped) or lognormal \
+                 (positive by construction, moment-matched)"
             ))),
         }
     }

@@ -2,17 +2,19 @@
 //! should reproduce: per-band mean error (max and RMS), relative Frobenius error of the
 //! covariance, fraction of clipped values, effective rank, N and B.
 //!
-//! The covariance comparison never forms a B×B difference. With Â (M×B) and A (N×B) the centred
-//! family and reference scaled by 1/√(M−1) and 1/√(N−1), Σ_F = ÂᵀÂ and Σ_G = AᵀA, so
+//! The covariance comparison forms a B×B difference only when that is the cheap way. With Â
+//! (M×B) and A (N×B) the centred family and reference scaled by 1/√(M−1) and 1/√(N−1),
+//! Σ_F = ÂᵀÂ and Σ_G = AᵀA. When B ≤ M the family's B×B Gram matrix is needed anyway (for the
+//! effective rank), and the difference is taken directly. When B > M — a few hundred synthetic
+//! curves on thousands of bands — it uses
 //!
 //! ```text
 //! ‖Σ_F − Σ_G‖²_F = ‖ÂᵀÂ‖² − 2‖ÂAᵀ‖² + ‖AᵀA‖²
 //! ```
 //!
-//! where each Gram norm uses the smaller of the two Gram matrices (‖XᵀX‖_F = ‖XXᵀ‖_F). The
-//! cost is O(min(M, B)²·max(M, B) + M·N·B) instead of O((M + N)·B²) — a 5-curve reference on
-//! 2000 bands costs almost nothing. All products run with `Par::Seq`, so the report does not
-//! depend on the thread count.
+//! where each Gram norm is taken on the smaller of the two Gram matrices (‖XᵀX‖_F = ‖XXᵀ‖_F),
+//! at O(M²B + N²B + MNB) instead of O((M + N)·B²). All products run with `Par::Seq`, so the
+//! report does not depend on the thread count.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
@@ -107,13 +109,30 @@ impl QualityReport {
                 }
                 let refm = scaled_centred(g, &g_mean);
                 let ref_gram = smaller_gram(refm.as_ref());
-                let ff = frobenius_sq(fam_gram.as_ref());
-                let gg = frobenius_sq(ref_gram.as_ref());
-                let fg = cross_frobenius_sq(fam.as_ref(), refm.as_ref());
-                let rel = if gg > 0.0 {
-                    ((ff - 2.0 * fg + gg).max(0.0) / gg).sqrt()
+                let rel = if family.n_bands() <= m {
+                    // fam_gram is Σ_F (B×B); form Σ_G and subtract.
+                    let sigma_g = gram_bxb(refm.as_ref());
+                    let (mut d, mut nn) = (0.0, 0.0);
+                    for j in 0..sigma_g.ncols() {
+                        for i in 0..sigma_g.nrows() {
+                            d += (fam_gram[(i, j)] - sigma_g[(i, j)]).powi(2);
+                            nn += sigma_g[(i, j)].powi(2);
+                        }
+                    }
+                    if nn > 0.0 {
+                        (d / nn).sqrt()
+                    } else {
+                        f64::INFINITY
+                    }
                 } else {
-                    f64::INFINITY
+                    let ff = frobenius_sq(fam_gram.as_ref());
+                    let gg = frobenius_sq(ref_gram.as_ref());
+                    let fg = cross_frobenius_sq(fam.as_ref(), refm.as_ref());
+                    if gg > 0.0 {
+                        ((ff - 2.0 * fg + gg).max(0.0) / gg).sqrt()
+                    } else {
+                        f64::INFINITY
+                    }
                 };
                 Some(Comparison {
                     curves: g.n_curves(),
@@ -196,6 +215,14 @@ fn smaller_gram(x: MatRef<'_, f64>) -> Mat<f64> {
     g
 }
 
+/// XᵀX (B×B) whatever the shape.
+fn gram_bxb(x: MatRef<'_, f64>) -> Mat<f64> {
+    let b = x.ncols();
+    let mut g = Mat::<f64>::zeros(b, b);
+    faer::linalg::matmul::matmul(g.as_mut(), Accum::Replace, x.transpose(), x, 1.0, Par::Seq);
+    g
+}
+
 /// ‖X Yᵀ‖²_F = ⟨XᵀX, YᵀY⟩.
 fn cross_frobenius_sq(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> f64 {
     let mut p = Mat::<f64>::zeros(x.nrows(), y.nrows());
@@ -268,13 +295,14 @@ mod tests {
         assert_eq!(r.zero_fraction, 0.25);
     }
 
-    /// The Gram identity equals the explicit B×B difference on a wide and a tall case.
+    /// Both ways of computing the error equal the explicit B×B difference written out here.
     #[test]
     fn factor_form_equals_explicit_difference() {
         use crate::stats::moments::mean_and_covariance;
         use rand::{RngExt, SeedableRng};
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(5);
-        for &(m, n, b) in &[(7usize, 4usize, 30usize), (40, 25, 6)] {
+        // Wide (B > M: the Gram identity) and tall (B ≤ M: the direct difference).
+        for &(m, n, b) in &[(7usize, 4usize, 30usize), (40, 25, 6), (5, 60, 12)] {
             let fv: Vec<f64> = (0..m * b).map(|_| rng.random::<f64>()).collect();
             let gv: Vec<f64> = (0..n * b).map(|_| rng.random::<f64>()).collect();
             let (f, g) = (fam(fv, m), fam(gv, n));
