@@ -3,15 +3,17 @@
 
 Reads the first N curves of a mottle CSV (wavelength column + one column per curve), computes the
 mean and the 1/(N-1) covariance, draws COUNT curves with numpy's
-`Generator.multivariate_normal(mean, cov)` (its default SVD factorisation of the B×B covariance),
-sets negatives to zero and writes them in mottle's CSV layout (one row per wavelength, one column
-per curve, 17 significant digits — as long as mottle's shortest round-trip numbers) with
-`np.savetxt`. Prints one JSON line with the stage times in seconds.
+`Generator.multivariate_normal(mean, cov)` (its default SVD factorisation of the B×B covariance;
+`check_valid="ignore"` because a rank-deficient covariance is expected), sets negatives to zero
+and writes them in mottle's CSV layout (a header row, one row per wavelength, one column per
+curve) with `np.savetxt(fmt="%.7f")` — the 7 decimals `mottle expand` writes by default — and
+fsyncs the file as mottle does. Prints one JSON line with the stage times in seconds.
 
-usage: expand_numpy.py IN.csv OUT.csv [--curves N] [--count M] [--seed S]
+usage: expand_numpy.py IN.csv OUT.csv [--curves N] [--count M] [--seed S] [--fmt %.7f]
 """
 import argparse
 import json
+import os
 import time
 
 import numpy as np
@@ -24,6 +26,7 @@ def main():
     ap.add_argument("--curves", type=int, default=None, help="use the first N curves")
     ap.add_argument("--count", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--fmt", default="%.7f", help="np.savetxt number format")
     a = ap.parse_args()
 
     t0 = time.perf_counter()
@@ -43,10 +46,9 @@ def main():
 
     names = ",".join(f"synthetic_{i + 1:05d}" for i in range(a.count))
     table = np.column_stack([wl, y.T])
-    np.savetxt(a.output, table, delimiter=",", fmt="%.17g", header="wavelength_um," + names,
+    np.savetxt(a.output, table, delimiter=",", fmt=a.fmt, header="wavelength_um," + names,
                comments="")
     with open(a.output, "rb+") as f:
-        import os
         os.fsync(f.fileno())
     t3 = time.perf_counter()
 

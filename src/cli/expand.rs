@@ -134,14 +134,21 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     }
 
     let bar = progress(g, args.count as u64, "drawing curves");
-    let (family, clipped) =
-        expansion.draw_with_progress(args.count, args.seed, args.clip, &|k| bar.inc(k as u64))?;
-    bar.finish_and_clear();
+    let mut values = expansion.allocate(args.count)?;
     let decimals = (!args.full_precision).then_some(args.decimals);
-    let family = match decimals {
-        Some(d) => round_values(family, d)?,
-        None => family,
-    };
+    let b = measured.n_bands();
+    let clipped = expansion.draw_into(0, args.seed, args.clip, &mut values, &|block| {
+        if let Some(d) = decimals {
+            round_values(block, d);
+        }
+        bar.inc((block.len() / b) as u64);
+    })?;
+    bar.finish_and_clear();
+    let family = CurveFamily::new(
+        expansion.wavelengths().clone(),
+        Expansion::curve_names(args.count),
+        values,
+    )?;
 
     let description = provenance(&args, &measured, &expansion, decimals);
     let bar = spinner(g, "writing");
@@ -296,21 +303,19 @@ pub(super) fn onto_common_grid(
     Ok((out, notes))
 }
 
-/// Round every value to `d` decimals: x → round(x·10^d)/10^d, the double nearest to that
-/// decimal, which the CSV writer then prints with at most `d` decimals. −0 becomes 0.
-fn round_values(family: CurveFamily, d: u32) -> Result<CurveFamily> {
-    use rayon::prelude::*;
+/// Round every value to `d` decimals, to nearest with ties to even: x → round(x·10^d)/10^d, the
+/// double nearest to that decimal, which the CSV writer then prints with at most `d` decimals.
+/// −0 becomes 0. (Rounding by adding and subtracting 1.5·2⁵² is exact for |x·10^d| < 2⁵¹ and
+/// avoids a libm call per value; larger values are left as they are.)
+fn round_values(values: &mut [f64], d: u32) {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²
     let scale = 10f64.powi(d as i32);
-    let mut values = family.values().to_vec();
-    values.par_chunks_mut(1 << 16).for_each(|c| {
-        c.iter_mut()
-            .for_each(|v| *v = (*v * scale).round() / scale + 0.0);
-    });
-    CurveFamily::new(
-        family.wavelengths().clone(),
-        family.names().to_vec(),
-        values,
-    )
+    for v in values.iter_mut() {
+        let x = *v * scale;
+        if x.abs() < 2_251_799_813_685_248.0 {
+            *v = ((x + MAGIC) - MAGIC) / scale + 0.0;
+        }
+    }
 }
 
 /// The metadata line that makes a family traceable.

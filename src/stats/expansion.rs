@@ -211,6 +211,18 @@ impl Expansion {
         clip: Clip,
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<(CurveFamily, ClipCounts)> {
+        let mut values = self.allocate(count)?;
+        let b = self.n_bands();
+        let counts = self.draw_into(0, seed, clip, &mut values, &|block| {
+            progress(block.len() / b)
+        })?;
+        let family = CurveFamily::new(self.wavelengths.clone(), Self::curve_names(count), values)?;
+        Ok((family, counts))
+    }
+
+    /// A zeroed buffer for `count` curves (count × B values), refusing 0 and sizes that cannot
+    /// be allocated.
+    pub fn allocate(&self, count: usize) -> Result<Vec<f64>> {
         if count == 0 {
             return Err(Error::usage(
                 "--count 0: expected at least 1 synthetic curve",
@@ -225,25 +237,48 @@ impl Expansion {
                     "--count {count}: {count} curves × {b} bands do not fit in memory"
                 ))
             })?;
+        Ok(vec![0.0; len])
+    }
+
+    /// Draw curves `first, first + 1, …` into `out` (curve after curve, B values each; its
+    /// length must be a whole number of curves), in parallel. The same bits as
+    /// [`Expansion::curve`] for each index. `after_block` sees every block of curves as soon as
+    /// it is drawn (while it is in cache), from any thread: for progress bars, or to round the
+    /// values for output.
+    pub fn draw_into(
+        &self,
+        first: u64,
+        seed: u64,
+        clip: Clip,
+        out: &mut [f64],
+        after_block: &(dyn Fn(&mut [f64]) + Sync),
+    ) -> Result<ClipCounts> {
+        let b = self.n_bands();
+        if out.len() % b != 0 {
+            return Err(Error::invalid(format!(
+                "a buffer of {} values does not hold a whole number of {b}-band curves",
+                out.len()
+            )));
+        }
         let streams = CurveStreams::new(seed);
-        let mut values = vec![0.0; len];
-        let counts = values
+        Ok(out
             .par_chunks_mut(CHUNK * b)
             .enumerate()
-            .map(|(k, out)| {
-                let c = self.fill_block(&streams, (k * CHUNK) as u64, clip, out);
-                progress(out.len() / b);
+            .map(|(k, block)| {
+                let c = self.fill_block(&streams, first + (k * CHUNK) as u64, clip, block);
+                after_block(block);
                 c
             })
-            .reduce(ClipCounts::default, ClipCounts::add);
+            .reduce(ClipCounts::default, ClipCounts::add))
+    }
+
+    /// Names of a drawn family: `synthetic_00001` … (curve index i is named i + 1; at least five
+    /// digits, more for larger families).
+    pub fn curve_names(count: usize) -> Vec<String> {
         let width = count.to_string().len().max(5);
-        let names = (1..=count)
+        (1..=count)
             .map(|i| format!("synthetic_{i:0width$}"))
-            .collect();
-        Ok((
-            CurveFamily::new(self.wavelengths.clone(), names, values)?,
-            counts,
-        ))
+            .collect()
     }
 
     /// Curve `index` of the family drawn with `seed` (identical to `draw(n, seed, clip)` row

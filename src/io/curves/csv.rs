@@ -165,9 +165,11 @@ fn csv_error(path: &Path, e: ::csv::Error) -> Error {
 pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
     use rayon::prelude::*;
     use std::fmt::Write as _;
-    /// Rows per task: neighbouring bands of one curve share a cache line of the curve-major values.
-    const ROWS_PER_TASK: usize = 8;
-    const TASKS_PER_BATCH: usize = 32;
+    /// Rows (bands) per task. Values are stored curve after curve, so a row reads one value from
+    /// every curve, B values apart; a task first copies its rows' slice of every curve (one
+    /// contiguous run per curve) so that memory is read in order, not with a page-sized stride.
+    const ROWS_PER_TASK: usize = 64;
+    const TASKS_PER_BATCH: usize = 2;
 
     let mut head = String::new();
     if let Some(d) = description {
@@ -187,38 +189,79 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
     let wl = family.wavelengths().as_slice();
     let (n, b) = (family.n_curves(), family.n_bands());
     let values = family.values();
-    let format_rows = |first: usize| {
+    let format_rows = |block: &mut Vec<f64>, first: usize| {
         let last = (first + ROWS_PER_TASK).min(b);
-        let mut out = Vec::with_capacity((last - first) * (n + 1) * 12);
+        let rows = last - first;
+        // block[r * n + i] = curve i at band first + r, transposed in tiles of 64 curves so that
+        // both the reads (64 cache lines) and the writes (runs of 64) stay in cache.
+        block.resize(rows * n, 0.0);
+        for i0 in (0..n).step_by(64) {
+            let i1 = (i0 + 64).min(n);
+            for r in 0..rows {
+                let dst = &mut block[r * n + i0..r * n + i1];
+                for (d, i) in dst.iter_mut().zip(i0..i1) {
+                    *d = values[i * b + first + r];
+                }
+            }
+        }
+        let mut out = Vec::with_capacity(rows * (n + 1) * 11);
         let mut buf = zmij::Buffer::new();
-        for row in first..last {
-            push_number(&mut out, wl[row], &mut buf);
-            for i in 0..n {
+        for r in 0..rows {
+            push_number(&mut out, wl[first + r], &mut buf);
+            for &v in &block[r * n..(r + 1) * n] {
                 out.push(b',');
-                push_number(&mut out, values[i * b + row], &mut buf);
+                push_number(&mut out, v, &mut buf);
             }
             out.push(b'\n');
         }
         out
     };
-    for batch in (0..b).step_by(ROWS_PER_TASK * TASKS_PER_BATCH) {
+    // Batches of rows are formatted in parallel while the previous batch is being written.
+    let format_batch = |batch: usize| -> Vec<Vec<u8>> {
         let end = (batch + ROWS_PER_TASK * TASKS_PER_BATCH).min(b);
         let starts: Vec<usize> = (batch..end).step_by(ROWS_PER_TASK).collect();
-        let parts: Vec<Vec<u8>> = starts.into_par_iter().map(format_rows).collect();
-        for p in parts {
-            f.write_all(&p)?;
-        }
+        starts
+            .into_par_iter()
+            .map_init(Vec::new, format_rows)
+            .collect()
+    };
+    let write_parts = |f: &mut AtomicFile, parts: Vec<Vec<u8>>| -> Result<()> {
+        parts.iter().try_for_each(|p| f.write_all(p))
+    };
+    let mut pending: Vec<Vec<u8>> = Vec::new();
+    for batch in (0..b).step_by(ROWS_PER_TASK * TASKS_PER_BATCH) {
+        let previous = std::mem::take(&mut pending);
+        let file = &mut f;
+        let (written, parts) =
+            rayon::join(move || write_parts(file, previous), || format_batch(batch));
+        written?;
+        pending = parts;
     }
+    write_parts(&mut f, pending)?;
     f.commit()
 }
 
 /// Append `v` as the shortest decimal that reads back as the same `f64`, in plain (never
-/// exponent) notation — what `format!("{v}")` prints. `zmij` does this several times faster than
-/// `fmt` for 1e-5 ≤ |v| < 1e16 (all reflectances and wavelengths), after removing the `.0` it
-/// puts after whole numbers; elsewhere it switches to exponent notation and `fmt` prints instead.
+/// exponent) notation — what `format!("{v}")` prints — several times faster than `fmt`:
+///
+/// - values with at most 7 decimals (measured spectra, and everything `mottle expand` writes by
+///   default) are printed from the integer v·10⁷ (see [`push_seven_decimals`]);
+/// - other values with 1e-5 ≤ |v| < 1e16 go through `zmij` (Schubfach), minus the `.0` it puts
+///   after whole numbers;
+/// - the rest (where zmij would use exponent notation) through `fmt`.
+///
 /// (When two shortest decimals are equally close — only for values with a short exact binary
-/// expansion — zmij and `fmt` may pick different ones; both read back to the same `f64`.)
+/// expansion, in practice above 10⁶ — zmij and `fmt` may pick different ones; both read back to
+/// the same `f64`.)
 fn push_number(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
+    if v != 0.0 && v.abs() < 1e8 {
+        // Truncating v·10⁷ ± 0.5 rounds to nearest (up to the last bit, which the check covers).
+        let k = (v * 1e7 + 0.5f64.copysign(v)) as i64;
+        if k as f64 / 1e7 == v {
+            push_seven_decimals(out, k);
+            return;
+        }
+    }
     let s = buf.format_finite(v);
     if !s.as_bytes().contains(&b'e') {
         out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
@@ -226,6 +269,63 @@ fn push_number(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
         use std::io::Write as _;
         let _ = write!(out, "{v}");
     }
+}
+
+/// Print k·10⁻⁷ with trailing zeros removed. When v = k/10⁷ exactly in floating point (the
+/// caller checks), v is the double nearest to that decimal, and that decimal is v's unique
+/// shortest representation: any other decimal with ≤ 7 decimals differs by ≥ 10⁻⁷, more than
+/// the spacing of doubles below 10⁸, so it reads back as another double. |k| < 10¹⁵.
+fn push_seven_decimals(out: &mut Vec<u8>, k: i64) {
+    // Written left to right into a fixed-size buffer and appended with one fixed-size copy
+    // (inlined, unlike a copy of variable length), then cut to the number's length. Digits come
+    // in pairs from a table, as in the `itoa` crate.
+    let mut text = [0u8; 32];
+    let mut len = 0;
+    if k < 0 {
+        text[0] = b'-';
+        len = 1;
+    }
+    let k = k.unsigned_abs();
+    let (int, frac) = (k / 10_000_000, (k % 10_000_000) as u32);
+    if int < 10 {
+        text[len] = b'0' + int as u8;
+        len += 1;
+    } else {
+        let digits = int.ilog10() as usize + 1;
+        let mut x = int;
+        for j in (0..digits).rev() {
+            text[len + j] = b'0' + (x % 10) as u8;
+            x /= 10;
+        }
+        len += digits;
+    }
+    if frac != 0 {
+        text[len] = b'.';
+        let f = &mut text[len + 1..len + 8];
+        f[0] = b'0' + (frac / 1_000_000) as u8;
+        f[1..3].copy_from_slice(pair(frac / 10_000 % 100));
+        f[3..5].copy_from_slice(pair(frac / 100 % 100));
+        f[5..7].copy_from_slice(pair(frac % 100));
+        let mut digits = 7;
+        while f[digits - 1] == b'0' {
+            digits -= 1;
+        }
+        len += 1 + digits;
+    }
+    let start = out.len();
+    out.extend_from_slice(&text);
+    out.truncate(start + len);
+}
+
+/// The two decimal digits of `n` < 100.
+fn pair(n: u32) -> &'static [u8] {
+    const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
+        2021222324252627282930313233343536373839\
+        4041424344454647484950515253545556575859\
+        6061626364656667686970717273747576777879\
+        8081828384858687888990919293949596979899";
+    let i = 2 * n as usize;
+    &PAIRS[i..i + 2]
 }
 
 #[cfg(test)]
@@ -312,7 +412,19 @@ mod tests {
         // more fractional bits) there are none. Above, e.g. 725395297810742.25 prints as …742.2
         // (zmij) or …742.3 (fmt).
         assert_eq!(differ, 0);
-        for v in [0.0, -0.0, 1.0, 0.0427576, 2.151, 1e15, 3e-7] {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            0.0427576,
+            2.151,
+            1e15,
+            3e-7,
+            -0.25,
+            12.5,
+            99999999.9999999,
+            1e-7,
+        ] {
             let mut out = Vec::new();
             push_number(&mut out, v, &mut buf);
             assert_eq!(String::from_utf8(out).unwrap(), format!("{v}"));

@@ -1,0 +1,137 @@
+//! Criterion benchmarks of the curve-set expansion (issue 3):
+//!
+//! - `expand_20x2151`: 20 measured curves × 2151 bands (the first 20 of USGS splib07
+//!   `mineral_feldspar.csv` from the shared data folder; without it, the first 20 of the
+//!   repository's marsh-canopy curves, 1742 bands) → 10 000 curves;
+//! - `expand_500x224`: a full-rank class, 500 curves × 224 bands (marsh canopy resampled to
+//!   224 bands over 0.40–2.40 µm, 500 curves drawn from it plus N(0, 0.003²) white noise) →
+//!   10 000 curves.
+//!
+//! Each has `compute` (build the expansion and draw, in memory) and `end_to_end` (read the input
+//! CSV, expand, round to 7 decimals, write the CSV — what `mottle expand` does). Outputs go to
+//! /dev/shm when it exists, so the disk is not timed. `bench/run_expand_bench.sh` runs the same
+//! jobs through the CLI and numpy.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+
+use mottle::io::curves::{ReadOptions, WriteOptions, read_curves, write_curves};
+use mottle::spectral::{CurveFamily, Wavelengths};
+use mottle::stats::{Clip, Expansion};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn first_curves(f: &CurveFamily, n: usize) -> CurveFamily {
+    let names = f.names()[..n].to_vec();
+    CurveFamily::new(
+        f.wavelengths().clone(),
+        names,
+        f.values()[..n * f.n_bands()].to_vec(),
+    )
+    .unwrap()
+}
+
+fn rank_deficient_input() -> CurveFamily {
+    let shared = repo("../shared/data/spectra/usgs_splib07/mineral_feldspar.csv");
+    let (path, what) = if shared.exists() {
+        (shared, "mineral_feldspar.csv")
+    } else {
+        (
+            repo("data/spectra/usgs_splib07/vegetation_marsh_canopy.csv"),
+            "marsh canopy (shared data absent)",
+        )
+    };
+    let f = first_curves(
+        &read_curves(&path, &ReadOptions::default()).unwrap().family,
+        20,
+    );
+    eprintln!(
+        "rank-deficient input: 20 curves of {what}, {} bands",
+        f.n_bands()
+    );
+    f
+}
+
+fn full_rank_input() -> CurveFamily {
+    let marsh = read_curves(
+        repo("data/spectra/usgs_splib07/vegetation_marsh_canopy.csv"),
+        &ReadOptions::default(),
+    )
+    .unwrap()
+    .family;
+    let grid = Wavelengths::new((0..224).map(|k| 0.40 + 2.0 * k as f64 / 223.0).collect()).unwrap();
+    let class = marsh.resample(&grid).unwrap();
+    let drawn = Expansion::from_family(&class)
+        .unwrap()
+        .draw(500, 7, Clip::None)
+        .unwrap();
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+    let noisy: Vec<f64> = drawn
+        .values()
+        .iter()
+        .map(|v| (v + 0.003 * rng.sample::<f64, _>(StandardNormal)).max(0.0))
+        .collect();
+    CurveFamily::new(grid, drawn.names().to_vec(), noisy).unwrap()
+}
+
+/// What `mottle expand IN -o OUT --count 10000` does (rounding to 7 decimals as the CLI does).
+fn end_to_end(input: &Path, output: &Path) {
+    let measured = read_curves(input, &ReadOptions::default()).unwrap().family;
+    let e = Expansion::from_family(&measured).unwrap();
+    let mut values = e.allocate(10_000).unwrap();
+    e.draw_into(0, 1995, Clip::Zero, &mut values, &|block| {
+        for v in block.iter_mut() {
+            *v = (*v * 1e7).round() / 1e7 + 0.0;
+        }
+    })
+    .unwrap();
+    let family = CurveFamily::new(
+        e.wavelengths().clone(),
+        Expansion::curve_names(10_000),
+        values,
+    )
+    .unwrap();
+    write_curves(
+        output,
+        &family,
+        &WriteOptions {
+            description: Some("bench".into()),
+        },
+    )
+    .unwrap();
+}
+
+fn bench_job(c: &mut Criterion, name: &str, input: CurveFamily) {
+    let dir = if Path::new("/dev/shm").is_dir() {
+        tempfile::tempdir_in("/dev/shm").unwrap()
+    } else {
+        tempfile::tempdir().unwrap()
+    };
+    let in_path = dir.path().join("in.csv");
+    write_curves(&in_path, &input, &WriteOptions::default()).unwrap();
+    let out_path = dir.path().join("out.csv");
+    let mut g = c.benchmark_group(name);
+    g.sample_size(10);
+    g.bench_function("compute", |b| {
+        b.iter(|| {
+            let e = Expansion::from_family(black_box(&input)).unwrap();
+            black_box(e.draw(10_000, 1995, Clip::Zero).unwrap())
+        })
+    });
+    g.bench_function("end_to_end", |b| b.iter(|| end_to_end(&in_path, &out_path)));
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    bench_job(c, "expand_20x2151", rank_deficient_input());
+    bench_job(c, "expand_500x224", full_rank_input());
+}
+
+criterion_group!(expand, benches);
+criterion_main!(expand);
