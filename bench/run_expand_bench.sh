@@ -11,12 +11,12 @@
 # env:   OUTDIR   where inputs and outputs go (default /dev/shm: tmpfs, so the disk is not timed;
 #                 give a folder on disk to include it)
 #        PYTHON   a python with numpy (default /tmp/venv-expand/bin/python; created if missing)
-#        SHARED   the shared data folder (default ../shared/data next to the repository)
+#        MOTTLE_SHARED_DATA  the shared data folder (default ../shared/data next to the repository)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-3}
 OUTDIR=${OUTDIR:-/dev/shm}
-SHARED=${SHARED:-../shared/data}
+SHARED=${MOTTLE_SHARED_DATA:-../shared/data}
 PYTHON=${PYTHON:-/tmp/venv-expand/bin/python}
 if [ ! -x "$PYTHON" ]; then
   python3 -m venv /tmp/venv-expand && /tmp/venv-expand/bin/pip install -q numpy

@@ -1,8 +1,9 @@
 //! Criterion benchmarks of the curve-set expansion (issue 3):
 //!
 //! - `expand_20x2151`: 20 measured curves × 2151 bands (the first 20 of USGS splib07
-//!   `mineral_feldspar.csv` from the shared data folder; without it, the first 20 of the
-//!   repository's marsh-canopy curves, 1742 bands) → 10 000 curves;
+//!   `mineral_feldspar.csv` from the shared data folder — `$MOTTLE_SHARED_DATA` or
+//!   `../shared/data`; without it, the first 20 of the repository's marsh-canopy curves, 1742
+//!   bands) → 10 000 curves;
 //! - `expand_500x224`: a full-rank class, 500 curves × 224 bands (marsh canopy resampled to
 //!   224 bands over 0.40–2.40 µm, 500 curves drawn from it plus N(0, 0.003²) white noise) →
 //!   10 000 curves.
@@ -38,7 +39,11 @@ fn first_curves(f: &CurveFamily, n: usize) -> CurveFamily {
 }
 
 fn rank_deficient_input() -> CurveFamily {
-    let shared = repo("../shared/data/spectra/usgs_splib07/mineral_feldspar.csv");
+    // The shared data folder: $MOTTLE_SHARED_DATA, or ../shared/data beside the repository.
+    let base = std::env::var_os("MOTTLE_SHARED_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo("../shared/data"));
+    let shared = base.join("spectra/usgs_splib07/mineral_feldspar.csv");
     let (path, what) = if shared.exists() {
         (shared, "mineral_feldspar.csv")
     } else {

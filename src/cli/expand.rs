@@ -260,7 +260,7 @@ pub(super) fn onto_common_grid(
         .iter()
         .map(|f| f.1.wavelengths().last())
         .fold(f64::INFINITY, f64::min);
-    if !(lo <= hi) {
+    if lo > hi {
         let ranges: Vec<String> = files
             .iter()
             .map(|(n, f)| format!("{n} covers {}", f.wavelengths().describe()))

@@ -220,10 +220,10 @@ impl PrincipalBasis {
 /// "the largest entry": two nearly equal largest entries could swap places through round-off.)
 fn orient(e: &mut [f64]) {
     let largest = e.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    if let Some(&first) = e.iter().find(|v| v.abs() > 0.5 * largest) {
-        if first < 0.0 {
-            e.iter_mut().for_each(|v| *v = -*v);
-        }
+    if let Some(&first) = e.iter().find(|v| v.abs() > 0.5 * largest)
+        && first < 0.0
+    {
+        e.iter_mut().for_each(|v| *v = -*v);
     }
 }
 

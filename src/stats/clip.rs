@@ -78,16 +78,19 @@ pub struct ClipCounts {
     pub lowered_to_one: u64,
 }
 
-impl ClipCounts {
-    /// Sum of two counts (counts of separate curves add up).
-    pub fn add(self, o: ClipCounts) -> ClipCounts {
+/// Counts of separate curves add up.
+impl std::ops::Add for ClipCounts {
+    type Output = ClipCounts;
+    fn add(self, o: ClipCounts) -> ClipCounts {
         ClipCounts {
             values: self.values + o.values,
             raised_to_zero: self.raised_to_zero + o.raised_to_zero,
             lowered_to_one: self.lowered_to_one + o.lowered_to_one,
         }
     }
+}
 
+impl ClipCounts {
     /// Fraction of values changed by the rule (0 when no value was seen).
     pub fn fraction(&self) -> f64 {
         if self.values == 0 {

@@ -254,7 +254,7 @@ impl Expansion {
         after_block: &(dyn Fn(&mut [f64]) + Sync),
     ) -> Result<ClipCounts> {
         let b = self.n_bands();
-        if out.len() % b != 0 {
+        if !out.len().is_multiple_of(b) {
             return Err(Error::invalid(format!(
                 "a buffer of {} values does not hold a whole number of {b}-band curves",
                 out.len()
@@ -269,7 +269,7 @@ impl Expansion {
                 after_block(block);
                 c
             })
-            .reduce(ClipCounts::default, ClipCounts::add))
+            .reduce(ClipCounts::default, |a, c| a + c))
     }
 
     /// Names of a drawn family: `synthetic_00001` … (curve index i is named i + 1; at least five
@@ -320,7 +320,7 @@ impl Expansion {
             if self.model == Model::LogNormal {
                 x.iter_mut().for_each(|v| *v = v.exp());
             }
-            counts = counts.add(clip.apply(x));
+            counts = counts + clip.apply(x);
         }
         counts
     }

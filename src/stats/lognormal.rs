@@ -39,7 +39,8 @@ pub fn log_space_moments(
     cov: MatRef<'_, f64>,
     wavelengths: &Wavelengths,
 ) -> Result<(Vec<f64>, Mat<f64>, usize)> {
-    if let Some(b) = mean.iter().position(|&m| !(m > 0.0)) {
+    // Values are finite (a `CurveFamily` refuses NaN), so "not positive" is `<= 0`.
+    if let Some(b) = mean.iter().position(|&m| m <= 0.0) {
         return Err(Error::invalid(format!(
             "the log-normal model needs a positive mean reflectance in every band, but the mean \
              at {} µm is {}: use the gaussian model (with clipping) for this class",

@@ -1,5 +1,6 @@
 //! Helpers shared by the `expand_*` integration tests.
-#![allow(dead_code)]
+// Reference loops are written with indices on purpose: they mirror the formulas.
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
