@@ -8,7 +8,9 @@
 //!   224 bands over 0.40–2.40 µm, 500 curves drawn from it plus N(0, 0.003²) white noise) →
 //!   10 000 curves.
 //!
-//! Each has `compute` (build the expansion and draw, in memory) and `end_to_end` (read the input
+//! - `expand_5x1856`: 5 conifer-needle curves × 1856 bands → 100 curves (compute only).
+//!
+//! The two large jobs have `compute` (build the expansion and draw, in memory) and `end_to_end` (read the input
 //! CSV, expand, round to 7 decimals, write the CSV — what `mottle expand` does). Outputs go to
 //! /dev/shm when it exists, so the disk is not timed. `bench/run_expand_bench.sh` runs the same
 //! jobs through the CLI and numpy.
@@ -133,7 +135,26 @@ fn bench_job(c: &mut Criterion, name: &str, input: CurveFamily) {
     g.finish();
 }
 
+/// The small case: 5 conifer-needle curves × 1856 bands → the default 100 curves.
+fn bench_small(c: &mut Criterion) {
+    let conifer = read_curves(
+        repo("data/spectra/usgs_splib07/vegetation_conifer_needles.csv"),
+        &ReadOptions::default(),
+    )
+    .unwrap()
+    .family;
+    let mut g = c.benchmark_group("expand_5x1856");
+    g.bench_function("compute_100", |b| {
+        b.iter(|| {
+            let e = Expansion::from_family(black_box(&conifer)).unwrap();
+            black_box(e.draw(100, 1995, Clip::Zero).unwrap())
+        })
+    });
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_small(c);
     bench_job(c, "expand_20x2151", rank_deficient_input());
     bench_job(c, "expand_500x224", full_rank_input());
 }

@@ -156,9 +156,18 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         &args.output,
         &family,
         &WriteOptions {
-            description: Some(description),
+            description: Some(description.clone()),
         },
     )?;
+    if CurveFormat::from_path(&args.output)? == CurveFormat::Ems {
+        // .ems files hold numbers only: the provenance goes into a sidecar.
+        let sidecar = provenance_sidecar(&args.output);
+        mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
+        g.note(format!(
+            "provenance (seed …) written to {}",
+            sidecar.display()
+        ));
+    }
     bar.finish_and_clear();
 
     if args.json {
@@ -316,6 +325,13 @@ fn round_values(values: &mut [f64], d: u32) {
             *v = ((x + MAGIC) - MAGIC) / scale + 0.0;
         }
     }
+}
+
+/// `family.ems` → `family.ems.provenance.txt`.
+fn provenance_sidecar(output: &Path) -> PathBuf {
+    let mut name = output.as_os_str().to_owned();
+    name.push(".provenance.txt");
+    PathBuf::from(name)
 }
 
 /// The metadata line that makes a family traceable.

@@ -165,11 +165,13 @@ fn csv_error(path: &Path, e: ::csv::Error) -> Error {
 pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
     use rayon::prelude::*;
     use std::fmt::Write as _;
-    /// Rows (bands) per task. Values are stored curve after curve, so a row reads one value from
-    /// every curve, B values apart; a task first copies its rows' slice of every curve (one
-    /// contiguous run per curve) so that memory is read in order, not with a page-sized stride.
-    const ROWS_PER_TASK: usize = 64;
-    const TASKS_PER_BATCH: usize = 2;
+    use std::sync::Mutex;
+    /// Rows (bands) per task. Values are stored curve after curve, so a row takes one value from
+    /// every curve, B values apart: a task first gathers its rows from each curve (8 values, one
+    /// cache line) into a row-major block, then formats the block.
+    const ROWS_PER_TASK: usize = 8;
+    /// Tasks per batch: small enough that a batch's text stays in cache until it is written.
+    const TASKS_PER_BATCH: usize = 8;
 
     let mut head = String::new();
     if let Some(d) = description {
@@ -189,22 +191,26 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
     let wl = family.wavelengths().as_slice();
     let (n, b) = (family.n_curves(), family.n_bands());
     let values = family.values();
+    // Text buffers go back to the pool once written, so they stay allocated (and warm).
+    let pool: Mutex<Vec<Vec<u8>>> = Mutex::new(Vec::new());
     let format_rows = |block: &mut Vec<f64>, first: usize| {
         let last = (first + ROWS_PER_TASK).min(b);
         let rows = last - first;
-        // block[r * n + i] = curve i at band first + r, transposed in tiles of 64 curves so that
-        // both the reads (64 cache lines) and the writes (runs of 64) stay in cache.
+        // block[r * n + i] = curve i at band first + r.
         block.resize(rows * n, 0.0);
-        for i0 in (0..n).step_by(64) {
-            let i1 = (i0 + 64).min(n);
-            for r in 0..rows {
-                let dst = &mut block[r * n + i0..r * n + i1];
-                for (d, i) in dst.iter_mut().zip(i0..i1) {
-                    *d = values[i * b + first + r];
-                }
+        for i in 0..n {
+            for (r, &v) in values[i * b + first..i * b + last].iter().enumerate() {
+                block[r * n + i] = v;
             }
         }
-        let mut out = Vec::with_capacity(rows * (n + 1) * 11);
+        let mut out = pool
+            .lock()
+            .map(|mut p| p.pop())
+            .ok()
+            .flatten()
+            .unwrap_or_default();
+        out.clear();
+        out.reserve(rows * (n + 1) * 11);
         let mut buf = zmij::Buffer::new();
         for r in 0..rows {
             push_number(&mut out, wl[first + r], &mut buf);
@@ -226,14 +232,19 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
             .collect()
     };
     let write_parts = |f: &mut AtomicFile, parts: Vec<Vec<u8>>| -> Result<()> {
-        parts.iter().try_for_each(|p| f.write_all(p))
+        for p in parts {
+            f.write_all(&p)?;
+            if let Ok(mut pool) = pool.lock() {
+                pool.push(p);
+            }
+        }
+        Ok(())
     };
     let mut pending: Vec<Vec<u8>> = Vec::new();
     for batch in (0..b).step_by(ROWS_PER_TASK * TASKS_PER_BATCH) {
         let previous = std::mem::take(&mut pending);
         let file = &mut f;
-        let (written, parts) =
-            rayon::join(move || write_parts(file, previous), || format_batch(batch));
+        let (written, parts) = rayon::join(|| write_parts(file, previous), || format_batch(batch));
         written?;
         pending = parts;
     }
@@ -276,10 +287,12 @@ fn push_number(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
 /// shortest representation: any other decimal with ≤ 7 decimals differs by ≥ 10⁻⁷, more than
 /// the spacing of doubles below 10⁸, so it reads back as another double. |k| < 10¹⁵.
 fn push_seven_decimals(out: &mut Vec<u8>, k: i64) {
-    // Written left to right into a fixed-size buffer and appended with one fixed-size copy
-    // (inlined, unlike a copy of variable length), then cut to the number's length. Digits come
-    // in pairs from a table, as in the `itoa` crate.
-    let mut text = [0u8; 32];
+    // Room for the longest number is appended first (a fixed-size copy, inlined), the digits are
+    // written in place — pairs from a table, as in the `itoa` crate — and the rest is cut off.
+    // (Building the text in a stack array and copying it out would stall on store forwarding.)
+    let start = out.len();
+    out.extend_from_slice(&[b'0'; 24]);
+    let text = &mut out[start..start + 24];
     let mut len = 0;
     if k < 0 {
         text[0] = b'-';
@@ -312,8 +325,6 @@ fn push_seven_decimals(out: &mut Vec<u8>, k: i64) {
         }
         len += 1 + digits;
     }
-    let start = out.len();
-    out.extend_from_slice(&text);
     out.truncate(start + len);
 }
 
