@@ -8,7 +8,8 @@
 //!   224 bands over 0.40–2.40 µm, 500 curves drawn from it plus N(0, 0.003²) white noise) →
 //!   10 000 curves.
 //!
-//! - `expand_5x1856`: 5 conifer-needle curves × 1856 bands → 100 curves (compute only).
+//! - `expand_5x1856`: 5 conifer-needle curves × 1856 bands → 100 curves (compute only);
+//! - `synthesis_19x2151x32`: the back-transform kernel alone, AVX2-dispatched and baseline.
 //!
 //! The two large jobs have `compute` (build the expansion and draw, in memory) and `end_to_end` (read the input
 //! CSV, expand, round to 7 decimals, write the CSV — what `mottle expand` does). Outputs go to
@@ -153,7 +154,28 @@ fn bench_small(c: &mut Criterion) {
     g.finish();
 }
 
+/// The back-transform kernel alone (rank 19, 2151 bands, 32 curves — one parallel task), in the
+/// dispatched version (AVX2 where available) and the baseline one.
+fn bench_kernel(c: &mut Criterion) {
+    use mottle::stats::synthesis::{synthesise, synthesise_portable};
+    let (b, r, n) = (2151, 19, 32);
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+    let location: Vec<f64> = (0..b).map(|_| rng.random::<f64>()).collect();
+    let loadings: Vec<f64> = (0..r * b).map(|_| rng.random::<f64>() - 0.5).collect();
+    let z: Vec<f64> = (0..n * r).map(|_| rng.sample(StandardNormal)).collect();
+    let mut out = vec![0.0; n * b];
+    let mut g = c.benchmark_group("synthesis_19x2151x32");
+    g.bench_function("dispatched", |bch| {
+        bch.iter(|| synthesise(&location, &loadings, black_box(&z), &mut out))
+    });
+    g.bench_function("portable", |bch| {
+        bch.iter(|| synthesise_portable(&location, &loadings, black_box(&z), &mut out))
+    });
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_kernel(c);
     bench_small(c);
     bench_job(c, "expand_20x2151", rank_deficient_input());
     bench_job(c, "expand_500x224", full_rank_input());

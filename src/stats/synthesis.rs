@@ -18,7 +18,33 @@ const BAND_BLOCK: usize = 1024;
 
 /// Fill `out` (C curves × B bands, row-major) with `location + z · loadings`, where `z` is C×r
 /// row-major and `loadings` r×B row-major (row j = √λⱼ·eⱼ). B is `location.len()`.
+///
+/// On x86-64 CPUs with AVX2 the same loop is compiled for 4-wide vectors; multiplications and
+/// additions are separate IEEE operations either way (no fused multiply-add), so both versions
+/// give the same bits (tested).
 pub fn synthesise(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { synthesise_avx2(location, loadings, z, out) };
+        return;
+    }
+    synthesise_portable(location, loadings, z, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn synthesise_avx2(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64]) {
+    synthesise_body(location, loadings, z, out);
+}
+
+/// [`synthesise`] for the baseline instruction set.
+pub fn synthesise_portable(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64]) {
+    synthesise_body(location, loadings, z, out);
+}
+
+#[inline(always)]
+fn synthesise_body(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64]) {
     let b = location.len();
     if b == 0 {
         return;
@@ -44,6 +70,7 @@ pub fn synthesise(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64]
 }
 
 /// out[i] += Σⱼ z[j]·rows[j·stride + offset + i], j ascending, for one band block of one curve.
+#[inline(always)]
 fn accumulate(out: &mut [f64], offset: usize, stride: usize, rows: &[f64], z: &[f64]) {
     let n = out.len();
     let full = n - n % LANES;
@@ -90,8 +117,8 @@ mod tests {
         out
     }
 
-    /// Bit-identical to the naive loop for sizes that cross every block boundary, and each curve
-    /// alone equals the same curve in the block.
+    /// Bit-identical to the naive loop (and the vector version to the portable one) for sizes
+    /// that cross every block boundary, and each curve alone equals the same curve in the block.
     #[test]
     fn equals_naive_order_bit_for_bit() {
         for &(b, r, c) in &[
@@ -110,6 +137,9 @@ mod tests {
             let mut out = vec![0.0; c * b];
             synthesise(&location, &loadings, &z, &mut out);
             assert_eq!(out, naive(&location, &loadings, &z, c));
+            let mut portable = vec![0.0; c * b];
+            synthesise_portable(&location, &loadings, &z, &mut portable);
+            assert_eq!(out, portable);
             for ci in 0..c {
                 let mut one = vec![0.0; b];
                 synthesise(&location, &loadings, &z[ci * r..(ci + 1) * r], &mut one);
