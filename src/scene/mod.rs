@@ -1,1 +1,39 @@
 //! The scene: the TOML scene file, sensor bands, camera, geometry and materials.
+//!
+//! [`Scene::load`] reads a scene file (format: `docs/scene-format.md`) into everything the
+//! renderer needs: the [`Sensor`] bands, the [`Camera`] with its pixel sampling, the
+//! [`Material`]s with their curves on the sensor bands, the `[[map]]` tables, the world-space
+//! [`Geometry`] inside a [`Tracer`](crate::trace::Tracer), and the optional [`Illumination`].
+
+mod bands;
+mod camera;
+mod config;
+mod geometry;
+mod heightfield;
+mod illumination;
+mod load;
+mod material;
+mod mesh;
+mod obj;
+mod plane;
+mod sampling;
+mod sensor;
+mod transform;
+
+pub use bands::{BandTable, read_bands};
+pub use camera::{Camera, Projection};
+pub use config::{
+    CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig, OneOrMany,
+    RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
+};
+pub use geometry::{Bounds, Geometry, ObjectInfo, ObjectKind, Triangle};
+pub use heightfield::{HeightfieldParams, heightfield_mesh};
+pub use illumination::Illumination;
+pub use load::{RenderSettings, Scene};
+pub use material::{Expansion, MapEntry, Material, NULL_MATERIAL};
+pub use mesh::{MaterialGroup, Mesh, MeshTriangle};
+pub use obj::{parse_obj, read_obj};
+pub use plane::plane_mesh;
+pub use sampling::PixelSampler;
+pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};
+pub use transform::Transform;

@@ -1,0 +1,225 @@
+//! Tracing benchmark (issue 6): a 1000×1000-cell heightfield (2 M triangles) seen by a
+//! 1024×1024 orthographic nadir camera with 4 stratified rays per pixel (4.19 M rays).
+//!
+//! - `cargo bench --bench trace` runs criterion: BVH build, and tracing on 1 and 2 threads, both
+//!   of the precomputed rays (what the Embree harness does) and through the renderer's path
+//!   (`render_strips` + `Camera::pixel_rays` + `Tracer::closest_hit`);
+//! - `MOTTLE_TRACE_SUMMARY=1 cargo bench --bench trace` prints a plain table instead (median of
+//!   5 runs each), the figures quoted in docs/scene-format.md;
+//! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
+//!   rays for `bench/embree/` (see its README) and exits.
+
+use std::hint::black_box;
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, Throughput};
+use glam::DVec2;
+use mottle::io::raster::{Raster, Samples};
+use mottle::scene::{Camera, Geometry, HeightfieldParams, ObjectKind, Transform, heightfield_mesh};
+use mottle::trace::{Ray, TileOrder, Tracer, render_strips, thread_pool};
+use rayon::prelude::*;
+
+const CELLS: usize = 1000;
+const PIXELS: u32 = 1024;
+const RAYS_PER_PIXEL: u32 = 4;
+
+/// A smooth synthetic terrain with 0–60 m relief on 1 m cells (the research/crates.md §3 C setup).
+fn terrain_geometry() -> Geometry {
+    let n = CELLS + 1;
+    let mut z = Vec::with_capacity(n * n);
+    for row in 0..n {
+        for col in 0..n {
+            let (x, y) = (col as f32, row as f32);
+            let h = 30.0
+                + 14.0 * (x / 97.0).sin() * (y / 131.0).cos()
+                + 9.0 * ((x + 2.0 * y) / 41.0).sin()
+                + 5.0 * ((3.0 * x - y) / 13.0).cos()
+                + 2.0 * (x / 3.1).sin() * (y / 4.3).sin();
+            z.push(h);
+        }
+    }
+    let dem = Raster::new(n, n, 1, Samples::F32(z), "synthetic terrain").unwrap();
+    let params = HeightfieldParams { cell: [1.0, 1.0], height_scale: 1.0, height_offset: 0.0, nodata: None };
+    let mesh = heightfield_mesh(&dem, &params).unwrap();
+    let mut g = Geometry::new();
+    g.add_object("terrain", ObjectKind::Heightfield, &mesh, &Transform::IDENTITY, &[], Some(0)).unwrap();
+    g
+}
+
+fn camera(tracer: &Tracer) -> Camera {
+    let b = tracer.bounds();
+    let side = CELLS as f64;
+    Camera::orthographic(DVec2::new(side / 2.0, side / 2.0), DVec2::splat(side / PIXELS as f64), 0.0, b.max.z + 10.0, PIXELS, PIXELS)
+        .unwrap()
+        .with_sampling(RAYS_PER_PIXEL, 1)
+        .unwrap()
+}
+
+/// Every ray of the image, pixel after pixel in scanline order.
+fn all_rays(camera: &Camera) -> Vec<Ray> {
+    let mut rays = Vec::with_capacity((PIXELS * PIXELS * RAYS_PER_PIXEL) as usize);
+    let mut buf = Vec::new();
+    for row in 0..camera.height() {
+        for col in 0..camera.width() {
+            camera.pixel_rays(col, row, &mut buf);
+            rays.extend_from_slice(&buf);
+        }
+    }
+    rays
+}
+
+/// Closest hits of precomputed rays in order, in chunks across the pool: (hits, Σ t).
+fn trace_rays(pool: &rayon::ThreadPool, tracer: &Tracer, rays: &[Ray]) -> (usize, f64) {
+    pool.install(|| {
+        rays.par_chunks(4096)
+            .map(|chunk| {
+                chunk.iter().fold((0usize, 0.0f64), |(n, s), r| match tracer.closest_hit(r) {
+                    Some(h) => (n + 1, s + h.t),
+                    None => (n, s),
+                })
+            })
+            .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+    })
+}
+
+/// The renderer's path: rays generated per pixel inside the tiles, one value (mean t) a pixel.
+fn trace_image(pool: &rayon::ThreadPool, tracer: &Tracer, camera: &Camera) -> f64 {
+    let order = TileOrder::for_image(camera.width(), 1, 4);
+    let mut total = 0.0f64;
+    render_strips(
+        pool,
+        camera.width(),
+        camera.height(),
+        1,
+        order,
+        Vec::new,
+        |rays: &mut Vec<Ray>, col, row, out: &mut [f32]| {
+            camera.pixel_rays(col, row, rays);
+            let s: f64 = rays.iter().filter_map(|r| tracer.closest_hit(r)).map(|h| h.t).sum();
+            out[0] = (s / rays.len() as f64) as f32;
+            Ok(())
+        },
+        |_, _, strip: &[f32]| {
+            total += strip.iter().map(|&v| v as f64).sum::<f64>();
+            Ok(())
+        },
+    )
+    .unwrap();
+    total
+}
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
+    median((0..runs).map(|_| {
+        let t = Instant::now();
+        black_box(f());
+        t.elapsed()
+    }).collect())
+}
+
+fn summary() {
+    let geometry = terrain_geometry();
+    let n_tri = geometry.n_triangles();
+    let pools = [thread_pool(1).unwrap(), thread_pool(2).unwrap()];
+    for (k, pool) in pools.iter().enumerate() {
+        let g = geometry.clone();
+        let build = time(5, || pool.install(|| Tracer::new(g.clone()).unwrap()));
+        println!("BVH build, {n_tri} triangles, {} thread(s): {:.3} s (median of 5, incl. clone of the geometry)", k + 1, build.as_secs_f64());
+    }
+    let tracer = pools[1].install(|| Tracer::new(geometry).unwrap());
+    let cam = camera(&tracer);
+    let rays = all_rays(&cam);
+    let n = rays.len() as f64;
+    for (k, pool) in pools.iter().enumerate() {
+        let (hits, sum_t) = trace_rays(pool, &tracer, &rays);
+        let t = time(5, || trace_rays(pool, &tracer, &rays));
+        println!(
+            "precomputed rays, {} thread(s): {:.3} s, {:.2} Mrays/s ({hits} of {} hit, Σt = {sum_t:.3})",
+            k + 1,
+            t.as_secs_f64(),
+            n / t.as_secs_f64() / 1e6,
+            rays.len()
+        );
+    }
+    for (k, pool) in pools.iter().enumerate() {
+        let t = time(5, || trace_image(pool, &tracer, &cam));
+        println!("render path (tiles + camera + trace), {} thread(s): {:.3} s, {:.2} Mrays/s", k + 1, t.as_secs_f64(), n / t.as_secs_f64() / 1e6);
+    }
+}
+
+/// Binary layout for bench/embree (little endian): u32 n_vertices, u32 n_triangles, u32 n_rays,
+/// then n_vertices × 3 f32 (tracer frame), n_triangles × 3 u32, n_rays × 6 f32 (origin, direction).
+fn export(path: &str) {
+    let geometry = terrain_geometry();
+    let tracer = Tracer::new(geometry.clone()).unwrap();
+    let frame = tracer.frame();
+    let cam = camera(&tracer);
+    let rays = all_rays(&cam);
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let put = |out: &mut std::io::BufWriter<std::fs::File>, v: u32| out.write_all(&v.to_le_bytes()).unwrap();
+    put(&mut out, geometry.positions().len() as u32);
+    put(&mut out, geometry.n_triangles() as u32);
+    put(&mut out, rays.len() as u32);
+    for p in geometry.positions() {
+        for c in (*p - frame).as_vec3().to_array() {
+            out.write_all(&c.to_le_bytes()).unwrap();
+        }
+    }
+    for t in geometry.triangles() {
+        for i in t.v {
+            put(&mut out, i);
+        }
+    }
+    for r in &rays {
+        let o = (r.origin - frame).as_vec3().to_array();
+        let d = r.direction.as_vec3().to_array();
+        for c in o.into_iter().chain(d) {
+            out.write_all(&c.to_le_bytes()).unwrap();
+        }
+    }
+    out.flush().unwrap();
+    let (hits, sum_t) = trace_rays(&thread_pool(0).unwrap(), &tracer, &rays);
+    println!("wrote {path}: {} vertices, {} triangles, {} rays; mottle: {hits} hits, Σt = {sum_t:.3}", geometry.positions().len(), geometry.n_triangles(), rays.len());
+}
+
+fn criterion_benches(c: &mut Criterion) {
+    let geometry = terrain_geometry();
+    let pools = [thread_pool(1).unwrap(), thread_pool(2).unwrap()];
+    let mut g = c.benchmark_group("bvh_build_2M_triangles");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for (k, pool) in pools.iter().enumerate() {
+        g.bench_function(format!("{}_threads", k + 1), |b| {
+            b.iter_batched(|| geometry.clone(), |geo| pool.install(|| Tracer::new(geo).unwrap()), criterion::BatchSize::LargeInput)
+        });
+    }
+    g.finish();
+    let tracer = pools[1].install(|| Tracer::new(geometry).unwrap());
+    let cam = camera(&tracer);
+    let rays = all_rays(&cam);
+    let mut g = c.benchmark_group("trace_nadir_4M_rays");
+    g.sample_size(10).measurement_time(Duration::from_secs(30)).throughput(Throughput::Elements(rays.len() as u64));
+    for (k, pool) in pools.iter().enumerate() {
+        g.bench_function(format!("precomputed_{}_threads", k + 1), |b| b.iter(|| trace_rays(pool, &tracer, &rays)));
+        g.bench_function(format!("render_path_{}_threads", k + 1), |b| b.iter(|| trace_image(pool, &tracer, &cam)));
+    }
+    g.finish();
+}
+
+fn main() {
+    if let Ok(path) = std::env::var("MOTTLE_TRACE_EXPORT") {
+        export(&path);
+        return;
+    }
+    if std::env::var_os("MOTTLE_TRACE_SUMMARY").is_some() {
+        summary();
+        return;
+    }
+    let mut c = Criterion::default().configure_from_args();
+    criterion_benches(&mut c);
+    c.final_summary();
+}

@@ -1,0 +1,279 @@
+//! The camera: which ray each pixel sample sends into the scene.
+
+use glam::{DVec2, DVec3};
+
+use super::sampling::PixelSampler;
+use crate::error::{Error, Result};
+use crate::trace::Ray;
+
+/// The camera models of the scene file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Projection {
+    /// Orthographic nadir view: parallel rays straight down (−z) from `altitude`.
+    Orthographic {
+        /// World x, y of the image centre.
+        centre: DVec2,
+        /// Ground sample distance along columns and rows, world units per pixel.
+        gsd: DVec2,
+        /// Unit world directions of increasing column and increasing row.
+        col_axis: DVec2,
+        row_axis: DVec2,
+        /// z of the ray origins.
+        altitude: f64,
+    },
+    /// Pinhole perspective.
+    Pinhole {
+        position: DVec3,
+        /// Orthonormal frame: viewing direction, image right, image up.
+        forward: DVec3,
+        right: DVec3,
+        up: DVec3,
+        /// tan of half the horizontal and vertical fields of view.
+        tan_half: DVec2,
+    },
+}
+
+/// A camera with its image size and pixel sampling.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Camera {
+    projection: Projection,
+    width: u32,
+    height: u32,
+    sampler: PixelSampler,
+}
+
+impl Camera {
+    /// An orthographic nadir camera centred on `centre` (x, y). `heading_deg` is the direction
+    /// the image's top faces, degrees clockwise from north (+y): 0 = north up, 90 = east up.
+    /// Rays start at z = `altitude` and point straight down.
+    pub fn orthographic(
+        centre: DVec2,
+        gsd: DVec2,
+        heading_deg: f64,
+        altitude: f64,
+        width: u32,
+        height: u32,
+    ) -> Result<Camera> {
+        check_size(width, height)?;
+        if !(gsd.x.is_finite() && gsd.x > 0.0 && gsd.y.is_finite() && gsd.y > 0.0) {
+            return Err(Error::invalid(format!(
+                "camera gsd {} × {}: expected finite positive lengths",
+                gsd.x, gsd.y
+            )));
+        }
+        if !(centre.is_finite() && heading_deg.is_finite() && altitude.is_finite()) {
+            return Err(Error::invalid(
+                "camera centre, rotation and altitude must be finite numbers",
+            ));
+        }
+        let h = heading_deg.to_radians();
+        let (s, c) = h.sin_cos();
+        Ok(Camera {
+            projection: Projection::Orthographic {
+                centre,
+                gsd,
+                col_axis: DVec2::new(c, -s),
+                row_axis: DVec2::new(-s, -c),
+                altitude,
+            },
+            width,
+            height,
+            sampler: PixelSampler::new(1, 0)?,
+        })
+    }
+
+    /// A pinhole camera at `position` looking at `look_at`. `up` (default +z, or +y when the
+    /// view is within 0.1° of vertical) fixes the image's up direction; `fov_deg` is the full
+    /// horizontal field of view in degrees (the vertical one follows from square pixels).
+    pub fn pinhole(
+        position: DVec3,
+        look_at: DVec3,
+        up: Option<DVec3>,
+        fov_deg: f64,
+        width: u32,
+        height: u32,
+    ) -> Result<Camera> {
+        check_size(width, height)?;
+        if !(fov_deg.is_finite() && fov_deg > 0.0 && fov_deg < 180.0) {
+            return Err(Error::invalid(format!(
+                "camera fov = {fov_deg}: expected a horizontal field of view in degrees, 0 < fov < 180"
+            )));
+        }
+        if !(position.is_finite() && look_at.is_finite()) {
+            return Err(Error::invalid("camera position and look_at must be finite"));
+        }
+        let forward = (look_at - position).normalize_or_zero();
+        if forward == DVec3::ZERO {
+            return Err(Error::invalid(format!(
+                "camera look_at {look_at} equals its position: expected a point to look at"
+            )));
+        }
+        let up = match up {
+            Some(u) => u,
+            None if forward.z.abs() > (0.1f64).to_radians().cos() => DVec3::Y,
+            None => DVec3::Z,
+        };
+        let right = forward.cross(up);
+        if !right.is_finite() || right.length() < 1e-9 * up.length().max(1e-300) {
+            return Err(Error::invalid(format!(
+                "camera up {up} is parallel to the viewing direction {forward}: choose another up"
+            )));
+        }
+        let right = right.normalize();
+        let up = right.cross(forward);
+        let tx = (fov_deg.to_radians() / 2.0).tan();
+        Ok(Camera {
+            projection: Projection::Pinhole {
+                position,
+                forward,
+                right,
+                up,
+                tan_half: DVec2::new(tx, tx * height as f64 / width as f64),
+            },
+            width,
+            height,
+            sampler: PixelSampler::new(1, 0)?,
+        })
+    }
+
+    /// Use `rays_per_pixel` stratified rays per pixel keyed by `seed` (see [`PixelSampler`]).
+    pub fn with_sampling(mut self, rays_per_pixel: u32, seed: u64) -> Result<Camera> {
+        self.sampler = PixelSampler::new(rays_per_pixel, seed)?;
+        Ok(self)
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    pub fn projection(&self) -> &Projection {
+        &self.projection
+    }
+    pub fn rays_per_pixel(&self) -> u32 {
+        self.sampler.rays_per_pixel()
+    }
+
+    /// The ray through image-plane position (x, y) in pixels: pixel (col, row) covers
+    /// `[col, col+1) × [row, row+1)`, row 0 at the top, (W/2, H/2) the image centre.
+    pub fn ray_through(&self, x: f64, y: f64) -> Ray {
+        let (w, h) = (self.width as f64, self.height as f64);
+        match &self.projection {
+            Projection::Orthographic { centre, gsd, col_axis, row_axis, altitude } => {
+                let p = *centre + *col_axis * ((x - w / 2.0) * gsd.x) + *row_axis * ((y - h / 2.0) * gsd.y);
+                Ray {
+                    origin: DVec3::new(p.x, p.y, *altitude),
+                    direction: DVec3::NEG_Z,
+                    t_min: 0.0,
+                    t_max: f64::INFINITY,
+                }
+            }
+            Projection::Pinhole { position, forward, right, up, tan_half } => {
+                let nx = (2.0 * x / w - 1.0) * tan_half.x;
+                let ny = (1.0 - 2.0 * y / h) * tan_half.y;
+                Ray::new(*position, *forward + *right * nx + *up * ny)
+            }
+        }
+    }
+
+    /// Ray `sample` (0-based, < rays_per_pixel) of pixel (`col`, `row`): the same ray
+    /// [`Camera::pixel_rays`] gives at that position.
+    pub fn ray(&self, col: u32, row: u32, sample: u32) -> Ray {
+        let mut buf = vec![[0.0; 2]; self.rays_per_pixel() as usize];
+        self.sampler.offsets(self.pixel_index(col, row), &mut buf);
+        let [dx, dy] = buf[sample as usize];
+        self.ray_through(col as f64 + dx, row as f64 + dy)
+    }
+
+    /// All rays of pixel (`col`, `row`) into `out` (cleared first).
+    pub fn pixel_rays(&self, col: u32, row: u32, out: &mut Vec<Ray>) {
+        let n = self.rays_per_pixel() as usize;
+        let mut offsets = [[0.0; 2]; 64];
+        let mut heap = Vec::new();
+        let buf: &mut [[f64; 2]] = if n <= offsets.len() {
+            &mut offsets[..n]
+        } else {
+            heap.resize(n, [0.0; 2]);
+            &mut heap
+        };
+        self.sampler.offsets(self.pixel_index(col, row), buf);
+        out.clear();
+        out.extend(buf.iter().map(|[dx, dy]| self.ray_through(col as f64 + dx, row as f64 + dy)));
+    }
+
+    fn pixel_index(&self, col: u32, row: u32) -> u64 {
+        row as u64 * self.width as u64 + col as u64
+    }
+}
+
+fn check_size(width: u32, height: u32) -> Result<()> {
+    const MAX: u32 = 1 << 20;
+    if width == 0 || height == 0 || width > MAX || height > MAX {
+        return Err(Error::invalid(format!(
+            "camera size {width}×{height}: expected 1 to {MAX} pixels on each side"
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ortho_pixel_centres_follow_the_drape_convention() {
+        // 4×2 image, 1 m pixels, centred on (100, 50), north up.
+        let cam = Camera::orthographic(DVec2::new(100.0, 50.0), DVec2::ONE, 0.0, 10.0, 4, 2).unwrap();
+        let r = cam.ray(0, 0, 0);
+        assert_eq!(r.origin, DVec3::new(98.5, 50.5, 10.0));
+        assert_eq!(r.direction, DVec3::NEG_Z);
+        let r = cam.ray(3, 1, 0);
+        assert_eq!(r.origin, DVec3::new(101.5, 49.5, 10.0));
+    }
+
+    #[test]
+    fn ortho_heading_turns_the_image_top() {
+        // Heading 90°: the image top faces east, so row 0 is the eastern edge.
+        let cam = Camera::orthographic(DVec2::ZERO, DVec2::ONE, 90.0, 1.0, 2, 2).unwrap();
+        let top = cam.ray_through(1.0, 0.0).origin;
+        assert!((top - DVec3::new(1.0, 0.0, 1.0)).length() < 1e-12, "{top}");
+        let right = cam.ray_through(2.0, 1.0).origin;
+        assert!((right - DVec3::new(0.0, -1.0, 1.0)).length() < 1e-12, "{right}");
+    }
+
+    #[test]
+    fn pinhole_centre_and_edge_rays() {
+        let cam = Camera::pinhole(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, None, 90.0, 100, 50).unwrap();
+        let c = cam.ray_through(50.0, 25.0);
+        assert!((c.direction - DVec3::NEG_Z).length() < 1e-12);
+        // Looking straight down, up defaults to +y: the right edge is +x at 45°.
+        let e = cam.ray_through(100.0, 25.0);
+        assert!((e.direction - DVec3::new(1.0, 0.0, -1.0).normalize()).length() < 1e-12, "{}", e.direction);
+        let t = cam.ray_through(50.0, 0.0);
+        assert!((t.direction - DVec3::new(0.0, 0.5, -1.0).normalize()).length() < 1e-12, "{}", t.direction);
+    }
+
+    #[test]
+    fn pixel_rays_match_ray() {
+        let cam = Camera::orthographic(DVec2::ZERO, DVec2::ONE, 30.0, 5.0, 8, 8)
+            .unwrap()
+            .with_sampling(6, 42)
+            .unwrap();
+        let mut rays = Vec::new();
+        cam.pixel_rays(3, 5, &mut rays);
+        assert_eq!(rays.len(), 6);
+        for (s, r) in rays.iter().enumerate() {
+            assert_eq!(*r, cam.ray(3, 5, s as u32));
+        }
+    }
+
+    #[test]
+    fn bad_cameras_are_refused() {
+        assert!(Camera::pinhole(DVec3::ZERO, DVec3::ZERO, None, 60.0, 4, 4).is_err());
+        assert!(Camera::pinhole(DVec3::ZERO, DVec3::X, Some(DVec3::X), 60.0, 4, 4).is_err());
+        assert!(Camera::pinhole(DVec3::ZERO, DVec3::X, None, 180.0, 4, 4).is_err());
+        assert!(Camera::orthographic(DVec2::ZERO, DVec2::new(0.0, 1.0), 0.0, 1.0, 4, 4).is_err());
+        assert!(Camera::orthographic(DVec2::ZERO, DVec2::ONE, 0.0, 1.0, 0, 4).is_err());
+    }
+}

@@ -1,0 +1,275 @@
+//! The scene file as written: serde structs for every TOML section (documented key by key in
+//! `docs/scene-format.md`). Unknown keys are errors (`deny_unknown_fields`); values whose
+//! meaning is checked later keep their position (`Spanned`) so that message can name the line.
+//!
+//! `[[map]]` entries stay opaque TOML tables: their keys belong to the property maps
+//! (`crate::maps`), which the renderer deserializes from them.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use toml::Spanned;
+
+use crate::error::{Error, Result};
+use crate::spectral::parse_wavelength;
+
+/// The whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub sensor: Spanned<SensorConfig>,
+    pub camera: Spanned<CameraConfig>,
+    #[serde(default, rename = "material")]
+    pub materials: Vec<Spanned<MaterialConfig>>,
+    #[serde(default, rename = "map")]
+    pub maps: Vec<Spanned<toml::Table>>,
+    #[serde(default, rename = "object")]
+    pub objects: Vec<Spanned<ObjectConfig>>,
+    #[serde(default)]
+    pub render: Option<Spanned<RenderConfig>>,
+    #[serde(default)]
+    pub illumination: Option<Spanned<IlluminationConfig>>,
+}
+
+/// `[sensor]`: the output bands. Exactly one of `start`/`stop`/`step`, `wavelengths` or `bands`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorConfig {
+    pub start: Option<Wavelength>,
+    pub stop: Option<Wavelength>,
+    pub step: Option<Wavelength>,
+    pub wavelengths: Option<Vec<Wavelength>>,
+    /// A band file (CSV or ENVI header), relative to the scene file.
+    pub bands: Option<Spanned<String>>,
+    /// One FWHM for every band, or one per band (µm or with a unit suffix).
+    pub fwhm: Option<OneOrMany<Wavelength>>,
+}
+
+/// `[camera]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraConfig {
+    pub kind: CameraKind,
+    pub width: u32,
+    pub height: u32,
+    // Orthographic.
+    #[serde(alias = "center")]
+    pub centre: Option<[f64; 2]>,
+    pub gsd: Option<OneOrMany<f64>>,
+    pub rotation: Option<f64>,
+    pub altitude: Option<f64>,
+    // Pinhole.
+    pub position: Option<[f64; 3]>,
+    pub look_at: Option<[f64; 3]>,
+    pub up: Option<[f64; 3]>,
+    pub fov: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CameraKind {
+    Orthographic,
+    Pinhole,
+}
+
+/// `[[material]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialConfig {
+    pub name: Spanned<String>,
+    /// One curve file or a list of them (their curves are joined).
+    pub curves: Spanned<OneOrMany<String>>,
+    /// Reflectance scale factor (0.01 for percent files).
+    pub scale: Option<f64>,
+    /// Expand the curves into this many (SPEC §2) before rendering.
+    pub expand: Option<u32>,
+    /// Seed of the expansion (default: `[render] seed`).
+    pub expand_seed: Option<u64>,
+    /// Names of `[[map]]` entries attached to this material, applied in order.
+    #[serde(default)]
+    pub maps: Vec<Spanned<String>>,
+}
+
+/// `[[object]]`: one keyed struct for all kinds; the loader checks which keys a kind allows.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectConfig {
+    pub kind: ObjectKindConfig,
+    pub name: Option<String>,
+    pub material: Option<Spanned<String>>,
+    // Mesh.
+    pub file: Option<Spanned<String>>,
+    pub materials: Option<Spanned<BTreeMap<String, String>>>,
+    // Plane.
+    pub size: Option<OneOrMany<f64>>,
+    // Heightfield.
+    pub dem: Option<Spanned<String>>,
+    pub band: Option<usize>,
+    pub cell_size: Option<OneOrMany<f64>>,
+    pub height_scale: Option<f64>,
+    pub height_offset: Option<f64>,
+    pub nodata: Option<f64>,
+    // Placement.
+    pub translate: Option<[f64; 3]>,
+    pub rotate: Option<[f64; 3]>,
+    pub scale: Option<OneOrMany<f64>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObjectKindConfig {
+    Mesh,
+    Plane,
+    Heightfield,
+}
+
+/// `[render]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderConfig {
+    #[serde(default = "default_rays_per_pixel")]
+    pub rays_per_pixel: u32,
+    #[serde(default)]
+    pub seed: u64,
+    /// Worker threads, 0 = one per core.
+    #[serde(default)]
+    pub threads: usize,
+    /// Value written where no ray of a pixel hits a surface.
+    #[serde(default = "default_nodata")]
+    pub nodata: f64,
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        RenderConfig {
+            rays_per_pixel: default_rays_per_pixel(),
+            seed: 0,
+            threads: 0,
+            nodata: default_nodata(),
+        }
+    }
+}
+
+fn default_rays_per_pixel() -> u32 {
+    4
+}
+fn default_nodata() -> f64 {
+    -9999.0
+}
+
+/// `[illumination]`: an optional sun.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IlluminationConfig {
+    /// Degrees from the vertical.
+    pub sun_zenith: f64,
+    /// Degrees clockwise from north (+y) towards east (+x).
+    pub sun_azimuth: f64,
+    /// Fraction of the irradiance that comes from the sky (reaches shadows), 0..1.
+    #[serde(default = "default_sky_fraction")]
+    pub sky_fraction: f64,
+}
+
+fn default_sky_fraction() -> f64 {
+    0.2
+}
+
+/// A wavelength: a number in µm, or a string with a unit suffix (`"550nm"`, `"0.55um"`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wavelength(pub f64);
+
+impl<'de> Deserialize<'de> for Wavelength {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Wavelength;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a wavelength: a number of µm, or a string such as \"550nm\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Wavelength, E> {
+                if v.is_finite() && v > 0.0 {
+                    Ok(Wavelength(v))
+                } else {
+                    Err(E::custom(format!("wavelength {v}: expected a positive number of µm")))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Wavelength, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Wavelength, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Wavelength, E> {
+                parse_wavelength(v).map(Wavelength).map_err(|e| E::custom(e.to_string()))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// One value or an array of them (`gsd = 0.5` or `gsd = [0.5, 0.6]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OneOrMany<T>(pub Vec<T>);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a value or an array of values")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Self::Value, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element()? {
+                    v.push(x);
+                }
+                Ok(OneOrMany(v))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Self::Value, E> {
+                T::deserialize(de::value::F64Deserializer::new(v)).map(|x| OneOrMany(vec![x]))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Self::Value, E> {
+                T::deserialize(de::value::I64Deserializer::new(v)).map(|x| OneOrMany(vec![x]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Self::Value, E> {
+                T::deserialize(de::value::U64Deserializer::new(v)).map(|x| OneOrMany(vec![x]))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Self::Value, E> {
+                T::deserialize(de::value::StrDeserializer::new(v)).map(|x| OneOrMany(vec![x]))
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+/// The scene text with its path, to turn byte offsets into line numbers.
+#[derive(Debug, Clone)]
+pub struct SceneSource<'a> {
+    pub path: &'a Path,
+    pub text: &'a str,
+}
+
+impl SceneSource<'_> {
+    /// 1-based line of byte offset `at`.
+    pub fn line_of(&self, at: usize) -> usize {
+        let at = at.min(self.text.len());
+        self.text.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1
+    }
+
+    /// A parse error at the start of `span` (a `Spanned` value's position).
+    pub fn error_at(&self, span: std::ops::Range<usize>, msg: impl Into<String>) -> Error {
+        Error::parse(self.path, Some(self.line_of(span.start)), msg)
+    }
+
+    /// Parse the whole file; a syntax error, a wrong type or an unknown key names its line.
+    pub fn parse(&self) -> Result<SceneFile> {
+        toml::from_str(self.text).map_err(|e| {
+            let line = e.span().map(|s| self.line_of(s.start));
+            Error::parse(self.path, line, e.message().trim_end().to_string())
+        })
+    }
+}

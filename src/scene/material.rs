@@ -1,0 +1,44 @@
+//! A scene material: its curves already resampled to the sensor bands, and what the renderer
+//! still has to do with them (expansion, maps).
+
+use std::path::PathBuf;
+
+use crate::spectral::CurveFamily;
+
+/// The material name that cuts holes (SPEC §5). It cannot be defined as a `[[material]]`.
+pub const NULL_MATERIAL: &str = "null";
+
+/// Expansion of a material's curves into a larger family (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Expansion {
+    pub count: usize,
+    pub seed: u64,
+}
+
+/// A `[[material]]` after loading.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// Every curve of every file, on the sensor bands (resampled once, at load time).
+    pub curves: CurveFamily,
+    /// The curve files, resolved.
+    pub sources: Vec<PathBuf>,
+    /// Expansion the renderer applies to `curves` before rendering, if asked. Expanding after
+    /// resampling gives the same distribution as before (resampling is linear) at lower cost.
+    pub expand: Option<Expansion>,
+    /// Indices into the scene's `maps`, in the order the material lists them.
+    pub maps: Vec<usize>,
+    /// 1-based line of the `[[material]]` entry in the scene file.
+    pub line: usize,
+}
+
+/// A `[[map]]` entry, kept as its TOML table for the property maps to interpret.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapEntry {
+    pub name: String,
+    /// The whole table, `name` included. Paths in it are relative to the scene file
+    /// (resolve them with `Scene::resolve_path`).
+    pub table: toml::Table,
+    /// 1-based line of the `[[map]]` entry in the scene file.
+    pub line: usize,
+}

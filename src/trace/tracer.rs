@@ -1,0 +1,212 @@
+//! The BVH over the scene's triangles and the two ray queries the renderer needs: the closest
+//! hit (holes skipped) and occlusion (shadow rays).
+
+use std::time::Duration;
+
+use glam::{DVec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::builder::build_cwbvh;
+use obvhs::ray::{Ray as BvhRay, RayHit};
+use obvhs::{Boundable, BvhBuildParams};
+
+use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
+use super::{Hit, Ray};
+use crate::error::{Error, Result};
+use crate::scene::{Bounds, Geometry};
+
+/// Ray queries over a scene's geometry.
+///
+/// The BVH is `obvhs`'s compressed 8-wide BVH (CWBVH, "medium" build: the best traversal speed
+/// measured in research/crates.md §3 C). Triangles are stored in `f32` relative to the centre of
+/// the scene's bounds (so UTM-sized coordinates keep their precision) in the BVH's own order;
+/// hits are refined in `f64` ([`Hit::refine`]).
+///
+/// Results do not depend on the BVH's shape (and so not on the number of threads that built
+/// it): among candidates at the same `f32` distance the lowest triangle index wins.
+pub struct Tracer {
+    geometry: Geometry,
+    bounds: Bounds,
+    /// World position of the local frame's origin.
+    frame: DVec3,
+    bvh: CwBvh,
+    /// Triangles in BVH order, local frame.
+    triangles: Vec<LocalTriangle>,
+    /// Geometry triangle index of each BVH slot.
+    ids: Vec<u32>,
+    degenerate: usize,
+    epsilon: f64,
+    build_time: Duration,
+}
+
+impl Tracer {
+    /// Build the BVH (in parallel on the current rayon pool). Triangles of zero area are left
+    /// out (they cannot be hit); [`Tracer::degenerate_triangles`] counts them.
+    pub fn new(geometry: Geometry) -> Result<Tracer> {
+        let start = std::time::Instant::now();
+        let bounds = geometry
+            .bounds()
+            .ok_or_else(|| Error::invalid("the scene has no triangles: add an [[object]]"))?;
+        let frame = bounds.centre();
+        let local = |p: DVec3| Vec3A::from((p - frame).as_vec3());
+        let half_extent = (bounds.max - frame).abs().max_element().max(1.0);
+        // Boxes are padded by well over the f32 round-off of the slab tests, so that round-off
+        // never culls a box a ray truly enters (obvhs's traversal has no error bounds).
+        let pad = Vec3A::splat((half_extent * 1e-6) as f32);
+        let mut tris = Vec::with_capacity(geometry.n_triangles());
+        let mut boxes = Vec::with_capacity(geometry.n_triangles());
+        let mut kept = Vec::with_capacity(geometry.n_triangles());
+        for i in 0..geometry.n_triangles() as u32 {
+            let v = geometry.vertices(i).map(local);
+            if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0 {
+                let b = Aabb::from_points(&v);
+                boxes.push(PaddedBox(Aabb::new(b.min - pad, b.max + pad)));
+                tris.push(local_triangle(v));
+                kept.push(i);
+            }
+        }
+        if tris.is_empty() {
+            return Err(Error::invalid(
+                "every triangle of the scene has zero area: nothing can be hit",
+            ));
+        }
+        let degenerate = geometry.n_triangles() - tris.len();
+        let bvh = build_cwbvh(&boxes, BvhBuildParams::medium_build(), &mut Duration::default());
+        drop(boxes);
+        // Lay the triangles out in the BVH's primitive order so traversal reads them directly.
+        let (triangles, ids) = bvh
+            .primitive_indices
+            .iter()
+            .map(|&k| (tris[k as usize], kept[k as usize]))
+            .unzip();
+        let epsilon = 1e-5 * half_extent;
+        Ok(Tracer {
+            geometry,
+            bounds,
+            frame,
+            bvh,
+            triangles,
+            ids,
+            degenerate,
+            epsilon,
+            build_time: start.elapsed(),
+        })
+    }
+
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+    /// World bounds of all triangles.
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
+    /// World position of the origin of the tracer's `f32` frame (the centre of the bounds): a
+    /// BVH vertex is `(world − frame)` rounded to `f32`.
+    pub fn frame(&self) -> DVec3 {
+        self.frame
+    }
+    /// Zero-area triangles left out of the BVH.
+    pub fn degenerate_triangles(&self) -> usize {
+        self.degenerate
+    }
+    /// Wall time the build took (BVH and layout).
+    pub fn build_time(&self) -> Duration {
+        self.build_time
+    }
+    /// A distance below the scene's `f32` round-off, used to start secondary rays off a surface.
+    pub fn epsilon(&self) -> f64 {
+        self.epsilon
+    }
+
+    /// The ray in the BVH's frame, plus its sheared form for the triangle test.
+    fn prepare(&self, ray: &Ray) -> (BvhRay, ShearedRay, f32) {
+        let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
+        // obvhs's box test treats a direction component below f32::EPSILON as ±EPSILON (its
+        // safe inverse); give the triangle test the very same direction so both agree on where
+        // the ray is. (A nadir ray then drifts 1.2e-7 per unit distance: 0.1 mm over 1 km.)
+        let direction = Vec3A::from(ray.direction.as_vec3().to_array().map(|c| {
+            if c.abs() <= f32::EPSILON { f32::EPSILON.copysign(c) } else { c }
+        }));
+        let t_min = ray.t_min as f32;
+        let t_max = ray.t_max as f32;
+        (
+            BvhRay::new(origin, direction, t_min, t_max),
+            ShearedRay::new(origin, direction, t_min),
+            t_max,
+        )
+    }
+
+    /// The closest surface along `ray`, or `None`.
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.closest_hit_where(ray, |_| true)
+    }
+
+    /// The closest surface along `ray` that `accept` keeps: a rejected hit (a hole cut by a
+    /// `null` material, SPEC §5) is treated as if the surface were not there and the ray goes on.
+    ///
+    /// `accept` may be called for candidates that a closer one later supersedes, and in an order
+    /// that depends on the BVH, so it must be a pure function of the hit.
+    pub fn closest_hit_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> Option<Hit> {
+        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let mut best_t = t_max;
+        let mut best_id = u32::MAX;
+        let mut best: Option<Hit> = None;
+        let mut scratch = RayHit::none();
+        self.bvh.ray_traverse(bvh_ray, &mut scratch, |_, slot| {
+            let t = intersect(&sheared, &self.triangles[slot], best_t);
+            if t == f32::INFINITY {
+                return t;
+            }
+            let id = self.ids[slot];
+            // Ties at the same f32 distance go to the lowest triangle index, whatever the
+            // traversal order.
+            if t < best_t || (t == best_t && id < best_id) {
+                let hit = Hit::refine(&self.geometry, ray, id, t);
+                if accept(&hit) {
+                    best_t = t;
+                    best_id = id;
+                    best = Some(hit);
+                    return t;
+                }
+            }
+            f32::INFINITY
+        });
+        best
+    }
+
+    /// True when any surface lies along `ray` within its range.
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluded_where(ray, |_| true)
+    }
+
+    /// True when any surface that `accept` keeps lies along `ray` within its range (the shadow
+    /// test: light passes through holes).
+    pub fn occluded_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> bool {
+        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        !self.bvh.ray_traverse_miss(bvh_ray, |_, slot| {
+            let t = intersect(&sheared, &self.triangles[slot], t_max);
+            if t != f32::INFINITY && accept(&Hit::refine(&self.geometry, ray, self.ids[slot], t)) {
+                // ray_traverse_miss counts hits strictly inside t_max.
+                t.min(t_max.next_down())
+            } else {
+                f32::INFINITY
+            }
+        })
+    }
+
+    /// A ray from `hit` towards `direction` (e.g. the sun), started [`Tracer::epsilon`] off the
+    /// surface on the side `direction` points to, so it does not find its own triangle.
+    pub fn shadow_ray(&self, hit: &Hit, direction: DVec3) -> Ray {
+        let side = if hit.normal.dot(direction) >= 0.0 { hit.normal } else { -hit.normal };
+        Ray::new(hit.point + side * self.epsilon, direction).with_range(self.epsilon, f64::INFINITY)
+    }
+}
+
+/// A triangle's bounding box, padded, as the BVH builder sees it.
+struct PaddedBox(Aabb);
+
+impl Boundable for PaddedBox {
+    fn aabb(&self) -> Aabb {
+        self.0
+    }
+}
