@@ -12,7 +12,7 @@ fn every_pixel_once_and_rows_in_order() {
     let (w, h) = (37u32, 23u32);
     for threads in [1, 2, 3] {
         let pool = thread_pool(threads).unwrap();
-        for order in [TileOrder { rows_per_tile: 1, rows_per_strip: 1 }, TileOrder { rows_per_tile: 2, rows_per_strip: 6 }, TileOrder::for_image(w, 2, 4)] {
+        for order in [TileOrder { tile_width: 1, tile_height: 1, rows_per_strip: 1 }, TileOrder { tile_width: 5, tile_height: 2, rows_per_strip: 6 }, TileOrder { tile_width: 64, tile_height: 3, rows_per_strip: 7 }, TileOrder::for_image(w, 2, 4)] {
             let mut next_row = 0;
             let mut image = Vec::new();
             render_strips(&pool, w, h, 2, order, || (), |_, col, row, out: &mut [u32]| {
@@ -39,7 +39,7 @@ fn the_first_error_in_row_order_wins() {
     for threads in [1, 2] {
         let pool = thread_pool(threads).unwrap();
         let mut sunk = 0;
-        let e = render_strips(&pool, 10, 40, 1, TileOrder { rows_per_tile: 1, rows_per_strip: 40 }, || (), |_, col, row, _: &mut [f32]| {
+        let e = render_strips(&pool, 10, 40, 1, TileOrder { tile_width: 4, tile_height: 1, rows_per_strip: 40 }, || (), |_, col, row, _: &mut [f32]| {
             if (row == 31 && col == 2) || (row == 7 && col == 9) {
                 Err(Error::invalid(format!("bad pixel {col},{row}")))
             } else {
@@ -50,7 +50,7 @@ fn the_first_error_in_row_order_wins() {
             Ok(())
         })
         .unwrap_err();
-        assert_eq!(e.to_string(), "bad pixel 9,7");
+        assert_eq!(e.to_string(), "bad pixel 9,7", "row 7 comes before row 31");
         assert_eq!(sunk, 0, "nothing of a failed strip reaches the sink");
     }
 }
@@ -108,11 +108,11 @@ fn identical_bytes_on_any_thread_count() {
         Camera::pinhole(DVec3::new(-5.0, -6.0, 12.0), DVec3::new(10.0, 8.0, 0.0), None, 60.0, 40, 30).unwrap().with_sampling(4, 3).unwrap(),
     ];
     for cam in &cameras {
-        let reference = render(&tracers[0], cam, 1, TileOrder { rows_per_tile: 1, rows_per_strip: 1 });
+        let reference = render(&tracers[0], cam, 1, TileOrder { tile_width: 1, tile_height: 1, rows_per_strip: 1 });
         let hits = reference.chunks(8).step_by(5).filter(|t| f64::from_le_bytes((*t).try_into().unwrap()) >= 0.0).count();
         assert!(hits > 0);
         for tracer in &tracers {
-            for (threads, order) in [(1, TileOrder::for_image(cam.width(), 5, 8)), (2, TileOrder { rows_per_tile: 3, rows_per_strip: 9 }), (2, TileOrder { rows_per_tile: 1, rows_per_strip: 64 })] {
+            for (threads, order) in [(1, TileOrder::for_image(cam.width(), 5, 8)), (2, TileOrder { tile_width: 7, tile_height: 3, rows_per_strip: 9 }), (2, TileOrder { tile_width: 64, tile_height: 1, rows_per_strip: 64 })] {
                 assert!(render(tracer, cam, threads, order) == reference, "{threads} threads, {order:?}");
             }
         }

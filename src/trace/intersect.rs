@@ -23,7 +23,10 @@ pub fn local_triangle(v: [Vec3A; 3]) -> LocalTriangle {
 /// A ray prepared for [`intersect`]: origin in the tracer's local frame and the shear constants.
 #[derive(Debug, Clone, Copy)]
 pub struct ShearedRay {
-    origin: [f32; 4],
+    /// Origin components along kx, ky, kz.
+    ox: f32,
+    oy: f32,
+    oz: f32,
     kx: usize,
     ky: usize,
     kz: usize,
@@ -52,8 +55,11 @@ impl ShearedRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
+        let o = origin.to_array();
         ShearedRay {
-            origin: [origin.x, origin.y, origin.z, 0.0],
+            ox: o[kx],
+            oy: o[ky],
+            oz: o[kz],
             kx,
             ky,
             kz,
@@ -70,11 +76,11 @@ impl ShearedRay {
 #[inline(always)]
 pub fn intersect(ray: &ShearedRay, v: &LocalTriangle, t_max: f32) -> f32 {
     let (kx, ky, kz) = (ray.kx & 3, ray.ky & 3, ray.kz & 3);
-    let o = &ray.origin;
+    let (ox, oy, oz) = (ray.ox, ray.oy, ray.oz);
     // Vertices relative to the ray origin, sheared so the ray runs along +z.
-    let (ax, ay, az) = (v[0][kx] - o[kx], v[0][ky] - o[ky], v[0][kz] - o[kz]);
-    let (bx, by, bz) = (v[1][kx] - o[kx], v[1][ky] - o[ky], v[1][kz] - o[kz]);
-    let (cx, cy, cz) = (v[2][kx] - o[kx], v[2][ky] - o[ky], v[2][kz] - o[kz]);
+    let (ax, ay, az) = (v[0][kx] - ox, v[0][ky] - oy, v[0][kz] - oz);
+    let (bx, by, bz) = (v[1][kx] - ox, v[1][ky] - oy, v[1][kz] - oz);
+    let (cx, cy, cz) = (v[2][kx] - ox, v[2][ky] - oy, v[2][kz] - oz);
     let (ax, ay) = (ax - ray.sx * az, ay - ray.sy * az);
     let (bx, by) = (bx - ray.sx * bz, by - ray.sy * bz);
     let (cx, cy) = (cx - ray.sx * cz, cy - ray.sy * cz);

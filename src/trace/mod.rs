@@ -6,6 +6,7 @@ mod intersect;
 mod ray;
 mod tiles;
 mod tracer;
+mod wide_bvh;
 
 pub use hit::Hit;
 pub use intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};

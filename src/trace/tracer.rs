@@ -4,23 +4,18 @@
 use std::time::Duration;
 
 use glam::{DVec3, Vec3A};
-use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh;
-use obvhs::ray::{Ray as BvhRay, RayHit};
-use obvhs::{Boundable, BvhBuildParams};
-
 use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
+use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray};
 use crate::error::{Error, Result};
 use crate::scene::{Bounds, Geometry};
 
 /// Ray queries over a scene's geometry.
 ///
-/// The BVH is `obvhs`'s compressed 8-wide BVH (CWBVH, "medium" build: the best traversal speed
-/// measured in research/crates.md §3 C). Triangles are stored in `f32` relative to the centre of
-/// the scene's bounds (so UTM-sized coordinates keep their precision) in the BVH's own order;
-/// hits are refined in `f64` ([`Hit::refine`]).
+/// The tree is a 4-wide BVH built with the binned surface-area heuristic ([`WideBvh`], see
+/// there why it is not `obvhs`'s). Triangles are stored in `f32` relative to the
+/// centre of the scene's bounds (so UTM-sized coordinates keep their precision) in the BVH's own
+/// order and tested watertight ([`intersect`]); hits are refined in `f64` ([`Hit::refine`]).
 ///
 /// Results do not depend on the BVH's shape (and so not on the number of threads that built
 /// it): among candidates at the same `f32` distance the lowest triangle index wins.
@@ -29,7 +24,7 @@ pub struct Tracer {
     bounds: Bounds,
     /// World position of the local frame's origin.
     frame: DVec3,
-    bvh: CwBvh,
+    bvh: WideBvh,
     /// Triangles in BVH order, local frame.
     triangles: Vec<LocalTriangle>,
     /// Geometry triangle index of each BVH slot.
@@ -54,14 +49,11 @@ impl Tracer {
         // never culls a box a ray truly enters (obvhs's traversal has no error bounds).
         let pad = Vec3A::splat((half_extent * 1e-6) as f32);
         let mut tris = Vec::with_capacity(geometry.n_triangles());
-        let mut boxes = Vec::with_capacity(geometry.n_triangles());
         let mut kept = Vec::with_capacity(geometry.n_triangles());
         for i in 0..geometry.n_triangles() as u32 {
             let v = geometry.vertices(i).map(local);
             if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0 {
-                let b = Aabb::from_points(&v);
-                boxes.push(PaddedBox(Aabb::new(b.min - pad, b.max + pad)));
-                tris.push(local_triangle(v));
+                tris.push(v);
                 kept.push(i);
             }
         }
@@ -71,14 +63,43 @@ impl Tracer {
             ));
         }
         let degenerate = geometry.n_triangles() - tris.len();
-        let bvh = build_cwbvh(&boxes, BvhBuildParams::medium_build(), &mut Duration::default());
+        // BVH primitives: a triangle, or a pair of consecutive triangles of one object sharing
+        // an edge (a heightfield cell, an OBJ quad). The pair's box is tight around both, where
+        // two triangle boxes would each cover the whole cell and overlap completely — which
+        // costs nadir rays over a terrain a third of their node visits.
+        let mut boxes = Vec::with_capacity(tris.len());
+        let mut sizes = Vec::with_capacity(tris.len());
+        let mut firsts = Vec::with_capacity(tris.len());
+        let shares_edge = |a: u32, b: u32| {
+            let (ta, tb) = (&geometry.triangles()[a as usize], &geometry.triangles()[b as usize]);
+            ta.object == tb.object && ta.v.iter().filter(|v| tb.v.contains(v)).count() >= 2
+        };
+        let mut k = 0;
+        while k < tris.len() {
+            let pair = k + 1 < tris.len() && kept[k + 1] == kept[k] + 1 && shares_edge(kept[k], kept[k + 1]);
+            let n = if pair { 2 } else { 1 };
+            let b = tris[k..k + n]
+                .iter()
+                .map(|v| Box3::of_points(v))
+                .reduce(|a, b| a.union(&b))
+                .expect("one triangle");
+            boxes.push(Box3 { min: b.min - pad, max: b.max + pad });
+            sizes.push(n as u32);
+            firsts.push(k);
+            k += n;
+        }
+        let bvh = WideBvh::build(&boxes, &sizes)?;
         drop(boxes);
-        // Lay the triangles out in the BVH's primitive order so traversal reads them directly.
-        let (triangles, ids) = bvh
-            .primitive_indices
-            .iter()
-            .map(|&k| (tris[k as usize], kept[k as usize]))
-            .unzip();
+        // Lay the triangles out in the BVH's order so traversal reads them directly.
+        let mut triangles = Vec::with_capacity(tris.len());
+        let mut ids = Vec::with_capacity(tris.len());
+        for &p in &bvh.order {
+            let (f, n) = (firsts[p as usize], sizes[p as usize] as usize);
+            for t in f..f + n {
+                triangles.push(local_triangle(tris[t]));
+                ids.push(kept[t]);
+            }
+        }
         let epsilon = 1e-5 * half_extent;
         Ok(Tracer {
             geometry,
@@ -119,10 +140,10 @@ impl Tracer {
     }
 
     /// The ray in the BVH's frame, plus its sheared form for the triangle test.
-    fn prepare(&self, ray: &Ray) -> (BvhRay, ShearedRay, f32) {
+    fn prepare(&self, ray: &Ray) -> (TraversalRay, ShearedRay, f32) {
         let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
-        // obvhs's box test treats a direction component below f32::EPSILON as ±EPSILON (its
-        // safe inverse); give the triangle test the very same direction so both agree on where
+        // A direction component below f32::EPSILON is set to ±EPSILON, for both the box and
+        // the triangle test, so the box test's inverse is finite and both tests agree on where
         // the ray is. (A nadir ray then drifts 1.2e-7 per unit distance: 0.1 mm over 1 km.)
         let direction = Vec3A::from(ray.direction.as_vec3().to_array().map(|c| {
             if c.abs() <= f32::EPSILON { f32::EPSILON.copysign(c) } else { c }
@@ -130,7 +151,7 @@ impl Tracer {
         let t_min = ray.t_min as f32;
         let t_max = ray.t_max as f32;
         (
-            BvhRay::new(origin, direction, t_min, t_max),
+            TraversalRay::new(origin.to_array(), direction.to_array(), t_min),
             ShearedRay::new(origin, direction, t_min),
             t_max,
         )
@@ -138,7 +159,22 @@ impl Tracer {
 
     /// The closest surface along `ray`, or `None`.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        self.closest_hit_where(ray, |_| true)
+        // As closest_hit_where with every hit accepted, but refined once, at the end.
+        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let mut best_t = t_max;
+        let mut best_id = u32::MAX;
+        self.bvh.closest(&bvh_ray, t_max, |slot, _| {
+            let t = intersect(&sheared, &self.triangles[slot as usize], best_t);
+            if t != f32::INFINITY {
+                let id = self.ids[slot as usize];
+                if t < best_t || id < best_id {
+                    best_t = t;
+                    best_id = id;
+                }
+            }
+            t
+        });
+        (best_id != u32::MAX).then(|| Hit::refine(&self.geometry, ray, best_id, best_t))
     }
 
     /// The closest surface along `ray` that `accept` keeps: a rejected hit (a hole cut by a
@@ -151,13 +187,12 @@ impl Tracer {
         let mut best_t = t_max;
         let mut best_id = u32::MAX;
         let mut best: Option<Hit> = None;
-        let mut scratch = RayHit::none();
-        self.bvh.ray_traverse(bvh_ray, &mut scratch, |_, slot| {
-            let t = intersect(&sheared, &self.triangles[slot], best_t);
+        self.bvh.closest(&bvh_ray, t_max, |slot, _| {
+            let t = intersect(&sheared, &self.triangles[slot as usize], best_t);
             if t == f32::INFINITY {
                 return t;
             }
-            let id = self.ids[slot];
+            let id = self.ids[slot as usize];
             // Ties at the same f32 distance go to the lowest triangle index, whatever the
             // traversal order.
             if t < best_t || (t == best_t && id < best_id) {
@@ -183,14 +218,9 @@ impl Tracer {
     /// test: light passes through holes).
     pub fn occluded_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> bool {
         let (bvh_ray, sheared, t_max) = self.prepare(ray);
-        !self.bvh.ray_traverse_miss(bvh_ray, |_, slot| {
-            let t = intersect(&sheared, &self.triangles[slot], t_max);
-            if t != f32::INFINITY && accept(&Hit::refine(&self.geometry, ray, self.ids[slot], t)) {
-                // ray_traverse_miss counts hits strictly inside t_max.
-                t.min(t_max.next_down())
-            } else {
-                f32::INFINITY
-            }
+        self.bvh.any(&bvh_ray, t_max, |slot| {
+            let t = intersect(&sheared, &self.triangles[slot as usize], t_max);
+            t != f32::INFINITY && accept(&Hit::refine(&self.geometry, ray, self.ids[slot as usize], t))
         })
     }
 
@@ -202,11 +232,3 @@ impl Tracer {
     }
 }
 
-/// A triangle's bounding box, padded, as the BVH builder sees it.
-struct PaddedBox(Aabb);
-
-impl Boundable for PaddedBox {
-    fn aabb(&self) -> Aabb {
-        self.0
-    }
-}
