@@ -40,30 +40,58 @@ fn terrain_geometry() -> Geometry {
         }
     }
     let dem = Raster::new(n, n, 1, Samples::F32(z), "synthetic terrain").unwrap();
-    let params = HeightfieldParams { cell: [1.0, 1.0], height_scale: 1.0, height_offset: 0.0, nodata: None };
+    let params = HeightfieldParams {
+        cell: [1.0, 1.0],
+        height_scale: 1.0,
+        height_offset: 0.0,
+        nodata: None,
+    };
     let mesh = heightfield_mesh(&dem, &params).unwrap();
     let mut g = Geometry::new();
-    g.add_object("terrain", ObjectKind::Heightfield, &mesh, &Transform::IDENTITY, &[], Some(0)).unwrap();
+    g.add_object(
+        "terrain",
+        ObjectKind::Heightfield,
+        &mesh,
+        &Transform::IDENTITY,
+        &[],
+        Some(0),
+    )
+    .unwrap();
     g
 }
 
 fn camera(tracer: &Tracer) -> Camera {
     let b = tracer.bounds();
     let side = CELLS as f64;
-    Camera::orthographic(DVec2::new(side / 2.0, side / 2.0), DVec2::splat(side / PIXELS as f64), 0.0, b.max.z + 10.0, PIXELS, PIXELS)
-        .unwrap()
-        .with_sampling(RAYS_PER_PIXEL, 1)
-        .unwrap()
+    Camera::orthographic(
+        DVec2::new(side / 2.0, side / 2.0),
+        DVec2::splat(side / PIXELS as f64),
+        0.0,
+        b.max.z + 10.0,
+        PIXELS,
+        PIXELS,
+    )
+    .unwrap()
+    .with_sampling(RAYS_PER_PIXEL, 1)
+    .unwrap()
 }
 
-/// Every ray of the image, pixel after pixel in scanline order.
+/// Every ray of the image in the order the renderer traces them: the tiles of
+/// `TileOrder::for_image`, strip after strip, pixels row by row inside a tile.
 fn all_rays(camera: &Camera) -> Vec<Ray> {
-    let mut rays = Vec::with_capacity((PIXELS * PIXELS * RAYS_PER_PIXEL) as usize);
+    let (w, h) = (camera.width(), camera.height());
+    let order = TileOrder::for_image(w, 1, 4);
+    let mut rays = Vec::with_capacity((w * h * camera.rays_per_pixel()) as usize);
     let mut buf = Vec::new();
-    for row in 0..camera.height() {
-        for col in 0..camera.width() {
-            camera.pixel_rays(col, row, &mut buf);
-            rays.extend_from_slice(&buf);
+    for first_row in (0..h).step_by(order.rows_per_strip as usize) {
+        let rows = order.rows_per_strip.min(h - first_row);
+        for (col0, row0, tw, th) in order.tiles(w, first_row, rows) {
+            for row in row0..row0 + th {
+                for col in col0..col0 + tw {
+                    camera.pixel_rays(col, row, &mut buf);
+                    rays.extend_from_slice(&buf);
+                }
+            }
         }
     }
     rays
@@ -74,10 +102,12 @@ fn trace_rays(pool: &rayon::ThreadPool, tracer: &Tracer, rays: &[Ray]) -> (usize
     pool.install(|| {
         rays.par_chunks(4096)
             .map(|chunk| {
-                chunk.iter().fold((0usize, 0.0f64), |(n, s), r| match tracer.closest_hit(r) {
-                    Some(h) => (n + 1, s + h.t),
-                    None => (n, s),
-                })
+                chunk
+                    .iter()
+                    .fold((0usize, 0.0f64), |(n, s), r| match tracer.closest_hit(r) {
+                        Some(h) => (n + 1, s + h.t),
+                        None => (n, s),
+                    })
             })
             .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
     })
@@ -96,7 +126,11 @@ fn trace_image(pool: &rayon::ThreadPool, tracer: &Tracer, camera: &Camera) -> f6
         Vec::new,
         |rays: &mut Vec<Ray>, col, row, out: &mut [f32]| {
             camera.pixel_rays(col, row, rays);
-            let s: f64 = rays.iter().filter_map(|r| tracer.closest_hit(r)).map(|h| h.t).sum();
+            let s: f64 = rays
+                .iter()
+                .filter_map(|r| tracer.closest_hit(r))
+                .map(|h| h.t)
+                .sum();
             out[0] = (s / rays.len() as f64) as f32;
             Ok(())
         },
@@ -109,46 +143,81 @@ fn trace_image(pool: &rayon::ThreadPool, tracer: &Tracer, camera: &Camera) -> f6
     total
 }
 
-fn median(mut v: Vec<Duration>) -> Duration {
-    v.sort();
-    v[v.len() / 2]
+/// CPU time of this process (all threads), from /proc/self/stat (10 ms resolution; Linux only,
+/// zero elsewhere). The benchmark machine is shared, so CPU time per ray is reported beside wall
+/// time: it is what contention disturbs least.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (ticks(11) + ticks(12)) / 100.0
 }
 
-fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
-    median((0..runs).map(|_| {
-        let t = Instant::now();
+/// Median wall and CPU seconds of `runs` runs.
+fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
+    let mut wall = Vec::with_capacity(runs);
+    let mut cpu = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let (t, c) = (Instant::now(), cpu_seconds());
         black_box(f());
-        t.elapsed()
-    }).collect())
+        wall.push(t.elapsed().as_secs_f64());
+        cpu.push(cpu_seconds() - c);
+    }
+    wall.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    (wall[runs / 2], cpu[runs / 2])
 }
 
 fn summary() {
     let geometry = terrain_geometry();
     let n_tri = geometry.n_triangles();
     let pools = [thread_pool(1).unwrap(), thread_pool(2).unwrap()];
+    println!(
+        "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of 5 runs"
+    );
     for (k, pool) in pools.iter().enumerate() {
-        let g = geometry.clone();
-        let build = time(5, || pool.install(|| Tracer::new(g.clone()).unwrap()));
-        println!("BVH build, {n_tri} triangles, {} thread(s): {:.3} s (median of 5, incl. clone of the geometry)", k + 1, build.as_secs_f64());
+        let (wall, cpu) = time(5, || {
+            pool.install(|| Tracer::new(geometry.clone()).unwrap())
+        });
+        println!(
+            "BVH build, {} thread(s): wall {wall:.3} s, cpu {cpu:.3} s (includes copying the geometry)",
+            k + 1
+        );
     }
     let tracer = pools[1].install(|| Tracer::new(geometry).unwrap());
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
-    let n = rays.len() as f64;
+    let n = rays.len() as f64 / 1e6;
     for (k, pool) in pools.iter().enumerate() {
         let (hits, sum_t) = trace_rays(pool, &tracer, &rays);
-        let t = time(5, || trace_rays(pool, &tracer, &rays));
+        let (wall, cpu) = time(5, || trace_rays(pool, &tracer, &rays));
         println!(
-            "precomputed rays, {} thread(s): {:.3} s, {:.2} Mrays/s ({hits} of {} hit, Σt = {sum_t:.3})",
+            "closest_hit of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
             k + 1,
-            t.as_secs_f64(),
-            n / t.as_secs_f64() / 1e6,
-            rays.len()
+            n / wall,
+            n / cpu
         );
     }
     for (k, pool) in pools.iter().enumerate() {
-        let t = time(5, || trace_image(pool, &tracer, &cam));
-        println!("render path (tiles + camera + trace), {} thread(s): {:.3} s, {:.2} Mrays/s", k + 1, t.as_secs_f64(), n / t.as_secs_f64() / 1e6);
+        let (wall, cpu) = time(5, || trace_image(pool, &tracer, &cam));
+        println!(
+            "render path (render_strips + pixel_rays + closest_hit), {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s",
+            k + 1,
+            n / wall,
+            n / cpu
+        );
     }
 }
 
@@ -161,7 +230,9 @@ fn export(path: &str) {
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
     let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    let put = |out: &mut std::io::BufWriter<std::fs::File>, v: u32| out.write_all(&v.to_le_bytes()).unwrap();
+    let put = |out: &mut std::io::BufWriter<std::fs::File>, v: u32| {
+        out.write_all(&v.to_le_bytes()).unwrap()
+    };
     put(&mut out, geometry.positions().len() as u32);
     put(&mut out, geometry.n_triangles() as u32);
     put(&mut out, rays.len() as u32);
@@ -184,7 +255,12 @@ fn export(path: &str) {
     }
     out.flush().unwrap();
     let (hits, sum_t) = trace_rays(&thread_pool(0).unwrap(), &tracer, &rays);
-    println!("wrote {path}: {} vertices, {} triangles, {} rays; mottle: {hits} hits, Σt = {sum_t:.3}", geometry.positions().len(), geometry.n_triangles(), rays.len());
+    println!(
+        "wrote {path}: {} vertices, {} triangles, {} rays; mottle: {hits} hits, Σt = {sum_t:.3}",
+        geometry.positions().len(),
+        geometry.n_triangles(),
+        rays.len()
+    );
 }
 
 fn criterion_benches(c: &mut Criterion) {
@@ -194,7 +270,11 @@ fn criterion_benches(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for (k, pool) in pools.iter().enumerate() {
         g.bench_function(format!("{}_threads", k + 1), |b| {
-            b.iter_batched(|| geometry.clone(), |geo| pool.install(|| Tracer::new(geo).unwrap()), criterion::BatchSize::LargeInput)
+            b.iter_batched(
+                || geometry.clone(),
+                |geo| pool.install(|| Tracer::new(geo).unwrap()),
+                criterion::BatchSize::LargeInput,
+            )
         });
     }
     g.finish();
@@ -202,10 +282,16 @@ fn criterion_benches(c: &mut Criterion) {
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
     let mut g = c.benchmark_group("trace_nadir_4M_rays");
-    g.sample_size(10).measurement_time(Duration::from_secs(30)).throughput(Throughput::Elements(rays.len() as u64));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(30))
+        .throughput(Throughput::Elements(rays.len() as u64));
     for (k, pool) in pools.iter().enumerate() {
-        g.bench_function(format!("precomputed_{}_threads", k + 1), |b| b.iter(|| trace_rays(pool, &tracer, &rays)));
-        g.bench_function(format!("render_path_{}_threads", k + 1), |b| b.iter(|| trace_image(pool, &tracer, &cam)));
+        g.bench_function(format!("precomputed_{}_threads", k + 1), |b| {
+            b.iter(|| trace_rays(pool, &tracer, &rays))
+        });
+        g.bench_function(format!("render_path_{}_threads", k + 1), |b| {
+            b.iter(|| trace_image(pool, &tracer, &cam))
+        });
     }
     g.finish();
 }

@@ -4,7 +4,10 @@
 
 use glam::{DVec2, DVec3};
 use mottle::io::raster::{Raster, Samples};
-use mottle::scene::{Geometry, HeightfieldParams, Mesh, MeshTriangle, ObjectKind, Transform, heightfield_mesh, plane_mesh};
+use mottle::scene::{
+    Geometry, HeightfieldParams, Mesh, MeshTriangle, ObjectKind, Transform, heightfield_mesh,
+    plane_mesh,
+};
 use mottle::trace::{Ray, Tracer};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -25,7 +28,13 @@ fn brute_force(g: &Geometry, ray: &Ray) -> Option<(f64, u32)> {
         let q = s.cross(e1);
         let v = ray.direction.dot(q) / det;
         let t = e2.dot(q) / det;
-        if u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t >= ray.t_min && t <= ray.t_max && best.is_none_or(|b| t < b.0) {
+        if u >= 0.0
+            && v >= 0.0
+            && u + v <= 1.0
+            && t >= ray.t_min
+            && t <= ray.t_max
+            && best.is_none_or(|b| t < b.0)
+        {
             best = Some((t, i));
         }
     }
@@ -35,21 +44,47 @@ fn brute_force(g: &Geometry, ray: &Ray) -> Option<(f64, u32)> {
 fn random_soup(rng: &mut ChaCha8Rng, n: usize) -> Geometry {
     let mut mesh = Mesh::default();
     for k in 0..n {
-        let c = DVec3::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
+        let c = DVec3::new(
+            rng.random_range(-10.0..10.0),
+            rng.random_range(-10.0..10.0),
+            rng.random_range(-10.0..10.0),
+        );
         for _ in 0..3 {
-            mesh.positions.push(c + DVec3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)));
+            mesh.positions.push(
+                c + DVec3::new(
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                ),
+            );
         }
         let b = 3 * k as u32;
-        mesh.triangles.push(MeshTriangle { v: [b, b + 1, b + 2], uv: None, group: None });
+        mesh.triangles.push(MeshTriangle {
+            v: [b, b + 1, b + 2],
+            uv: None,
+            group: None,
+        });
     }
     let mut g = Geometry::new();
-    g.add_object("soup", ObjectKind::Mesh, &mesh, &Transform::IDENTITY, &[], Some(0)).unwrap();
+    g.add_object(
+        "soup",
+        ObjectKind::Mesh,
+        &mesh,
+        &Transform::IDENTITY,
+        &[],
+        Some(0),
+    )
+    .unwrap();
     g
 }
 
 fn random_direction(rng: &mut ChaCha8Rng) -> DVec3 {
     loop {
-        let d = DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let d = DVec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
         if d.length() > 0.1 && d.length() <= 1.0 {
             return d.normalize();
         }
@@ -63,7 +98,11 @@ fn closest_hit_equals_brute_force_on_random_triangles() {
     let tracer = Tracer::new(g.clone()).unwrap();
     let mut hits = 0;
     for _ in 0..3000 {
-        let o = DVec3::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0));
+        let o = DVec3::new(
+            rng.random_range(-15.0..15.0),
+            rng.random_range(-15.0..15.0),
+            rng.random_range(-15.0..15.0),
+        );
         let ray = Ray::new(o, random_direction(&mut rng));
         let got = tracer.closest_hit(&ray);
         let want = brute_force(&g, &ray);
@@ -72,7 +111,12 @@ fn closest_hit_equals_brute_force_on_random_triangles() {
             (Some(h), Some((t, tri))) => {
                 hits += 1;
                 // Same surface, or one within f32 round-off of the same distance.
-                assert!((h.t - t).abs() < 1e-4, "t {} vs {t} (triangles {} vs {tri})", h.t, h.triangle);
+                assert!(
+                    (h.t - t).abs() < 1e-4,
+                    "t {} vs {t} (triangles {} vs {tri})",
+                    h.t,
+                    h.triangle
+                );
                 assert!((h.point - ray.at(t)).length() < 1e-4);
             }
             (g, w) => {
@@ -88,7 +132,10 @@ fn closest_hit_equals_brute_force_on_random_triangles() {
                         (p - (*a + ab * s)).length()
                     })
                     .fold(f64::INFINITY, f64::min);
-                assert!(edge_distance < 1e-4, "disagreement away from an edge: mottle {g:?} reference {w:?}");
+                assert!(
+                    edge_distance < 1e-4,
+                    "disagreement away from an edge: mottle {g:?} reference {w:?}"
+                );
             }
         }
     }
@@ -99,11 +146,17 @@ fn closest_hit_equals_brute_force_on_random_triangles() {
 fn terrain(w: usize, h: usize, offset: DVec3) -> Geometry {
     let z: Vec<f32> = (0..w * h).map(|i| ((i * 7919) % 13) as f32 * 0.1).collect();
     let dem = Raster::new(w, h, 1, Samples::F32(z), "t").unwrap();
-    let p = HeightfieldParams { cell: [1.0, 1.0], height_scale: 1.0, height_offset: 0.0, nodata: None };
+    let p = HeightfieldParams {
+        cell: [1.0, 1.0],
+        height_scale: 1.0,
+        height_offset: 0.0,
+        nodata: None,
+    };
     let mesh = heightfield_mesh(&dem, &p).unwrap();
     let t = Transform::new(offset.to_array(), [0.0; 3], [1.0; 3]).unwrap();
     let mut g = Geometry::new();
-    g.add_object("terrain", ObjectKind::Heightfield, &mesh, &t, &[], Some(0)).unwrap();
+    g.add_object("terrain", ObjectKind::Heightfield, &mesh, &t, &[], Some(0))
+        .unwrap();
     g
 }
 
@@ -120,18 +173,32 @@ fn rays_through_shared_edges_and_vertices_never_leak() {
     for j in 1..31 {
         for i in 1..31 {
             let v = vertex(i, j);
-            let targets = [v, (v + vertex(i + 1, j)) / 2.0, (v + vertex(i, j + 1)) / 2.0, (v + vertex(i + 1, j + 1)) / 2.0];
+            let targets = [
+                v,
+                (v + vertex(i + 1, j)) / 2.0,
+                (v + vertex(i, j + 1)) / 2.0,
+                (v + vertex(i + 1, j + 1)) / 2.0,
+            ];
             for target in targets {
                 for oblique in [false, true] {
                     let d = if oblique {
-                        DVec3::new(rng.random_range(-0.4..0.4), rng.random_range(-0.4..0.4), -1.0).normalize()
+                        DVec3::new(
+                            rng.random_range(-0.4..0.4),
+                            rng.random_range(-0.4..0.4),
+                            -1.0,
+                        )
+                        .normalize()
                     } else {
                         DVec3::NEG_Z
                     };
                     let ray = Ray::new(target - d * 30.0, d);
                     n += 1;
                     let h = tracer.closest_hit(&ray);
-                    assert!(h.is_some(), "ray {n} at {target} leaked, d = {d}; brute force: {:?}", brute_force(&g, &ray));
+                    assert!(
+                        h.is_some(),
+                        "ray {n} at {target} leaked, d = {d}; brute force: {:?}",
+                        brute_force(&g, &ray)
+                    );
                 }
             }
         }
@@ -144,8 +211,24 @@ fn holes_let_rays_and_light_through() {
     // Two planes: a 10×10 canopy at z = 5 (object 0) above ground at z = 0 (object 1).
     let mut g = Geometry::new();
     let canopy = Transform::new([0.0, 0.0, 5.0], [0.0; 3], [1.0; 3]).unwrap();
-    g.add_object("canopy", ObjectKind::Plane, &plane_mesh(10.0, 10.0).unwrap(), &canopy, &[], Some(0)).unwrap();
-    g.add_object("ground", ObjectKind::Plane, &plane_mesh(20.0, 20.0).unwrap(), &Transform::IDENTITY, &[], Some(1)).unwrap();
+    g.add_object(
+        "canopy",
+        ObjectKind::Plane,
+        &plane_mesh(10.0, 10.0).unwrap(),
+        &canopy,
+        &[],
+        Some(0),
+    )
+    .unwrap();
+    g.add_object(
+        "ground",
+        ObjectKind::Plane,
+        &plane_mesh(20.0, 20.0).unwrap(),
+        &Transform::IDENTITY,
+        &[],
+        Some(1),
+    )
+    .unwrap();
     let tracer = Tracer::new(g).unwrap();
     // A hole wherever the canopy's u < 0.5 (its western half).
     let keep = |h: &mottle::trace::Hit| !(h.object == 0 && h.uv.unwrap().x < 0.5);
@@ -158,14 +241,19 @@ fn holes_let_rays_and_light_through() {
     assert_eq!(tracer.closest_hit_where(&east, keep).unwrap().object, 0);
     // Shadow rays from the ground straight up: blocked under the east half only.
     let up = |x: f64| {
-        let h = tracer.closest_hit(&Ray::new(DVec3::new(x, 1.0, -1.0), DVec3::Z)).unwrap();
+        let h = tracer
+            .closest_hit(&Ray::new(DVec3::new(x, 1.0, -1.0), DVec3::Z))
+            .unwrap();
         assert_eq!(h.object, 1);
         tracer.shadow_ray(&h, DVec3::Z)
     };
     assert!(tracer.occluded(&up(-2.0)));
     assert!(!tracer.occluded_where(&up(-2.0), keep));
     assert!(tracer.occluded_where(&up(2.0), keep));
-    assert!(!tracer.occluded(&up(8.0)), "outside the canopy the sky is open");
+    assert!(
+        !tracer.occluded(&up(8.0)),
+        "outside the canopy the sky is open"
+    );
     // A ray's range limits occlusion.
     let short = Ray::new(DVec3::new(2.0, 1.0, 0.1), DVec3::Z).with_range(0.0, 4.0);
     assert!(!tracer.occluded(&short));
@@ -176,22 +264,45 @@ fn shadow_rays_leave_their_own_surface() {
     // A tilted, finely triangulated terrain lit from a low sun: no point shadows itself.
     let mut g = Geometry::new();
     let dem = Raster::new(40, 40, 1, Samples::F32(vec![0.0; 1600]), "flat").unwrap();
-    let p = HeightfieldParams { cell: [0.25, 0.25], height_scale: 1.0, height_offset: 0.0, nodata: None };
+    let p = HeightfieldParams {
+        cell: [0.25, 0.25],
+        height_scale: 1.0,
+        height_offset: 0.0,
+        nodata: None,
+    };
     let tilt = Transform::new([300.0, -200.0, 50.0], [20.0, 10.0, 30.0], [1.0; 3]).unwrap();
-    g.add_object("slope", ObjectKind::Heightfield, &heightfield_mesh(&dem, &p).unwrap(), &tilt, &[], Some(0)).unwrap();
+    g.add_object(
+        "slope",
+        ObjectKind::Heightfield,
+        &heightfield_mesh(&dem, &p).unwrap(),
+        &tilt,
+        &[],
+        Some(0),
+    )
+    .unwrap();
     let tracer = Tracer::new(g).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut lit = 0;
     for _ in 0..2000 {
-        let o = DVec3::new(300.0 + rng.random_range(0.0..8.0), -200.0 + rng.random_range(0.0..8.0), 100.0);
-        let Some(h) = tracer.closest_hit(&Ray::new(o, DVec3::NEG_Z)) else { continue };
+        let o = DVec3::new(
+            300.0 + rng.random_range(0.0..8.0),
+            -200.0 + rng.random_range(0.0..8.0),
+            100.0,
+        );
+        let Some(h) = tracer.closest_hit(&Ray::new(o, DVec3::NEG_Z)) else {
+            continue;
+        };
         // A sun 75° from the vertical on the side the surface faces.
         let sun = (h.normal * 0.3 + DVec3::new(0.9, 0.1, 0.26)).normalize();
         if sun.dot(h.normal) <= 0.05 {
             continue;
         }
         lit += 1;
-        assert!(!tracer.occluded(&tracer.shadow_ray(&h, sun)), "self-shadowed at {}", h.point);
+        assert!(
+            !tracer.occluded(&tracer.shadow_ray(&h, sun)),
+            "self-shadowed at {}",
+            h.point
+        );
     }
     assert!(lit > 1000, "{lit}");
 }
@@ -200,9 +311,19 @@ fn shadow_rays_leave_their_own_surface() {
 fn hit_records_carry_barycentrics_uvs_and_a_facing_normal() {
     let mut g = Geometry::new();
     let t = Transform::new([100.0, 200.0, 3.0], [0.0; 3], [1.0; 3]).unwrap();
-    g.add_object("p", ObjectKind::Plane, &plane_mesh(4.0, 2.0).unwrap(), &t, &[], Some(7)).unwrap();
+    g.add_object(
+        "p",
+        ObjectKind::Plane,
+        &plane_mesh(4.0, 2.0).unwrap(),
+        &t,
+        &[],
+        Some(7),
+    )
+    .unwrap();
     let tracer = Tracer::new(g).unwrap();
-    let h = tracer.closest_hit(&Ray::new(DVec3::new(101.0, 200.5, 10.0), DVec3::NEG_Z)).unwrap();
+    let h = tracer
+        .closest_hit(&Ray::new(DVec3::new(101.0, 200.5, 10.0), DVec3::NEG_Z))
+        .unwrap();
     assert_eq!(h.material, 7);
     let uv = h.uv.unwrap();
     assert!((uv - DVec2::new(0.75, 0.75)).length() < 1e-12, "{uv}");
@@ -212,7 +333,9 @@ fn hit_records_carry_barycentrics_uvs_and_a_facing_normal() {
     let p = p0 * h.barycentric[0] + p1 * h.barycentric[1] + p2 * h.barycentric[2];
     assert!((p - h.point).length() < 1e-12);
     assert_eq!(h.normal, DVec3::Z);
-    let below = tracer.closest_hit(&Ray::new(DVec3::new(101.0, 200.5, -10.0), DVec3::Z)).unwrap();
+    let below = tracer
+        .closest_hit(&Ray::new(DVec3::new(101.0, 200.5, -10.0), DVec3::Z))
+        .unwrap();
     assert_eq!(below.normal, DVec3::NEG_Z, "the normal faces the ray");
 }
 
@@ -238,12 +361,28 @@ fn hit_points_keep_f64_precision_at_utm_coordinates() {
 fn degenerate_and_empty_geometry() {
     let mut mesh = plane_mesh(1.0, 1.0).unwrap();
     mesh.positions.push(DVec3::ZERO);
-    mesh.triangles.push(MeshTriangle { v: [4, 4, 0], uv: None, group: None });
+    mesh.triangles.push(MeshTriangle {
+        v: [4, 4, 0],
+        uv: None,
+        group: None,
+    });
     let mut g = Geometry::new();
-    g.add_object("p", ObjectKind::Mesh, &mesh, &Transform::IDENTITY, &[], Some(0)).unwrap();
+    g.add_object(
+        "p",
+        ObjectKind::Mesh,
+        &mesh,
+        &Transform::IDENTITY,
+        &[],
+        Some(0),
+    )
+    .unwrap();
     let tracer = Tracer::new(g).unwrap();
-    assert_eq!(tracer.degenerate_triangles(), 1);
-    assert!(tracer.closest_hit(&Ray::new(DVec3::new(0.1, 0.1, 1.0), DVec3::NEG_Z)).is_some());
+    assert_eq!(tracer.degenerate_triangles(), &[2]);
+    assert!(
+        tracer
+            .closest_hit(&Ray::new(DVec3::new(0.1, 0.1, 1.0), DVec3::NEG_Z))
+            .is_some()
+    );
     let e = Tracer::new(Geometry::new()).err().unwrap().to_string();
     assert!(e.contains("no triangles"), "{e}");
 }

@@ -36,17 +36,27 @@ pub fn read_bands(path: &Path) -> Result<BandTable> {
 fn read_envi_bands(path: &Path) -> Result<BandTable> {
     let header = EnviHeader::read(path)?;
     let Some(raw) = &header.wavelength else {
-        return Err(Error::parse(path, None, "the header has no `wavelength` key: expected band centres"));
+        return Err(Error::parse(
+            path,
+            None,
+            "the header has no `wavelength` key: expected band centres",
+        ));
     };
-    let unit = WavelengthUnit::resolve(header.wavelength_units, raw).map_err(|e| e.context(path.display()))?;
-    let centres = Wavelengths::from_unit(raw.clone(), unit).map_err(|e| e.context(path.display()))?;
+    let unit = WavelengthUnit::resolve(header.wavelength_units, raw)
+        .map_err(|e| e.context(path.display()))?;
+    let centres =
+        Wavelengths::from_unit(raw.clone(), unit).map_err(|e| e.context(path.display()))?;
     let fwhm = match &header.fwhm {
         None => None,
         Some(f) if f.len() != raw.len() => {
             return Err(Error::parse(
                 path,
                 None,
-                format!("`fwhm` has {} values but `wavelength` has {}: expected one per band", f.len(), raw.len()),
+                format!(
+                    "`fwhm` has {} values but `wavelength` has {}: expected one per band",
+                    f.len(),
+                    raw.len()
+                ),
             ));
         }
         Some(f) => Some(f.iter().map(|v| v * unit.to_um_factor()).collect()),
@@ -67,25 +77,41 @@ fn read_csv_bands(path: &Path) -> Result<BandTable> {
         .from_reader(text.as_bytes());
     let line_of = |r: &::csv::StringRecord| r.position().map(|p| p.line() as usize);
     let csv_err = |e: ::csv::Error| {
-        Error::parse(path, e.position().map(|p| p.line() as usize), format!("not valid CSV: {e}"))
+        Error::parse(
+            path,
+            e.position().map(|p| p.line() as usize),
+            format!("not valid CSV: {e}"),
+        )
     };
     let mut records = reader.records();
     let header = match records.next() {
         Some(r) => r.map_err(csv_err)?,
-        None => return Err(Error::parse(path, None, "the file is empty: expected a header row")),
+        None => {
+            return Err(Error::parse(
+                path,
+                None,
+                "the file is empty: expected a header row",
+            ));
+        }
     };
     if header.is_empty() || header.len() > 2 {
         return Err(Error::parse(
             path,
             line_of(&header),
-            format!("the header has {} columns: expected `wavelength` or `wavelength,fwhm`", header.len()),
+            format!(
+                "the header has {} columns: expected `wavelength` or `wavelength,fwhm`",
+                header.len()
+            ),
         ));
     }
     let has_fwhm = header.len() == 2;
     let first = header[0].to_ascii_lowercase();
     let declared = if first.contains("nm") || first.contains("nanomet") {
         Some(WavelengthUnit::Nanometers)
-    } else if ["um", "µm", "μm", "microm", "micron"].iter().any(|u| first.contains(u)) {
+    } else if ["um", "µm", "μm", "microm", "micron"]
+        .iter()
+        .any(|u| first.contains(u))
+    {
         Some(WavelengthUnit::Micrometers)
     } else {
         None
@@ -100,7 +126,11 @@ fn read_csv_bands(path: &Path) -> Result<BandTable> {
             return Err(Error::parse(
                 path,
                 line_of(&rec),
-                format!("row has {} cells, but the header has {}", rec.len(), header.len()),
+                format!(
+                    "row has {} cells, but the header has {}",
+                    rec.len(),
+                    header.len()
+                ),
             ));
         }
         for (c, cell) in rec.iter().enumerate() {
@@ -110,17 +140,26 @@ fn read_csv_bands(path: &Path) -> Result<BandTable> {
                     return Err(Error::parse(
                         path,
                         line_of(&rec),
-                        format!("column {} ('{}'): '{cell}' is not a finite number", c + 1, &header[c]),
+                        format!(
+                            "column {} ('{}'): '{cell}' is not a finite number",
+                            c + 1,
+                            &header[c]
+                        ),
                     ));
                 }
             };
-            if c == 0 { centres.push(v) } else { fwhm.push(v) }
+            if c == 0 {
+                centres.push(v)
+            } else {
+                fwhm.push(v)
+            }
         }
     }
     if centres.is_empty() {
         return Err(Error::parse(path, None, "no band rows after the header"));
     }
-    let unit = WavelengthUnit::resolve(declared, &centres).map_err(|e| e.context(path.display()))?;
+    let unit =
+        WavelengthUnit::resolve(declared, &centres).map_err(|e| e.context(path.display()))?;
     let f = unit.to_um_factor();
     Ok(BandTable {
         centres: Wavelengths::from_unit(centres, unit).map_err(|e| e.context(path.display()))?,

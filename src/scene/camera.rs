@@ -160,8 +160,16 @@ impl Camera {
     pub fn ray_through(&self, x: f64, y: f64) -> Ray {
         let (w, h) = (self.width as f64, self.height as f64);
         match &self.projection {
-            Projection::Orthographic { centre, gsd, col_axis, row_axis, altitude } => {
-                let p = *centre + *col_axis * ((x - w / 2.0) * gsd.x) + *row_axis * ((y - h / 2.0) * gsd.y);
+            Projection::Orthographic {
+                centre,
+                gsd,
+                col_axis,
+                row_axis,
+                altitude,
+            } => {
+                let p = *centre
+                    + *col_axis * ((x - w / 2.0) * gsd.x)
+                    + *row_axis * ((y - h / 2.0) * gsd.y);
                 Ray {
                     origin: DVec3::new(p.x, p.y, *altitude),
                     direction: DVec3::NEG_Z,
@@ -169,7 +177,13 @@ impl Camera {
                     t_max: f64::INFINITY,
                 }
             }
-            Projection::Pinhole { position, forward, right, up, tan_half } => {
+            Projection::Pinhole {
+                position,
+                forward,
+                right,
+                up,
+                tan_half,
+            } => {
                 let nx = (2.0 * x / w - 1.0) * tan_half.x;
                 let ny = (1.0 - 2.0 * y / h) * tan_half.y;
                 Ray::new(*position, *forward + *right * nx + *up * ny)
@@ -199,7 +213,10 @@ impl Camera {
         };
         self.sampler.offsets(self.pixel_index(col, row), buf);
         out.clear();
-        out.extend(buf.iter().map(|[dx, dy]| self.ray_through(col as f64 + dx, row as f64 + dy)));
+        out.extend(
+            buf.iter()
+                .map(|[dx, dy]| self.ray_through(col as f64 + dx, row as f64 + dy)),
+        );
     }
 
     fn pixel_index(&self, col: u32, row: u32) -> u64 {
@@ -224,7 +241,8 @@ mod tests {
     #[test]
     fn ortho_pixel_centres_follow_the_drape_convention() {
         // 4×2 image, 1 m pixels, centred on (100, 50), north up.
-        let cam = Camera::orthographic(DVec2::new(100.0, 50.0), DVec2::ONE, 0.0, 10.0, 4, 2).unwrap();
+        let cam =
+            Camera::orthographic(DVec2::new(100.0, 50.0), DVec2::ONE, 0.0, 10.0, 4, 2).unwrap();
         let r = cam.ray(0, 0, 0);
         assert_eq!(r.origin, DVec3::new(98.5, 50.5, 10.0));
         assert_eq!(r.direction, DVec3::NEG_Z);
@@ -239,19 +257,31 @@ mod tests {
         let top = cam.ray_through(1.0, 0.0).origin;
         assert!((top - DVec3::new(1.0, 0.0, 1.0)).length() < 1e-12, "{top}");
         let right = cam.ray_through(2.0, 1.0).origin;
-        assert!((right - DVec3::new(0.0, -1.0, 1.0)).length() < 1e-12, "{right}");
+        assert!(
+            (right - DVec3::new(0.0, -1.0, 1.0)).length() < 1e-12,
+            "{right}"
+        );
     }
 
     #[test]
     fn pinhole_centre_and_edge_rays() {
-        let cam = Camera::pinhole(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, None, 90.0, 100, 50).unwrap();
+        let cam =
+            Camera::pinhole(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, None, 90.0, 100, 50).unwrap();
         let c = cam.ray_through(50.0, 25.0);
         assert!((c.direction - DVec3::NEG_Z).length() < 1e-12);
         // Looking straight down, up defaults to +y: the right edge is +x at 45°.
         let e = cam.ray_through(100.0, 25.0);
-        assert!((e.direction - DVec3::new(1.0, 0.0, -1.0).normalize()).length() < 1e-12, "{}", e.direction);
+        assert!(
+            (e.direction - DVec3::new(1.0, 0.0, -1.0).normalize()).length() < 1e-12,
+            "{}",
+            e.direction
+        );
         let t = cam.ray_through(50.0, 0.0);
-        assert!((t.direction - DVec3::new(0.0, 0.5, -1.0).normalize()).length() < 1e-12, "{}", t.direction);
+        assert!(
+            (t.direction - DVec3::new(0.0, 0.5, -1.0).normalize()).length() < 1e-12,
+            "{}",
+            t.direction
+        );
     }
 
     #[test]

@@ -24,7 +24,8 @@ pub struct SceneFile {
     pub camera: Spanned<CameraConfig>,
     #[serde(default, rename = "material")]
     pub materials: Vec<Spanned<MaterialConfig>>,
-    #[serde(default, rename = "map")]
+    /// `[[map]]` (or `[[maps]]`, the spelling of docs/maps.md) entries.
+    #[serde(default, rename = "map", alias = "maps")]
     pub maps: Vec<Spanned<toml::Table>>,
     #[serde(default, rename = "object")]
     pub objects: Vec<Spanned<ObjectConfig>>,
@@ -193,7 +194,9 @@ impl<'de> Deserialize<'de> for Wavelength {
                 if v.is_finite() && v > 0.0 {
                     Ok(Wavelength(v))
                 } else {
-                    Err(E::custom(format!("wavelength {v}: expected a positive number of µm")))
+                    Err(E::custom(format!(
+                        "wavelength {v}: expected a positive number of µm"
+                    )))
                 }
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Wavelength, E> {
@@ -203,7 +206,9 @@ impl<'de> Deserialize<'de> for Wavelength {
                 self.visit_f64(v as f64)
             }
             fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Wavelength, E> {
-                parse_wavelength(v).map(Wavelength).map_err(|e| E::custom(e.to_string()))
+                parse_wavelength(v)
+                    .map(Wavelength)
+                    .map_err(|e| E::custom(e.to_string()))
             }
         }
         d.deserialize_any(V)
@@ -222,7 +227,10 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str("a value or an array of values")
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Self::Value, A::Error> {
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
                 let mut v = Vec::new();
                 while let Some(x) = seq.next_element()? {
                     v.push(x);
@@ -257,7 +265,11 @@ impl SceneSource<'_> {
     /// 1-based line of byte offset `at`.
     pub fn line_of(&self, at: usize) -> usize {
         let at = at.min(self.text.len());
-        self.text.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1
+        self.text.as_bytes()[..at]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1
     }
 
     /// A parse error at the start of `span` (a `Spanned` value's position).

@@ -87,7 +87,11 @@ impl Geometry {
     ) -> Result<u32> {
         let name = name.into();
         let object = u32::try_from(self.objects.len()).expect("fewer than 2³² objects");
-        let too_many = || Error::invalid(format!("object '{name}': the scene exceeds 2³² vertices or triangles"));
+        let too_many = || {
+            Error::invalid(format!(
+                "object '{name}': the scene exceeds 2³² vertices or triangles"
+            ))
+        };
         let v0 = u32::try_from(self.positions.len()).map_err(|_| too_many())?;
         let uv0 = u32::try_from(self.uvs.len()).map_err(|_| too_many())?;
         let t0 = u32::try_from(self.triangles.len()).map_err(|_| too_many())?;
@@ -101,7 +105,8 @@ impl Geometry {
         if transform.is_identity() {
             self.positions.extend_from_slice(&mesh.positions);
         } else {
-            self.positions.extend(mesh.positions.iter().map(|&p| transform.apply(p)));
+            self.positions
+                .extend(mesh.positions.iter().map(|&p| transform.apply(p)));
         }
         self.uvs.extend_from_slice(&mesh.uvs);
         self.triangles.reserve(mesh.triangles.len());
@@ -144,7 +149,9 @@ impl Geometry {
     /// The three world-space vertices of triangle `i`.
     #[inline]
     pub fn vertices(&self, i: u32) -> [DVec3; 3] {
-        self.triangles[i as usize].v.map(|k| self.positions[k as usize])
+        self.triangles[i as usize]
+            .v
+            .map(|k| self.positions[k as usize])
     }
 
     /// The vertex UVs of triangle `i`, if its face had texture coordinates.

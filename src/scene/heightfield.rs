@@ -52,7 +52,9 @@ pub fn heightfield_mesh(dem: &Raster, params: &HeightfieldParams) -> Result<Mesh
         )));
     }
     if (w as u64) * (h as u64) > u32::MAX as u64 {
-        return Err(Error::invalid(format!("{src} is {w}×{h} samples: too many vertices (> 2³²)")));
+        return Err(Error::invalid(format!(
+            "{src} is {w}×{h} samples: too many vertices (> 2³²)"
+        )));
     }
     let mut positions = Vec::with_capacity(w * h);
     let mut uvs = Vec::with_capacity(w * h);
@@ -77,7 +79,11 @@ pub fn heightfield_mesh(dem: &Raster, params: &HeightfieldParams) -> Result<Mesh
             let (bl, br) = (idx(col, row + 1), idx(col + 1, row + 1));
             for v in [[tl, bl, br], [tl, br, tr]] {
                 if v.iter().all(|&i| valid[i as usize]) {
-                    triangles.push(MeshTriangle { v, uv: Some(v), group: None });
+                    triangles.push(MeshTriangle {
+                        v,
+                        uv: Some(v),
+                        group: None,
+                    });
                 }
             }
         }

@@ -23,14 +23,20 @@ impl Illumination {
             )));
         }
         if !sun_azimuth.is_finite() {
-            return Err(Error::invalid(format!("sun_azimuth = {sun_azimuth}: expected degrees")));
+            return Err(Error::invalid(format!(
+                "sun_azimuth = {sun_azimuth}: expected degrees"
+            )));
         }
         if !(sky_fraction.is_finite() && (0.0..=1.0).contains(&sky_fraction)) {
             return Err(Error::invalid(format!(
                 "sky_fraction = {sky_fraction}: expected a fraction 0 ≤ f ≤ 1"
             )));
         }
-        Ok(Illumination { sun_zenith, sun_azimuth, sky_fraction })
+        Ok(Illumination {
+            sun_zenith,
+            sun_azimuth,
+            sky_fraction,
+        })
     }
 
     /// Unit vector from the ground towards the sun:
@@ -48,12 +54,17 @@ mod tests {
 
     #[test]
     fn sun_direction_follows_compass_azimuth() {
-        let east = Illumination::new(90.0 - 1e-9, 90.0, 0.0).unwrap().sun_direction();
+        let east = Illumination::new(90.0 - 1e-9, 90.0, 0.0)
+            .unwrap()
+            .sun_direction();
         assert!((east - DVec3::X).length() < 1e-6, "{east}");
         let overhead = Illumination::new(0.0, 123.0, 0.0).unwrap().sun_direction();
         assert!((overhead - DVec3::Z).length() < 1e-12);
         let d = Illumination::new(60.0, 180.0, 0.0).unwrap().sun_direction();
-        assert!((d - DVec3::new(0.0, -(3f64.sqrt()) / 2.0, 0.5)).length() < 1e-12, "{d}");
+        assert!(
+            (d - DVec3::new(0.0, -(3f64.sqrt()) / 2.0, 0.5)).length() < 1e-12,
+            "{d}"
+        );
         assert!(Illumination::new(90.0, 0.0, 0.2).is_err());
         assert!(Illumination::new(30.0, 0.0, 1.5).is_err());
     }

@@ -77,7 +77,12 @@ impl Scene {
         let src = SceneSource { path, text };
         let file = src.parse()?;
         let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Loader { src, base_dir, warnings: Vec::new() }.load(file)
+        Loader {
+            src,
+            base_dir,
+            warnings: Vec::new(),
+        }
+        .load(file)
     }
 
     /// The material slot of `name`.
@@ -87,7 +92,7 @@ impl Scene {
 
     /// The map entry named `name`.
     pub fn map(&self, name: &str) -> Option<&MapEntry> {
-        self.maps.iter().find(|m| m.name == name)
+        self.maps.iter().find(|m| m.name.as_deref() == Some(name))
     }
 
     /// A path from the scene file, resolved against its folder.
@@ -112,14 +117,37 @@ impl Loader<'_> {
         let sensor = self.sensor(&file.sensor)?;
         let maps = self.maps(&file.maps)?;
         let materials = self.materials(&file.materials, &sensor, &maps, render.seed)?;
+        for (e, m) in file.maps.iter().zip(&maps) {
+            if let Some(missing) = m
+                .attach_to
+                .iter()
+                .find(|a| !materials.iter().any(|mat| &mat.name == *a))
+            {
+                return Err(self.src.error_at(
+                    e.span(),
+                    format!(
+                        "[[map]] {}attaches to material '{missing}', which no [[material]] defines (defined: {})",
+                        m.name.as_ref().map(|n| format!("'{n}' ")).unwrap_or_default(),
+                        list_names(materials.iter().map(|m| m.name.as_str()))
+                    ),
+                ));
+            }
+        }
         let geometry = self.geometry(&file.objects, &materials)?;
         let pool = thread_pool(render.threads)?;
         let tracer = pool.install(|| Tracer::new(geometry))?;
-        if tracer.degenerate_triangles() > 0 {
+        let mut per_object: Vec<(u32, usize)> = Vec::new();
+        for &t in tracer.degenerate_triangles() {
+            let o = tracer.geometry().triangles()[t as usize].object;
+            match per_object.last_mut() {
+                Some((last, n)) if *last == o => *n += 1,
+                _ => per_object.push((o, 1)),
+            }
+        }
+        for (o, n) in per_object {
             self.warnings.push(format!(
-                "{}: {} triangle(s) of zero area were left out (they cannot be hit)",
-                self.src.path.display(),
-                tracer.degenerate_triangles()
+                "object '{}': {n} triangle(s) of zero area are left out (they cannot be hit)",
+                tracer.geometry().objects()[o as usize].name
             ));
         }
         let camera = self
@@ -175,7 +203,11 @@ impl Loader<'_> {
     }
 
     fn render(&self, file: &SceneFile) -> Result<RenderSettings> {
-        let c = file.render.as_ref().map(|r| r.get_ref().clone()).unwrap_or_default();
+        let c = file
+            .render
+            .as_ref()
+            .map(|r| r.get_ref().clone())
+            .unwrap_or_default();
         Ok(RenderSettings {
             rays_per_pixel: c.rays_per_pixel,
             seed: c.seed,
@@ -197,7 +229,9 @@ impl Loader<'_> {
         }
         let (centres, file_fwhm) = if is_range {
             let (Some(a), Some(b), Some(s)) = (c.start, c.stop, c.step) else {
-                return Err(bad("a range needs all of `start`, `stop` and `step`".to_string()));
+                return Err(bad(
+                    "a range needs all of `start`, `stop` and `step`".to_string()
+                ));
             };
             let (a, b, s) = (a.0, b.0, s.0);
             if b <= a {
@@ -210,12 +244,18 @@ impl Loader<'_> {
                 )));
             }
             // Rounded to 1e-12 µm so that 0.45 + 8·0.05 reads 0.85, not 0.8500000000000001.
-            let wl = (0..n).map(|k| ((a + s * k as f64) * 1e12).round() / 1e12).collect();
-            (Wavelengths::new(wl).map_err(|e| self.at(span.clone(), e))?, None)
+            let wl = (0..n)
+                .map(|k| ((a + s * k as f64) * 1e12).round() / 1e12)
+                .collect();
+            (
+                Wavelengths::new(wl).map_err(|e| self.at(span.clone(), e))?,
+                None,
+            )
         } else if let Some(list) = &c.wavelengths {
             let wl = list.iter().map(|w| w.0).collect();
             (
-                Wavelengths::new(wl).map_err(|e| self.at(span.clone(), e.context("[sensor] wavelengths")))?,
+                Wavelengths::new(wl)
+                    .map_err(|e| self.at(span.clone(), e.context("[sensor] wavelengths")))?,
                 None,
             )
         } else {
@@ -237,28 +277,51 @@ impl Loader<'_> {
         };
         match fwhm {
             None => Ok(Sensor::linear(centres)),
-            Some(f) => Sensor::gaussian(centres, f).map_err(|e| self.at(span.clone(), e.context("[sensor]"))),
+            Some(f) => Sensor::gaussian(centres, f)
+                .map_err(|e| self.at(span.clone(), e.context("[sensor]"))),
         }
     }
 
     fn maps(&self, entries: &[Spanned<toml::Table>]) -> Result<Vec<MapEntry>> {
         let mut maps: Vec<MapEntry> = Vec::with_capacity(entries.len());
         for e in entries {
-            let name = match e.get_ref().get("name") {
-                Some(toml::Value::String(s)) if !s.trim().is_empty() => s.clone(),
-                _ => {
-                    return Err(self
-                        .src
-                        .error_at(e.span(), "[[map]] needs a `name` (a non-empty string) that materials refer to"));
+            let table = e.get_ref();
+            let err = |msg: String| self.src.error_at(e.span(), msg);
+            let name = match table.get("name") {
+                None => None,
+                Some(toml::Value::String(s)) if !s.trim().is_empty() => Some(s.trim().to_string()),
+                Some(v) => {
+                    return Err(err(format!(
+                        "[[map]] `name` is {v}: expected a non-empty string"
+                    )));
                 }
             };
-            if let Some(prev) = maps.iter().find(|m| m.name == name) {
-                return Err(self.src.error_at(
-                    e.span(),
-                    format!("a [[map]] named '{name}' is already defined at line {}", prev.line),
-                ));
+            if let Some(n) = &name
+                && let Some(prev) = maps.iter().find(|m| m.name.as_ref() == Some(n))
+            {
+                return Err(err(format!(
+                    "a [[map]] named '{n}' is already defined at line {}",
+                    prev.line
+                )));
             }
-            maps.push(MapEntry { name, table: e.get_ref().clone(), line: self.line(e.span()) });
+            let attach_to = match table.get("attach_to") {
+                None => Vec::new(),
+                Some(toml::Value::Array(a)) if a.iter().all(|v| v.is_str()) => a
+                    .iter()
+                    .filter_map(|v| v.as_str().map(str::to_string))
+                    .collect(),
+                Some(v) => {
+                    return Err(err(format!(
+                        "[[map]] `attach_to` is {v}: expected an array of material names"
+                    )));
+                }
+            };
+            maps.push(MapEntry {
+                name,
+                attach_to,
+                table: table.clone(),
+                line: self.line(e.span()),
+            });
         }
         Ok(maps)
     }
@@ -277,7 +340,9 @@ impl Loader<'_> {
             let name = c.name.get_ref().trim().to_string();
             let name_err = |msg: String| self.src.error_at(c.name.span(), msg);
             if name.is_empty() {
-                return Err(name_err("a [[material]] needs a non-empty `name`".to_string()));
+                return Err(name_err(
+                    "a [[material]] needs a non-empty `name`".to_string(),
+                ));
             }
             if name == NULL_MATERIAL {
                 return Err(name_err(format!(
@@ -292,7 +357,10 @@ impl Loader<'_> {
             }
             let files = &c.curves.get_ref().0;
             if files.is_empty() {
-                return Err(self.src.error_at(c.curves.span(), format!("material '{name}': `curves` lists no file")));
+                return Err(self.src.error_at(
+                    c.curves.span(),
+                    format!("material '{name}': `curves` lists no file"),
+                ));
             }
             let mut curves: Option<crate::spectral::CurveFamily> = None;
             let mut sources = Vec::with_capacity(files.len());
@@ -315,7 +383,12 @@ impl Loader<'_> {
             let curves = curves.expect("at least one file");
             let expand = match c.expand {
                 None => None,
-                Some(0) => return Err(self.src.error_at(entry.span(), format!("material '{name}': expand = 0: expected at least 1 curve"))),
+                Some(0) => {
+                    return Err(self.src.error_at(
+                        entry.span(),
+                        format!("material '{name}': expand = 0: expected at least 1 curve"),
+                    ));
+                }
                 Some(n) if curves.n_curves() < 2 => {
                     return Err(self.src.error_at(
                         entry.span(),
@@ -325,35 +398,63 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                Some(n) => Some(Expansion { count: n as usize, seed: c.expand_seed.unwrap_or(render_seed) }),
+                Some(n) => Some(Expansion {
+                    count: n as usize,
+                    seed: c.expand_seed.unwrap_or(render_seed),
+                }),
             };
             if c.expand.is_none() && c.expand_seed.is_some() {
-                return Err(self.src.error_at(entry.span(), format!("material '{name}': `expand_seed` without `expand`")));
+                return Err(self.src.error_at(
+                    entry.span(),
+                    format!("material '{name}': `expand_seed` without `expand`"),
+                ));
             }
             let mut map_ids = Vec::with_capacity(c.maps.len());
             for m in &c.maps {
-                match maps.iter().position(|e| &e.name == m.get_ref()) {
+                match maps
+                    .iter()
+                    .position(|e| e.name.as_ref() == Some(m.get_ref()))
+                {
                     Some(i) => map_ids.push(i),
                     None => {
                         return Err(self.src.error_at(
                             m.span(),
                             format!(
-                                "material '{name}' uses map '{}', which no [[map]] defines (defined: {})",
+                                "material '{name}' uses map '{}', which no [[map]] defines (named maps: {})",
                                 m.get_ref(),
-                                list_names(maps.iter().map(|e| e.name.as_str()))
+                                list_names(maps.iter().filter_map(|e| e.name.as_deref()))
                             ),
                         ));
                     }
                 }
             }
-            out.push(Material { name, curves, sources, expand, maps: map_ids, line });
+            for (i, e) in maps.iter().enumerate() {
+                if e.attach_to.contains(&name) && !map_ids.contains(&i) {
+                    map_ids.push(i);
+                }
+            }
+            out.push(Material {
+                name,
+                curves,
+                sources,
+                expand,
+                maps: map_ids,
+                line,
+            });
         }
         Ok(out)
     }
 
-    fn geometry(&mut self, objects: &[Spanned<ObjectConfig>], materials: &[Material]) -> Result<Geometry> {
-        let slots: HashMap<&str, u32> =
-            materials.iter().enumerate().map(|(i, m)| (m.name.as_str(), i as u32)).collect();
+    fn geometry(
+        &mut self,
+        objects: &[Spanned<ObjectConfig>],
+        materials: &[Material],
+    ) -> Result<Geometry> {
+        let slots: HashMap<&str, u32> = materials
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (m.name.as_str(), i as u32))
+            .collect();
         let defined = || list_names(materials.iter().map(|m| m.name.as_str()));
         let lookup = |name: &str, span: Range<usize>, what: String| -> Result<u32> {
             slots.get(name).copied().ok_or_else(|| {
@@ -379,7 +480,10 @@ impl Loader<'_> {
                 ObjectKindConfig::Heightfield => ObjectKind::Heightfield,
             };
             let kind_name = format!("{kind:?}").to_lowercase();
-            let name = c.name.clone().unwrap_or_else(|| format!("{kind_name} #{}", k + 1));
+            let name = c
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("{kind_name} #{}", k + 1));
             let label = format!("object '{name}'");
             check_object_keys(c).map_err(|m| err(format!("{label}: {m}")))?;
             let transform = Transform::new(
@@ -389,22 +493,33 @@ impl Loader<'_> {
                     None => [1.0; 3],
                     Some([s]) => [*s; 3],
                     Some([x, y, z]) => [*x, *y, *z],
-                    Some(v) => return Err(err(format!("{label}: `scale` has {} values: expected 1 or 3", v.len()))),
+                    Some(v) => {
+                        return Err(err(format!(
+                            "{label}: `scale` has {} values: expected 1 or 3",
+                            v.len()
+                        )));
+                    }
                 },
             )
             .map_err(|e| self.at(span.clone(), e.context(&label)))?;
             let mesh = match c.kind {
                 ObjectKindConfig::Mesh => {
-                    let f = c.file.as_ref().ok_or_else(|| err(format!("{label}: a mesh needs `file` (an OBJ file)")))?;
+                    let f = c.file.as_ref().ok_or_else(|| {
+                        err(format!("{label}: a mesh needs `file` (an OBJ file)"))
+                    })?;
                     read_obj(&self.existing(f, "OBJ file")?)?
                 }
                 ObjectKindConfig::Plane => {
-                    let [sx, sy] = pair(c.size.as_ref(), "size").map_err(|m| err(format!("{label}: {m}")))?;
+                    let [sx, sy] =
+                        pair(c.size.as_ref(), "size").map_err(|m| err(format!("{label}: {m}")))?;
                     plane_mesh(sx, sy).map_err(|e| self.at(span.clone(), e.context(&label)))?
                 }
                 ObjectKindConfig::Heightfield => {
-                    let f = c.dem.as_ref().ok_or_else(|| err(format!("{label}: a heightfield needs `dem` (a raster)")))?;
-                    let cell = pair(c.cell_size.as_ref(), "cell_size").map_err(|m| err(format!("{label}: {m}")))?;
+                    let f = c.dem.as_ref().ok_or_else(|| {
+                        err(format!("{label}: a heightfield needs `dem` (a raster)"))
+                    })?;
+                    let cell = pair(c.cell_size.as_ref(), "cell_size")
+                        .map_err(|m| err(format!("{label}: {m}")))?;
                     let sel = c.band.map_or(BandSelection::Single, BandSelection::One);
                     let dem = read_raster(self.existing(f, "DEM raster")?, sel)?;
                     let params = HeightfieldParams {
@@ -413,7 +528,8 @@ impl Loader<'_> {
                         height_offset: c.height_offset.unwrap_or(0.0),
                         nodata: c.nodata,
                     };
-                    heightfield_mesh(&dem, &params).map_err(|e| self.at(span.clone(), e.context(&label)))?
+                    heightfield_mesh(&dem, &params)
+                        .map_err(|e| self.at(span.clone(), e.context(&label)))?
                 }
             };
             let default = match &c.material {
@@ -425,11 +541,19 @@ impl Loader<'_> {
             let mut group_material = Vec::with_capacity(mesh.groups.len());
             for g in &mesh.groups {
                 let slot = match bindings.and_then(|b| b.get_ref().get(&g.name)) {
-                    Some(target) => lookup(target, bindings.unwrap().span(), format!("{label}: usemtl '{}'", g.name))?,
+                    Some(target) => lookup(
+                        target,
+                        bindings.unwrap().span(),
+                        format!("{label}: usemtl '{}'", g.name),
+                    )?,
                     None => match slots.get(g.name.as_str()) {
                         Some(&s) => s,
                         None => {
-                            let obj = c.file.as_ref().map(|f| self.base_dir.join(f.get_ref())).unwrap_or_default();
+                            let obj = c
+                                .file
+                                .as_ref()
+                                .map(|f| self.base_dir.join(f.get_ref()))
+                                .unwrap_or_default();
                             return Err(Error::parse(
                                 &obj,
                                 Some(g.line),
@@ -463,7 +587,10 @@ impl Loader<'_> {
                     ObjectKindConfig::Mesh => "has faces before any usemtl, so it needs `material`",
                     _ => "needs `material`",
                 };
-                return Err(err(format!("{label} {why} (defined materials: {})", defined())));
+                return Err(err(format!(
+                    "{label} {why} (defined materials: {})",
+                    defined()
+                )));
             }
             geometry
                 .add_object(name, kind, &mesh, &transform, &group_material, default)
@@ -476,8 +603,18 @@ impl Loader<'_> {
         let span = cfg.span();
         let c = cfg.get_ref();
         let err = |msg: String| self.src.error_at(span.clone(), format!("[camera]: {msg}"));
-        let ortho_keys = [("centre", c.centre.is_some()), ("gsd", c.gsd.is_some()), ("rotation", c.rotation.is_some()), ("altitude", c.altitude.is_some())];
-        let pinhole_keys = [("position", c.position.is_some()), ("look_at", c.look_at.is_some()), ("up", c.up.is_some()), ("fov", c.fov.is_some())];
+        let ortho_keys = [
+            ("centre", c.centre.is_some()),
+            ("gsd", c.gsd.is_some()),
+            ("rotation", c.rotation.is_some()),
+            ("altitude", c.altitude.is_some()),
+        ];
+        let pinhole_keys = [
+            ("position", c.position.is_some()),
+            ("look_at", c.look_at.is_some()),
+            ("up", c.up.is_some()),
+            ("fov", c.fov.is_some()),
+        ];
         let (foreign, kind) = match c.kind {
             CameraKind::Orthographic => (pinhole_keys, "orthographic"),
             CameraKind::Pinhole => (ortho_keys, "pinhole"),
@@ -488,7 +625,9 @@ impl Loader<'_> {
         let bounds = tracer.bounds();
         let camera = match c.kind {
             CameraKind::Orthographic => {
-                let centre = c.centre.ok_or_else(|| err("an orthographic camera needs `centre = [x, y]`".to_string()))?;
+                let centre = c.centre.ok_or_else(|| {
+                    err("an orthographic camera needs `centre = [x, y]`".to_string())
+                })?;
                 let gsd = pair(c.gsd.as_ref(), "gsd").map_err(&err)?;
                 let top = bounds.max.z;
                 let altitude = match c.altitude {
@@ -515,10 +654,20 @@ impl Loader<'_> {
             }
             CameraKind::Pinhole => {
                 let need = |v: Option<[f64; 3]>, key: &str| {
-                    v.map(DVec3::from_array).ok_or_else(|| err(format!("a pinhole camera needs `{key} = [x, y, z]`")))
+                    v.map(DVec3::from_array)
+                        .ok_or_else(|| err(format!("a pinhole camera needs `{key} = [x, y, z]`")))
                 };
-                let fov = c.fov.ok_or_else(|| err("a pinhole camera needs `fov` (horizontal, degrees)".to_string()))?;
-                Camera::pinhole(need(c.position, "position")?, need(c.look_at, "look_at")?, c.up.map(DVec3::from_array), fov, c.width, c.height)
+                let fov = c.fov.ok_or_else(|| {
+                    err("a pinhole camera needs `fov` (horizontal, degrees)".to_string())
+                })?;
+                Camera::pinhole(
+                    need(c.position, "position")?,
+                    need(c.look_at, "look_at")?,
+                    c.up.map(DVec3::from_array),
+                    fov,
+                    c.width,
+                    c.height,
+                )
             }
         };
         camera.map_err(|e| self.at(span.clone(), e.context("[camera]")))
@@ -529,10 +678,18 @@ impl Loader<'_> {
         let (w, h) = (camera.width(), camera.height());
         let (nx, ny) = (w.min(VIEW_CHECK_GRID), h.min(VIEW_CHECK_GRID));
         let coord = |k: u32, n: u32, size: u32| {
-            if n == 1 { size as f64 / 2.0 } else { 0.5 + (size as f64 - 1.0) * k as f64 / (n - 1) as f64 }
+            if n == 1 {
+                size as f64 / 2.0
+            } else {
+                0.5 + (size as f64 - 1.0) * k as f64 / (n - 1) as f64
+            }
         };
         let any = (0..ny).any(|j| {
-            (0..nx).any(|i| tracer.closest_hit(&camera.ray_through(coord(i, nx, w), coord(j, ny, h))).is_some())
+            (0..nx).any(|i| {
+                tracer
+                    .closest_hit(&camera.ray_through(coord(i, nx, w), coord(j, ny, h)))
+                    .is_some()
+            })
         });
         if !any {
             let b = tracer.bounds();
@@ -565,9 +722,21 @@ fn check_object_keys(c: &ObjectConfig) -> std::result::Result<(), String> {
         ("size", c.size.is_some(), ObjectKindConfig::Plane),
         ("dem", c.dem.is_some(), ObjectKindConfig::Heightfield),
         ("band", c.band.is_some(), ObjectKindConfig::Heightfield),
-        ("cell_size", c.cell_size.is_some(), ObjectKindConfig::Heightfield),
-        ("height_scale", c.height_scale.is_some(), ObjectKindConfig::Heightfield),
-        ("height_offset", c.height_offset.is_some(), ObjectKindConfig::Heightfield),
+        (
+            "cell_size",
+            c.cell_size.is_some(),
+            ObjectKindConfig::Heightfield,
+        ),
+        (
+            "height_scale",
+            c.height_scale.is_some(),
+            ObjectKindConfig::Heightfield,
+        ),
+        (
+            "height_offset",
+            c.height_offset.is_some(),
+            ObjectKindConfig::Heightfield,
+        ),
         ("nodata", c.nodata.is_some(), ObjectKindConfig::Heightfield),
     ];
     match only.iter().find(|(_, set, kind)| *set && *kind != c.kind) {
@@ -592,5 +761,9 @@ fn pair(v: Option<&OneOrMany<f64>>, key: &str) -> std::result::Result<[f64; 2], 
 
 fn list_names<'a>(names: impl Iterator<Item = &'a str>) -> String {
     let v: Vec<String> = names.map(|n| format!("'{n}'")).collect();
-    if v.is_empty() { "none".to_string() } else { v.join(", ") }
+    if v.is_empty() {
+        "none".to_string()
+    } else {
+        v.join(", ")
+    }
 }

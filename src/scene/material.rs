@@ -26,7 +26,8 @@ pub struct Material {
     /// Expansion the renderer applies to `curves` before rendering, if asked. Expanding after
     /// resampling gives the same distribution as before (resampling is linear) at lower cost.
     pub expand: Option<Expansion>,
-    /// Indices into the scene's `maps`, in the order the material lists them.
+    /// Indices into the scene's `maps` applied to this material: first those its `maps` key
+    /// names, in that order, then the `[[map]]` entries whose `attach_to` names it, in file order.
     pub maps: Vec<usize>,
     /// 1-based line of the `[[material]]` entry in the scene file.
     pub line: usize,
@@ -35,7 +36,10 @@ pub struct Material {
 /// A `[[map]]` entry, kept as its TOML table for the property maps to interpret.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapEntry {
-    pub name: String,
+    /// Its `name`, if it has one (a material's `maps` key refers to maps by name).
+    pub name: Option<String>,
+    /// Its `attach_to` list: the materials it applies to (checked to exist).
+    pub attach_to: Vec<String>,
     /// The whole table, `name` included. Paths in it are relative to the scene file
     /// (resolve them with `Scene::resolve_path`).
     pub table: toml::Table,

@@ -23,8 +23,8 @@ mod transform;
 pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
 pub use config::{
-    CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig, OneOrMany,
-    RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
+    CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
+    OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
 };
 pub use geometry::{Bounds, Geometry, ObjectInfo, ObjectKind, Triangle};
 pub use heightfield::{HeightfieldParams, heightfield_mesh};

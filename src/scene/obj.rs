@@ -18,9 +18,41 @@ use crate::error::{Error, Result};
 
 /// Statements that are valid OBJ but carry nothing mottle uses.
 const IGNORED: &[&str] = &[
-    "vn", "vp", "o", "g", "s", "mg", "mtllib", "l", "p", "cstype", "deg", "bmat", "step", "curv",
-    "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "lod", "usemap", "maplib",
-    "shadow_obj", "trace_obj", "bevel", "c_interp", "d_interp", "ctech", "stech", "call", "csh",
+    "vn",
+    "vp",
+    "o",
+    "g",
+    "s",
+    "mg",
+    "mtllib",
+    "l",
+    "p",
+    "cstype",
+    "deg",
+    "bmat",
+    "step",
+    "curv",
+    "curv2",
+    "surf",
+    "parm",
+    "trim",
+    "hole",
+    "scrv",
+    "sp",
+    "end",
+    "con",
+    "lod",
+    "usemap",
+    "maplib",
+    "shadow_obj",
+    "trace_obj",
+    "bevel",
+    "c_interp",
+    "d_interp",
+    "ctech",
+    "stech",
+    "call",
+    "csh",
 ];
 
 /// Read an OBJ file.
@@ -40,7 +72,9 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<Mesh> {
         let err = |msg: String| Error::parse(path, Some(line), msg);
         let content = raw.split('#').next().unwrap_or("").trim();
         let mut tokens = content.split_whitespace();
-        let Some(keyword) = tokens.next() else { continue };
+        let Some(keyword) = tokens.next() else {
+            continue;
+        };
         match keyword {
             "v" => {
                 let values = numbers(tokens, "v", &err)?;
@@ -50,7 +84,8 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<Mesh> {
                         values.len()
                     )));
                 }
-                mesh.positions.push(DVec3::new(values[0], values[1], values[2]));
+                mesh.positions
+                    .push(DVec3::new(values[0], values[1], values[2]));
             }
             "vt" => {
                 let values = numbers(tokens, "vt", &err)?;
@@ -60,7 +95,8 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<Mesh> {
                         values.len()
                     )));
                 }
-                mesh.uvs.push(DVec2::new(values[0], values.get(1).copied().unwrap_or(0.0)));
+                mesh.uvs
+                    .push(DVec2::new(values[0], values.get(1).copied().unwrap_or(0.0)));
             }
             "f" => {
                 corners.clear();
@@ -116,7 +152,11 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<Mesh> {
         }
     }
     if mesh.triangles.is_empty() {
-        return Err(Error::parse(path, None, "the OBJ file has no faces: expected at least one 'f'"));
+        return Err(Error::parse(
+            path,
+            None,
+            "the OBJ file has no faces: expected at least one 'f'",
+        ));
     }
     Ok(mesh)
 }
@@ -130,19 +170,32 @@ fn numbers<'a>(
     tokens
         .map(|t| match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(err(format!("'{}' in a '{what}' statement is not a finite number", shorten(t)))),
+            _ => Err(err(format!(
+                "'{}' in a '{what}' statement is not a finite number",
+                shorten(t)
+            ))),
         })
         .collect()
 }
 
 /// Resolve one `i`, `i/t`, `i/t/n` or `i//n` reference to 0-based (position, uv) indices.
-fn face_corner(token: &str, mesh: &Mesh, err: &impl Fn(String) -> Error) -> Result<(u32, Option<u32>)> {
+fn face_corner(
+    token: &str,
+    mesh: &Mesh,
+    err: &impl Fn(String) -> Error,
+) -> Result<(u32, Option<u32>)> {
     let mut parts = token.split('/');
     let v = parts.next().unwrap_or("");
     let t = parts.next().filter(|s| !s.is_empty());
     let v = resolve_index(v, mesh.positions.len(), "vertex", token, err)?;
     let t = match t {
-        Some(t) => Some(resolve_index(t, mesh.uvs.len(), "texture coordinate", token, err)?),
+        Some(t) => Some(resolve_index(
+            t,
+            mesh.uvs.len(),
+            "texture coordinate",
+            token,
+            err,
+        )?),
         None => None,
     };
     Ok((v, t))
@@ -157,7 +210,10 @@ fn resolve_index(
     err: &impl Fn(String) -> Error,
 ) -> Result<u32> {
     let i: i64 = text.parse().map_err(|_| {
-        err(format!("face reference '{}' is not an index: expected forms i, i/t, i/t/n or i//n", shorten(token)))
+        err(format!(
+            "face reference '{}' is not an index: expected forms i, i/t, i/t/n or i//n",
+            shorten(token)
+        ))
     })?;
     let resolved = if i > 0 { i - 1 } else { defined as i64 + i };
     if i == 0 || resolved < 0 || resolved >= defined as i64 {
@@ -206,14 +262,29 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        let e = parse("v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n").unwrap_err().to_string();
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("m.obj:3:") && e.contains("'x'"), "{e}");
-        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap_err().to_string();
-        assert!(e.starts_with("m.obj:4:") && e.contains("vertex 4") && e.contains("3 vertex"), "{e}");
-        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2 3\n").unwrap_err().to_string();
-        assert!(e.starts_with("m.obj:5:") && e.contains("all or none"), "{e}");
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("m.obj:4:") && e.contains("vertex 4") && e.contains("3 vertex"),
+            "{e}"
+        );
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2 3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("m.obj:5:") && e.contains("all or none"),
+            "{e}"
+        );
         let e = parse("v 0 0 0\n\u{1}garbage\n").unwrap_err().to_string();
-        assert!(e.starts_with("m.obj:2:") && e.contains("unknown OBJ statement"), "{e}");
+        assert!(
+            e.starts_with("m.obj:2:") && e.contains("unknown OBJ statement"),
+            "{e}"
+        );
         let e = parse("v 0 0 0\n").unwrap_err().to_string();
         assert!(e.contains("no faces"), "{e}");
     }

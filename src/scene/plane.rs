@@ -20,8 +20,17 @@ pub fn plane_mesh(size_x: f64, size_y: f64) -> Result<Mesh> {
         DVec3::new(hx, hy, 0.0),
         DVec3::new(-hx, hy, 0.0),
     ];
-    let uvs = vec![DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(0.0, 1.0)];
-    let tri = |v: [u32; 3]| MeshTriangle { v, uv: Some(v), group: None };
+    let uvs = vec![
+        DVec2::new(0.0, 0.0),
+        DVec2::new(1.0, 0.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(0.0, 1.0),
+    ];
+    let tri = |v: [u32; 3]| MeshTriangle {
+        v,
+        uv: Some(v),
+        group: None,
+    };
     Ok(Mesh {
         positions,
         uvs,

@@ -109,10 +109,13 @@ mod tests {
     fn square_counts_put_one_ray_in_each_cell() {
         for pixel in 0..50 {
             let v = offsets(9, 3, pixel);
-            let mut cells: Vec<(u32, u32)> =
-                v.iter().map(|o| ((o[0] * 3.0) as u32, (o[1] * 3.0) as u32)).collect();
+            let mut cells: Vec<(u32, u32)> = v
+                .iter()
+                .map(|o| ((o[0] * 3.0) as u32, (o[1] * 3.0) as u32))
+                .collect();
             cells.sort();
-            let expect: Vec<(u32, u32)> = (0..3).flat_map(|j| (0..3).map(move |i| (i, j))).collect();
+            let expect: Vec<(u32, u32)> =
+                (0..3).flat_map(|j| (0..3).map(move |i| (i, j))).collect();
             let mut expect = expect;
             expect.sort();
             assert_eq!(cells, expect);
@@ -142,6 +145,11 @@ mod tests {
     #[test]
     fn bad_counts_are_refused() {
         assert!(PixelSampler::new(0, 0).is_err());
-        assert!(PixelSampler::new(5000, 0).unwrap_err().to_string().contains("5000"));
+        assert!(
+            PixelSampler::new(5000, 0)
+                .unwrap_err()
+                .to_string()
+                .contains("5000")
+        );
     }
 }

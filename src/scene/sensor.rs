@@ -21,7 +21,10 @@ pub struct Sensor {
 impl Sensor {
     /// Bands at `centres`, point-sampled (linear interpolation of the curves).
     pub fn linear(centres: Wavelengths) -> Sensor {
-        Sensor { centres, fwhm: None }
+        Sensor {
+            centres,
+            fwhm: None,
+        }
     }
 
     /// Bands with Gaussian responses of the given FWHM (µm), one per centre.
@@ -33,14 +36,21 @@ impl Sensor {
                 fwhm.len()
             )));
         }
-        if let Some((i, f)) = fwhm.iter().enumerate().find(|(_, f)| !(f.is_finite() && **f > 0.0)) {
+        if let Some((i, f)) = fwhm
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !(f.is_finite() && **f > 0.0))
+        {
             return Err(Error::invalid(format!(
                 "FWHM of band {} ({} µm) is {f}: expected a finite positive width",
                 i + 1,
                 centres.as_slice()[i]
             )));
         }
-        Ok(Sensor { centres, fwhm: Some(fwhm) })
+        Ok(Sensor {
+            centres,
+            fwhm: Some(fwhm),
+        })
     }
 
     /// Band centres, µm.
@@ -61,9 +71,18 @@ impl Sensor {
             None => (self.centres.first(), self.centres.last()),
             Some(f) => {
                 let c = self.centres.as_slice();
-                let lo = c.iter().zip(f).map(|(c, f)| c - GAUSSIAN_HALF_WIDTH_FWHM * f);
-                let hi = c.iter().zip(f).map(|(c, f)| c + GAUSSIAN_HALF_WIDTH_FWHM * f);
-                (lo.fold(f64::INFINITY, f64::min), hi.fold(f64::NEG_INFINITY, f64::max))
+                let lo = c
+                    .iter()
+                    .zip(f)
+                    .map(|(c, f)| c - GAUSSIAN_HALF_WIDTH_FWHM * f);
+                let hi = c
+                    .iter()
+                    .zip(f)
+                    .map(|(c, f)| c + GAUSSIAN_HALF_WIDTH_FWHM * f);
+                (
+                    lo.fold(f64::INFINITY, f64::min),
+                    hi.fold(f64::NEG_INFINITY, f64::max),
+                )
             }
         }
     }
@@ -85,13 +104,18 @@ impl Sensor {
             .zip(fwhm)
             .enumerate()
             .map(|(b, (&c, &f))| {
-                gaussian_weights(grid, c, f).map_err(|e| e.context(format!("sensor band {}", b + 1)))
+                gaussian_weights(grid, c, f)
+                    .map_err(|e| e.context(format!("sensor band {}", b + 1)))
             })
             .collect::<Result<_>>()?;
         let mut values = Vec::with_capacity(family.n_curves() * self.n_bands());
         for i in 0..family.n_curves() {
             let curve = family.curve(i);
-            values.extend(weights.iter().map(|w| w.iter().map(|&(j, wj)| wj * curve[j]).sum::<f64>()));
+            values.extend(
+                weights
+                    .iter()
+                    .map(|w| w.iter().map(|&(j, wj)| wj * curve[j]).sum::<f64>()),
+            );
         }
         CurveFamily::new(self.centres.clone(), family.names().to_vec(), values)
     }
@@ -118,7 +142,9 @@ pub fn gaussian_weights(grid: &Wavelengths, centre: f64, fwhm: f64) -> Result<Ve
     );
     let tol = 1e-9 * g[g.len() - 1].abs().max(1.0);
     if !(fwhm.is_finite() && fwhm > 0.0) {
-        return Err(Error::invalid(format!("FWHM {fwhm} µm: expected a finite positive width")));
+        return Err(Error::invalid(format!(
+            "FWHM {fwhm} µm: expected a finite positive width"
+        )));
     }
     if lo < g[0] - tol || hi > g[g.len() - 1] + tol || g.len() < 2 {
         return Err(Error::invalid(format!(
@@ -143,11 +169,19 @@ pub fn gaussian_weights(grid: &Wavelengths, centre: f64, fwhm: f64) -> Result<Ve
     let mut total = 0.0;
     for pair in breaks.windows(2) {
         let (a, b) = (pair[0], pair[1]);
-        let parts = (((b - a) / (sigma / 16.0)).ceil() as usize).max(2).next_multiple_of(2);
+        let parts = (((b - a) / (sigma / 16.0)).ceil() as usize)
+            .max(2)
+            .next_multiple_of(2);
         let h = (b - a) / parts as f64;
         for k in 0..=parts {
             let x = if k == parts { b } else { a + h * k as f64 };
-            let simpson = if k == 0 || k == parts { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
+            let simpson = if k == 0 || k == parts {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             let z = (x - centre) / sigma;
             let w = (-0.5 * z * z).exp() * simpson * h / 3.0;
             total += w;

@@ -41,7 +41,12 @@ impl TileOrder {
 
     /// The tiles of a strip of `rows` rows starting at `first_row`, in the order they are
     /// numbered: tile rows top to bottom, tiles left to right. Each is (col0, row0, w, h).
-    pub fn tiles(&self, width: u32, first_row: u32, rows: u32) -> impl Iterator<Item = (u32, u32, u32, u32)> {
+    pub fn tiles(
+        &self,
+        width: u32,
+        first_row: u32,
+        rows: u32,
+    ) -> impl Iterator<Item = (u32, u32, u32, u32)> {
         let (tw, th) = (self.tile_width.max(1), self.tile_height.max(1));
         (0..rows.div_ceil(th)).flat_map(move |j| {
             let row0 = first_row + j * th;
@@ -123,7 +128,8 @@ where
             for r in 0..th as usize {
                 let dst = ((row0 - first_row) as usize + r) * row_len + col0 as usize * vpp;
                 let src = r * tw as usize * vpp;
-                strip[dst..dst + tw as usize * vpp].copy_from_slice(&tile[src..src + tw as usize * vpp]);
+                strip[dst..dst + tw as usize * vpp]
+                    .copy_from_slice(&tile[src..src + tw as usize * vpp]);
             }
         }
         sink(first_row, rows, strip)?;

@@ -3,12 +3,12 @@
 
 use std::time::Duration;
 
-use glam::{DVec3, Vec3A};
 use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray};
 use crate::error::{Error, Result};
 use crate::scene::{Bounds, Geometry};
+use glam::{DVec3, Vec3A};
 
 /// Ray queries over a scene's geometry.
 ///
@@ -29,7 +29,8 @@ pub struct Tracer {
     triangles: Vec<LocalTriangle>,
     /// Geometry triangle index of each BVH slot.
     ids: Vec<u32>,
-    degenerate: usize,
+    /// Zero-area triangles (left out of the BVH).
+    degenerate: Vec<u32>,
     epsilon: f64,
     build_time: Duration,
 }
@@ -50,11 +51,14 @@ impl Tracer {
         let pad = Vec3A::splat((half_extent * 1e-6) as f32);
         let mut tris = Vec::with_capacity(geometry.n_triangles());
         let mut kept = Vec::with_capacity(geometry.n_triangles());
+        let mut degenerate = Vec::new();
         for i in 0..geometry.n_triangles() as u32 {
             let v = geometry.vertices(i).map(local);
             if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0 {
                 tris.push(v);
                 kept.push(i);
+            } else {
+                degenerate.push(i);
             }
         }
         if tris.is_empty() {
@@ -62,7 +66,6 @@ impl Tracer {
                 "every triangle of the scene has zero area: nothing can be hit",
             ));
         }
-        let degenerate = geometry.n_triangles() - tris.len();
         // BVH primitives: a triangle, or a pair of consecutive triangles of one object sharing
         // an edge (a heightfield cell, an OBJ quad). The pair's box is tight around both, where
         // two triangle boxes would each cover the whole cell and overlap completely — which
@@ -71,19 +74,27 @@ impl Tracer {
         let mut sizes = Vec::with_capacity(tris.len());
         let mut firsts = Vec::with_capacity(tris.len());
         let shares_edge = |a: u32, b: u32| {
-            let (ta, tb) = (&geometry.triangles()[a as usize], &geometry.triangles()[b as usize]);
+            let (ta, tb) = (
+                &geometry.triangles()[a as usize],
+                &geometry.triangles()[b as usize],
+            );
             ta.object == tb.object && ta.v.iter().filter(|v| tb.v.contains(v)).count() >= 2
         };
         let mut k = 0;
         while k < tris.len() {
-            let pair = k + 1 < tris.len() && kept[k + 1] == kept[k] + 1 && shares_edge(kept[k], kept[k + 1]);
+            let pair = k + 1 < tris.len()
+                && kept[k + 1] == kept[k] + 1
+                && shares_edge(kept[k], kept[k + 1]);
             let n = if pair { 2 } else { 1 };
             let b = tris[k..k + n]
                 .iter()
                 .map(|v| Box3::of_points(v))
                 .reduce(|a, b| a.union(&b))
                 .expect("one triangle");
-            boxes.push(Box3 { min: b.min - pad, max: b.max + pad });
+            boxes.push(Box3 {
+                min: b.min - pad,
+                max: b.max + pad,
+            });
             sizes.push(n as u32);
             firsts.push(k);
             k += n;
@@ -126,9 +137,9 @@ impl Tracer {
     pub fn frame(&self) -> DVec3 {
         self.frame
     }
-    /// Zero-area triangles left out of the BVH.
-    pub fn degenerate_triangles(&self) -> usize {
-        self.degenerate
+    /// Zero-area triangles left out of the BVH (they cannot be hit), by geometry index.
+    pub fn degenerate_triangles(&self) -> &[u32] {
+        &self.degenerate
     }
     /// Wall time the build took (BVH and layout).
     pub fn build_time(&self) -> Duration {
@@ -146,7 +157,11 @@ impl Tracer {
         // the triangle test, so the box test's inverse is finite and both tests agree on where
         // the ray is. (A nadir ray then drifts 1.2e-7 per unit distance: 0.1 mm over 1 km.)
         let direction = Vec3A::from(ray.direction.as_vec3().to_array().map(|c| {
-            if c.abs() <= f32::EPSILON { f32::EPSILON.copysign(c) } else { c }
+            if c.abs() <= f32::EPSILON {
+                f32::EPSILON.copysign(c)
+            } else {
+                c
+            }
         }));
         let t_min = ray.t_min as f32;
         let t_max = ray.t_max as f32;
@@ -182,7 +197,11 @@ impl Tracer {
     ///
     /// `accept` may be called for candidates that a closer one later supersedes, and in an order
     /// that depends on the BVH, so it must be a pure function of the hit.
-    pub fn closest_hit_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> Option<Hit> {
+    pub fn closest_hit_where(
+        &self,
+        ray: &Ray,
+        mut accept: impl FnMut(&Hit) -> bool,
+    ) -> Option<Hit> {
         let (bvh_ray, sheared, t_max) = self.prepare(ray);
         let mut best_t = t_max;
         let mut best_id = u32::MAX;
@@ -220,15 +239,24 @@ impl Tracer {
         let (bvh_ray, sheared, t_max) = self.prepare(ray);
         self.bvh.any(&bvh_ray, t_max, |slot| {
             let t = intersect(&sheared, &self.triangles[slot as usize], t_max);
-            t != f32::INFINITY && accept(&Hit::refine(&self.geometry, ray, self.ids[slot as usize], t))
+            t != f32::INFINITY
+                && accept(&Hit::refine(
+                    &self.geometry,
+                    ray,
+                    self.ids[slot as usize],
+                    t,
+                ))
         })
     }
 
     /// A ray from `hit` towards `direction` (e.g. the sun), started [`Tracer::epsilon`] off the
     /// surface on the side `direction` points to, so it does not find its own triangle.
     pub fn shadow_ray(&self, hit: &Hit, direction: DVec3) -> Ray {
-        let side = if hit.normal.dot(direction) >= 0.0 { hit.normal } else { -hit.normal };
+        let side = if hit.normal.dot(direction) >= 0.0 {
+            hit.normal
+        } else {
+            -hit.normal
+        };
         Ray::new(hit.point + side * self.epsilon, direction).with_range(self.epsilon, f64::INFINITY)
     }
 }
-

@@ -54,10 +54,16 @@ impl Box3 {
     };
 
     pub fn of_points(points: &[Vec3A]) -> Box3 {
-        points.iter().fold(Box3::EMPTY, |b, &p| Box3 { min: b.min.min(p), max: b.max.max(p) })
+        points.iter().fold(Box3::EMPTY, |b, &p| Box3 {
+            min: b.min.min(p),
+            max: b.max.max(p),
+        })
     }
     pub fn union(&self, o: &Box3) -> Box3 {
-        Box3 { min: self.min.min(o.min), max: self.max.max(o.max) }
+        Box3 {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
     }
     /// Half the surface area (the SAH only compares areas).
     fn half_area(&self) -> f32 {
@@ -149,13 +155,22 @@ impl WideBvh {
             )));
         }
         debug_assert!(sizes.iter().all(|s| (1..=16).contains(s)));
-        let input = Input { boxes, centroids: boxes.iter().map(Box3::centroid).collect(), sizes };
+        let input = Input {
+            boxes,
+            centroids: boxes.iter().map(Box3::centroid).collect(),
+            sizes,
+        };
         let mut prims: Vec<u32> = (0..boxes.len() as u32).collect();
         let part = if prims.len() == 1 {
             // One primitive: a root with one leaf child.
             let mut node = Node::EMPTY;
             node.set_child(0, &boxes[0], LEAF | ((sizes[0] - 1) << COUNT_SHIFT));
-            Part { nodes: vec![node], order: vec![0], slots: sizes[0], depth: 1 }
+            Part {
+                nodes: vec![node],
+                order: vec![0],
+                slots: sizes[0],
+                depth: 1,
+            }
         } else {
             build_part(&input, &mut prims)
         };
@@ -165,7 +180,10 @@ impl WideBvh {
                 part.depth
             )));
         }
-        Ok(WideBvh { nodes: part.nodes, order: part.order })
+        Ok(WideBvh {
+            nodes: part.nodes,
+            order: part.order,
+        })
     }
 
     /// Visit primitives along the ray nearest first. `test(slot, t_max)` returns the distance of
@@ -197,14 +215,14 @@ impl WideBvh {
             // Push the children hit, farthest first, so the nearest is popped next.
             let mut order = [(0f32, 0u32); 4];
             let mut n = 0;
-            for i in 0..4 {
+            for (i, (&t, &child)) in t_near.iter().zip(&node.child).enumerate() {
                 if hit & (1 << i) != 0 {
                     let mut j = n;
-                    while j > 0 && order[j - 1].0 < t_near[i] {
+                    while j > 0 && order[j - 1].0 < t {
                         order[j] = order[j - 1];
                         j -= 1;
                     }
-                    order[j] = (t_near[i], node.child[i]);
+                    order[j] = (t, child);
                     n += 1;
                 }
             }
@@ -275,7 +293,12 @@ fn intersect_children(node: &Node, ray: &TraversalRay, t_max: f32) -> ([f32; 4],
 
 /// Build the subtree over `prims` (at least two) as a part whose root is its node 0.
 fn build_part(input: &Input, prims: &mut [u32]) -> Part {
-    let mut part = Part { nodes: Vec::new(), order: Vec::new(), slots: 0, depth: 0 };
+    let mut part = Part {
+        nodes: Vec::new(),
+        order: Vec::new(),
+        slots: 0,
+        depth: 0,
+    };
     part.depth = build_node(input, prims, &mut part);
     part
 }
@@ -358,7 +381,9 @@ fn append(part: &mut Part, sub: Part) -> u32 {
 }
 
 fn bounds_of(boxes: &[Box3], prims: &[u32]) -> Box3 {
-    prims.iter().fold(Box3::EMPTY, |b, &p| b.union(&boxes[p as usize]))
+    prims
+        .iter()
+        .fold(Box3::EMPTY, |b, &p| b.union(&boxes[p as usize]))
 }
 
 /// Split `prims` (at least two) in two by the binned surface-area heuristic (Wald, "On fast
@@ -375,7 +400,9 @@ fn split_sah<'a>(input: &Input, prims: &'a mut [u32]) -> (&'a mut [u32], &'a mut
             hi[a] = hi[a].max(c[p as usize][a]);
         }
     }
-    let bin = |p: u32, axis: usize, scale: f32| (((c[p as usize][axis] - lo[axis]) * scale) as usize).min(BINS - 1);
+    let bin = |p: u32, axis: usize, scale: f32| {
+        (((c[p as usize][axis] - lo[axis]) * scale) as usize).min(BINS - 1)
+    };
     // (cost, axis, last bin of the left side)
     let mut best: Option<(f32, usize, usize)> = None;
     for axis in 0..3 {
@@ -432,13 +459,24 @@ fn split_median<'a>(input: &Input, prims: &'a mut [u32]) -> (&'a mut [u32], &'a 
     let c = &input.centroids;
     let b = prims.iter().fold(Box3::EMPTY, |b, &p| {
         let q = Vec3A::from(c[p as usize]);
-        Box3 { min: b.min.min(q), max: b.max.max(q) }
+        Box3 {
+            min: b.min.min(q),
+            max: b.max.max(q),
+        }
     });
     let d = b.max - b.min;
-    let axis = if d.x >= d.y && d.x >= d.z { 0 } else if d.y >= d.z { 1 } else { 2 };
+    let axis = if d.x >= d.y && d.x >= d.z {
+        0
+    } else if d.y >= d.z {
+        1
+    } else {
+        2
+    };
     let mid = prims.len() / 2;
     prims.select_nth_unstable_by(mid, |&p, &q| {
-        c[p as usize][axis].total_cmp(&c[q as usize][axis]).then(p.cmp(&q))
+        c[p as usize][axis]
+            .total_cmp(&c[q as usize][axis])
+            .then(p.cmp(&q))
     });
     prims.split_at_mut(mid)
 }
@@ -455,7 +493,10 @@ mod tests {
                 let (x, y) = ((i % 300) as f32, (i / 300) as f32);
                 let size = if i % 97 == 0 { 8.0 } else { 1.0 };
                 let min = Vec3A::new(x, y, h * 5.0);
-                Box3 { min, max: min + Vec3A::new(size, size, 1.0 + h) }
+                Box3 {
+                    min,
+                    max: min + Vec3A::new(size, size, 1.0 + h),
+                }
             })
             .collect()
     }
@@ -465,7 +506,10 @@ mod tests {
         let b = boxes(60_000);
         let sizes: Vec<u32> = (0..b.len()).map(|i| 1 + (i % 2) as u32).collect();
         let build = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| WideBvh::build(&b, &sizes).unwrap())
         };
         let (one, two) = (build(1), build(2));
@@ -499,7 +543,13 @@ mod tests {
         let sizes = vec![1; b.len()];
         let bvh = WideBvh::build(&b, &sizes).unwrap();
         // Walk the tree with each node's box of each child and check containment.
-        let mut stack = vec![(0u32, Box3 { min: Vec3A::splat(-1e9), max: Vec3A::splat(1e9) })];
+        let mut stack = vec![(
+            0u32,
+            Box3 {
+                min: Vec3A::splat(-1e9),
+                max: Vec3A::splat(1e9),
+            },
+        )];
         while let Some((r, outer)) = stack.pop() {
             let n = &bvh.nodes[r as usize];
             for i in 0..4 {
