@@ -37,7 +37,7 @@ pub struct Tracer {
 
 impl Tracer {
     /// Build the BVH (in parallel on the current rayon pool). Triangles of zero area are left
-    /// out (they cannot be hit); [`Tracer::degenerate_triangles`] counts them.
+    /// out (they cannot be hit); [`Tracer::degenerate_triangles`] lists them.
     pub fn new(geometry: Geometry) -> Result<Tracer> {
         let start = std::time::Instant::now();
         let bounds = geometry
@@ -47,7 +47,7 @@ impl Tracer {
         let local = |p: DVec3| Vec3A::from((p - frame).as_vec3());
         let half_extent = (bounds.max - frame).abs().max_element().max(1.0);
         // Boxes are padded by well over the f32 round-off of the slab tests, so that round-off
-        // never culls a box a ray truly enters (obvhs's traversal has no error bounds).
+        // never culls a box a ray truly enters (the slab test carries no error bounds).
         let pad = Vec3A::splat((half_extent * 1e-6) as f32);
         let mut tris = Vec::with_capacity(geometry.n_triangles());
         let mut kept = Vec::with_capacity(geometry.n_triangles());
