@@ -7,7 +7,7 @@
 //! - `MOTTLE_TRACE_SUMMARY=1 cargo bench --bench trace` prints a plain table instead (median of
 //!   5 runs each), the figures quoted in docs/scene-format.md;
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
-//!   rays for `bench/embree/` (see its README) and exits.
+//!   rays for `bench/embree/` (`make run` there does it) and exits.
 
 use std::hint::black_box;
 use std::io::Write;
