@@ -1,0 +1,262 @@
+//! The BVH over the scene's triangles and the two ray queries the renderer needs: the closest
+//! hit (holes skipped) and occlusion (shadow rays).
+
+use std::time::Duration;
+
+use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
+use super::wide_bvh::{Box3, TraversalRay, WideBvh};
+use super::{Hit, Ray};
+use crate::error::{Error, Result};
+use crate::scene::{Bounds, Geometry};
+use glam::{DVec3, Vec3A};
+
+/// Ray queries over a scene's geometry.
+///
+/// The tree is a 4-wide BVH built with the binned surface-area heuristic ([`WideBvh`], see
+/// there why it is not `obvhs`'s). Triangles are stored in `f32` relative to the
+/// centre of the scene's bounds (so UTM-sized coordinates keep their precision) in the BVH's own
+/// order and tested watertight ([`intersect`]); hits are refined in `f64` ([`Hit::refine`]).
+///
+/// Results do not depend on the BVH's shape (and so not on the number of threads that built
+/// it): among candidates at the same `f32` distance the lowest triangle index wins.
+pub struct Tracer {
+    geometry: Geometry,
+    bounds: Bounds,
+    /// World position of the local frame's origin.
+    frame: DVec3,
+    bvh: WideBvh,
+    /// Triangles in BVH order, local frame.
+    triangles: Vec<LocalTriangle>,
+    /// Geometry triangle index of each BVH slot.
+    ids: Vec<u32>,
+    /// Zero-area triangles (left out of the BVH).
+    degenerate: Vec<u32>,
+    epsilon: f64,
+    build_time: Duration,
+}
+
+impl Tracer {
+    /// Build the BVH (in parallel on the current rayon pool). Triangles of zero area are left
+    /// out (they cannot be hit); [`Tracer::degenerate_triangles`] lists them.
+    pub fn new(geometry: Geometry) -> Result<Tracer> {
+        let start = std::time::Instant::now();
+        let bounds = geometry
+            .bounds()
+            .ok_or_else(|| Error::invalid("the scene has no triangles: add an [[object]]"))?;
+        let frame = bounds.centre();
+        let local = |p: DVec3| Vec3A::from((p - frame).as_vec3());
+        let half_extent = (bounds.max - frame).abs().max_element().max(1.0);
+        // Boxes are padded by well over the f32 round-off of the slab tests, so that round-off
+        // never culls a box a ray truly enters (the slab test carries no error bounds).
+        let pad = Vec3A::splat((half_extent * 1e-6) as f32);
+        let mut tris = Vec::with_capacity(geometry.n_triangles());
+        let mut kept = Vec::with_capacity(geometry.n_triangles());
+        let mut degenerate = Vec::new();
+        for i in 0..geometry.n_triangles() as u32 {
+            let v = geometry.vertices(i).map(local);
+            if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0 {
+                tris.push(v);
+                kept.push(i);
+            } else {
+                degenerate.push(i);
+            }
+        }
+        if tris.is_empty() {
+            return Err(Error::invalid(
+                "every triangle of the scene has zero area: nothing can be hit",
+            ));
+        }
+        // BVH primitives: a triangle, or a pair of consecutive triangles of one object sharing
+        // an edge (a heightfield cell, an OBJ quad). The pair's box is tight around both, where
+        // two triangle boxes would each cover the whole cell and overlap completely — which
+        // costs nadir rays over a terrain a third of their node visits.
+        let mut boxes = Vec::with_capacity(tris.len());
+        let mut sizes = Vec::with_capacity(tris.len());
+        let mut firsts = Vec::with_capacity(tris.len());
+        let shares_edge = |a: u32, b: u32| {
+            let (ta, tb) = (
+                &geometry.triangles()[a as usize],
+                &geometry.triangles()[b as usize],
+            );
+            ta.object == tb.object && ta.v.iter().filter(|v| tb.v.contains(v)).count() >= 2
+        };
+        let mut k = 0;
+        while k < tris.len() {
+            let pair = k + 1 < tris.len()
+                && kept[k + 1] == kept[k] + 1
+                && shares_edge(kept[k], kept[k + 1]);
+            let n = if pair { 2 } else { 1 };
+            let b = tris[k..k + n]
+                .iter()
+                .map(|v| Box3::of_points(v))
+                .reduce(|a, b| a.union(&b))
+                .expect("one triangle");
+            boxes.push(Box3 {
+                min: b.min - pad,
+                max: b.max + pad,
+            });
+            sizes.push(n as u32);
+            firsts.push(k);
+            k += n;
+        }
+        let bvh = WideBvh::build(&boxes, &sizes)?;
+        drop(boxes);
+        // Lay the triangles out in the BVH's order so traversal reads them directly.
+        let mut triangles = Vec::with_capacity(tris.len());
+        let mut ids = Vec::with_capacity(tris.len());
+        for &p in &bvh.order {
+            let (f, n) = (firsts[p as usize], sizes[p as usize] as usize);
+            for t in f..f + n {
+                triangles.push(local_triangle(tris[t]));
+                ids.push(kept[t]);
+            }
+        }
+        let epsilon = 1e-5 * half_extent;
+        Ok(Tracer {
+            geometry,
+            bounds,
+            frame,
+            bvh,
+            triangles,
+            ids,
+            degenerate,
+            epsilon,
+            build_time: start.elapsed(),
+        })
+    }
+
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+    /// World bounds of all triangles.
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
+    /// World position of the origin of the tracer's `f32` frame (the centre of the bounds): a
+    /// BVH vertex is `(world − frame)` rounded to `f32`.
+    pub fn frame(&self) -> DVec3 {
+        self.frame
+    }
+    /// Zero-area triangles left out of the BVH (they cannot be hit), by geometry index.
+    pub fn degenerate_triangles(&self) -> &[u32] {
+        &self.degenerate
+    }
+    /// Wall time the build took (BVH and layout).
+    pub fn build_time(&self) -> Duration {
+        self.build_time
+    }
+    /// A distance below the scene's `f32` round-off, used to start secondary rays off a surface.
+    pub fn epsilon(&self) -> f64 {
+        self.epsilon
+    }
+
+    /// The ray in the BVH's frame, plus its sheared form for the triangle test.
+    fn prepare(&self, ray: &Ray) -> (TraversalRay, ShearedRay, f32) {
+        let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
+        // A direction component below f32::EPSILON is set to ±EPSILON, for both the box and
+        // the triangle test, so the box test's inverse is finite and both tests agree on where
+        // the ray is. (A nadir ray then drifts 1.2e-7 per unit distance: 0.1 mm over 1 km.)
+        let direction = Vec3A::from(ray.direction.as_vec3().to_array().map(|c| {
+            if c.abs() <= f32::EPSILON {
+                f32::EPSILON.copysign(c)
+            } else {
+                c
+            }
+        }));
+        let t_min = ray.t_min as f32;
+        let t_max = ray.t_max as f32;
+        (
+            TraversalRay::new(origin.to_array(), direction.to_array(), t_min),
+            ShearedRay::new(origin, direction, t_min),
+            t_max,
+        )
+    }
+
+    /// The closest surface along `ray`, or `None`.
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        // As closest_hit_where with every hit accepted, but refined once, at the end.
+        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let mut best_t = t_max;
+        let mut best_id = u32::MAX;
+        self.bvh.closest(&bvh_ray, t_max, |slot, _| {
+            let t = intersect(&sheared, &self.triangles[slot as usize], best_t);
+            if t != f32::INFINITY {
+                let id = self.ids[slot as usize];
+                if t < best_t || id < best_id {
+                    best_t = t;
+                    best_id = id;
+                }
+            }
+            t
+        });
+        (best_id != u32::MAX).then(|| Hit::refine(&self.geometry, ray, best_id, best_t))
+    }
+
+    /// The closest surface along `ray` that `accept` keeps: a rejected hit (a hole cut by a
+    /// `null` material, SPEC §5) is treated as if the surface were not there and the ray goes on.
+    ///
+    /// `accept` may be called for candidates that a closer one later supersedes, and in an order
+    /// that depends on the BVH, so it must be a pure function of the hit.
+    pub fn closest_hit_where(
+        &self,
+        ray: &Ray,
+        mut accept: impl FnMut(&Hit) -> bool,
+    ) -> Option<Hit> {
+        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let mut best_t = t_max;
+        let mut best_id = u32::MAX;
+        let mut best: Option<Hit> = None;
+        self.bvh.closest(&bvh_ray, t_max, |slot, _| {
+            let t = intersect(&sheared, &self.triangles[slot as usize], best_t);
+            if t == f32::INFINITY {
+                return t;
+            }
+            let id = self.ids[slot as usize];
+            // Ties at the same f32 distance go to the lowest triangle index, whatever the
+            // traversal order.
+            if t < best_t || (t == best_t && id < best_id) {
+                let hit = Hit::refine(&self.geometry, ray, id, t);
+                if accept(&hit) {
+                    best_t = t;
+                    best_id = id;
+                    best = Some(hit);
+                    return t;
+                }
+            }
+            f32::INFINITY
+        });
+        best
+    }
+
+    /// True when any surface lies along `ray` within its range.
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluded_where(ray, |_| true)
+    }
+
+    /// True when any surface that `accept` keeps lies along `ray` within its range (the shadow
+    /// test: light passes through holes).
+    pub fn occluded_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> bool {
+        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        self.bvh.any(&bvh_ray, t_max, |slot| {
+            let t = intersect(&sheared, &self.triangles[slot as usize], t_max);
+            t != f32::INFINITY
+                && accept(&Hit::refine(
+                    &self.geometry,
+                    ray,
+                    self.ids[slot as usize],
+                    t,
+                ))
+        })
+    }
+
+    /// A ray from `hit` towards `direction` (e.g. the sun), started [`Tracer::epsilon`] off the
+    /// surface on the side `direction` points to, so it does not find its own triangle.
+    pub fn shadow_ray(&self, hit: &Hit, direction: DVec3) -> Ray {
+        let side = if hit.normal.dot(direction) >= 0.0 {
+            hit.normal
+        } else {
+            -hit.normal
+        };
+        Ray::new(hit.point + side * self.epsilon, direction).with_range(self.epsilon, f64::INFINITY)
+    }
+}
