@@ -1,7 +1,7 @@
 //! Wavefront OBJ meshes: `v`, `vt`, `f` and `usemtl`, read into a [`Mesh`].
 //!
-//! Hand-written rather than through `tobj` (the tests use it as an independent reader) for two reasons the scene file
-//! depends on: `tobj` drops `usemtl` names when no `.mtl` library is found — and mottle binds
+//! Hand-written rather than through `tobj` (the tests use it as an independent reader) for two
+//! reasons the scene file depends on: `tobj` drops `usemtl` names when no `.mtl` library is found — and mottle binds
 //! `usemtl` names to its own materials, it has no use for `.mtl` files — and its errors carry no
 //! line number. The format subset is small: positions (`v x y z`, extra values such as a `w` or
 //! vertex colours ignored), texture coordinates (`vt u [v]`), faces (`f` with `i`, `i/t`, `i/t/n`
