@@ -183,16 +183,7 @@ pub fn read_usgs_set(paths: &[&Path], wavelengths: Option<&Path>) -> Result<Curv
         }
         let wl = match &explicit {
             Some(w) => {
-                if w.values.len() != rec.values.len() {
-                    return Err(Error::invalid(format!(
-                        "{} has {} values, but the wavelength file {} has {}: expected the \
-                         wavelength file of this record's spectrometer",
-                        p.display(),
-                        rec.values.len(),
-                        w.path.display(),
-                        w.values.len()
-                    )));
-                }
+                check_value_counts(&rec, w)?;
                 w.clone()
             }
             None => finder.find(&rec)?,
@@ -216,6 +207,36 @@ pub fn read_usgs_set(paths: &[&Path], wavelengths: Option<&Path>) -> Result<Curv
         }
     }
     build_family(&records)
+}
+
+/// Parse one record and its wavelength file from their text (the byte-level entry point the
+/// fuzz targets use); `record_path` and `wavelengths_path` name them in messages. The same
+/// checks as [`read_usgs`] with an explicit wavelength file.
+pub fn parse_usgs(
+    record: &str,
+    record_path: &Path,
+    wavelengths: &str,
+    wavelengths_path: &Path,
+) -> Result<CurveFile> {
+    let rec = UsgsColumn::parse(record, record_path)?;
+    let wl = UsgsColumn::parse(wavelengths, wavelengths_path)?;
+    check_value_counts(&rec, &wl)?;
+    build_family(&[(rec, wl)])
+}
+
+/// A record and its wavelength file must have one value per channel each.
+fn check_value_counts(rec: &UsgsColumn, w: &UsgsColumn) -> Result<()> {
+    if w.values.len() != rec.values.len() {
+        return Err(Error::invalid(format!(
+            "{} has {} values, but the wavelength file {} has {}: expected the wavelength file of \
+             this record's spectrometer",
+            rec.path.display(),
+            rec.values.len(),
+            w.path.display(),
+            w.values.len()
+        )));
+    }
+    Ok(())
 }
 
 fn is_wavelength_file(col: &UsgsColumn) -> bool {

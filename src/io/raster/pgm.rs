@@ -17,8 +17,13 @@ use crate::error::{Error, Result};
 /// Read a PGM image (one band).
 pub fn read_pgm(path: &Path) -> Result<Raster> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_pgm(&bytes, path)
+}
+
+/// Parse the bytes of a PGM file; `path` names it in messages.
+pub fn parse_pgm(bytes: &[u8], path: &Path) -> Result<Raster> {
     let mut cur = Cursor {
-        bytes: &bytes,
+        bytes,
         pos: 0,
         line: 1,
         path,

@@ -9,7 +9,26 @@ use crate::error::{Error, Result};
 /// Read every channel of a PNG as bands (palette images are expanded to RGB).
 pub fn read_png(path: &Path) -> Result<Raster> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut decoder = ::png::Decoder::new(std::io::BufReader::new(file));
+    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    decode_png(std::io::BufReader::new(file), file_len, path)
+}
+
+/// Decode the bytes of a PNG file; `path` names it in messages.
+pub fn parse_png(bytes: &[u8], path: &Path) -> Result<Raster> {
+    decode_png(std::io::Cursor::new(bytes), bytes.len() as u64, path)
+}
+
+/// Largest expansion DEFLATE allows: one compressed byte never decodes to more than 1032 bytes
+/// (a 258-byte match coded in 2 bits; the zlib technical details give 1032:1 as the limit).
+const MAX_DEFLATE_RATIO: u128 = 1032;
+
+/// Decode a PNG of `file_len` bytes from any buffered, seekable source.
+fn decode_png<R: std::io::BufRead + std::io::Seek>(
+    source: R,
+    file_len: u64,
+    path: &Path,
+) -> Result<Raster> {
+    let mut decoder = ::png::Decoder::new(source);
     decoder.set_transformations(::png::Transformations::EXPAND);
     let mut reader = decoder
         .read_info()
@@ -22,6 +41,20 @@ pub fn read_png(path: &Path) -> Result<Raster> {
             path,
             None,
             format!("PNG declares {w}×{h} pixels: too large"),
+        ));
+    }
+    // The image data (before palette/bit-depth expansion) is inflated from IDAT chunks inside the
+    // file, so it cannot exceed the file's size times DEFLATE's ratio: a header claiming more is
+    // refused before the frame buffer is allocated.
+    let raw = info.height as u128 * info.raw_row_length() as u128;
+    if raw > file_len as u128 * MAX_DEFLATE_RATIO {
+        return Err(Error::parse(
+            path,
+            None,
+            format!(
+                "PNG declares {w}×{h} pixels ({raw} bytes of image data), more than the \
+                 {file_len}-byte file can hold even compressed: truncated or corrupt"
+            ),
         ));
     }
     let size = reader

@@ -28,11 +28,25 @@ const MAX_COMPRESSION_RATIO: u64 = 4096;
 pub fn read_tiff(path: &Path) -> Result<Raster> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    decode_tiff(BufReader::new(file), file_len, path)
+}
+
+/// Decode the bytes of a TIFF file; `path` names it in messages.
+pub fn parse_tiff(bytes: &[u8], path: &Path) -> Result<Raster> {
+    decode_tiff(std::io::Cursor::new(bytes), bytes.len() as u64, path)
+}
+
+/// Decode a TIFF of `file_len` bytes from any seekable source.
+fn decode_tiff<R: std::io::Read + std::io::Seek>(
+    source: R,
+    file_len: u64,
+    path: &Path,
+) -> Result<Raster> {
     let mut limits = Limits::default();
     // Our own size checks below bound the frame; the crate's limit only guards its tag reads.
     limits.decoding_buffer_size = usize::MAX;
     limits.ifd_value_size = 64 << 20;
-    let mut dec = Decoder::new(BufReader::new(file))
+    let mut dec = Decoder::new(source)
         .map_err(|e| tiff_error(path, e))?
         .with_limits(limits);
     let (w, h) = dec.dimensions().map_err(|e| tiff_error(path, e))?;
