@@ -1,16 +1,12 @@
-//! CSV curve files: `parse_csv` on any UTF-8 text (the reader refuses non-UTF-8 before parsing),
-//! then the percent check every reader applies. Must return Ok or Err, never panic.
+//! CSV curve files, then the percent check every reader applies.
+//! The checks live in `fuzz/checks.rs`, shared with `tests/fuzz_regressions.rs`.
 #![no_main]
-
-use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
 
+#[path = "../checks.rs"]
+mod checks;
+
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    if let Ok(file) = mottle::io::curves::csv::parse_csv(text, Path::new("fuzz.csv")) {
-        let _ = file.family.apply_scale(None, "fuzz.csv");
-    }
+    let _ = checks::curves_csv(data);
 });

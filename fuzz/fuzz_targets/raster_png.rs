@@ -1,11 +1,12 @@
-//! PNG rasters: `parse_png` on any bytes. Must return Ok or Err, never panic, hang or
-//! allocate more than the file can hold.
+//! PNG rasters.
+//! The checks live in `fuzz/checks.rs`, shared with `tests/fuzz_regressions.rs`.
 #![no_main]
-
-use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
 
+#[path = "../checks.rs"]
+mod checks;
+
 fuzz_target!(|data: &[u8]| {
-    let _ = mottle::io::raster::png::parse_png(data, Path::new("fuzz.png"));
+    let _ = checks::raster_png(data);
 });

@@ -1,11 +1,12 @@
-//! TIFF rasters: `parse_tiff` on any bytes. Must return Ok or Err, never panic, hang or
-//! allocate more than the file can hold.
+//! TIFF rasters.
+//! The checks live in `fuzz/checks.rs`, shared with `tests/fuzz_regressions.rs`.
 #![no_main]
-
-use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
 
+#[path = "../checks.rs"]
+mod checks;
+
 fuzz_target!(|data: &[u8]| {
-    let _ = mottle::io::raster::tiff::parse_tiff(data, Path::new("fuzz.tiff"));
+    let _ = checks::raster_tiff(data);
 });
