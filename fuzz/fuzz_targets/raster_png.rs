@@ -1,0 +1,12 @@
+//! PNG rasters.
+//! The checks live in `fuzz/checks.rs`, shared with `tests/fuzz_regressions.rs`.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+#[path = "../checks.rs"]
+mod checks;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = checks::raster_png(data);
+});
