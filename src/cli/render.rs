@@ -1,12 +1,122 @@
-//! `mottle render`. (To be written by its issue.)
+//! `mottle render SCENE.toml -o DIR`: render a scene file into a folder of outputs.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::Global;
-use mottle::{Error, Result};
+use mottle::Result;
+use mottle::render::{RenderOptions, RenderReport, prepare_output_dir, render_scene};
+use mottle::scene::Scene;
 
-/// (Not yet implemented.)
+/// Render a scene file (TOML, see docs/scene-format.md) into hyperspectral cubes.
+///
+/// Writes into DIR: reflectance.hdr/.bil (ENVI float32, the mean over each pixel's rays of the
+/// hit's reflectance curve, nodata where no ray hits), shaded.hdr/.bil when the scene has an
+/// [illumination] sun (ρ·(cos θᵢ·visible + sky_fraction), shadows by shadow rays),
+/// material.png + materials.json (material of each pixel's centre ray), curve-index.hdr/.img
+/// (uint16 curve of the centre ray, 65535 = none), mask.hdr/.img (1 = data), preview.png (true
+/// colour, 2–98 % stretch) and report.json (timings, rays, Mrays/s, pixels per material).
+/// Every file is written under a temporary name and renamed when complete.
+///
+/// Example: mottle render scene.toml -o out
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// The scene file (TOML).
+    #[arg(value_name = "SCENE.toml")]
+    pub scene: PathBuf,
 
-pub fn run(_args: Args, _g: Global) -> Result<()> {
-    Err(Error::invalid("mottle render is not implemented yet"))
+    /// Output folder (created if missing; its parent must exist).
+    #[arg(short, long, value_name = "DIR")]
+    pub output: PathBuf,
+
+    /// Worker threads (default: the scene's [render] threads; 0 = one per core). The outputs
+    /// are byte-identical on any number.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Print the render report (the content of report.json) as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: Args, g: Global) -> Result<()> {
+    render_file(&args.scene, &args.output, args.threads, args.json, g).map(|_| ())
+}
+
+/// Load, render and report: shared by `render` and `demo`.
+pub fn render_file(
+    scene_path: &Path,
+    out_dir: &Path,
+    threads: Option<usize>,
+    json: bool,
+    g: Global,
+) -> Result<RenderReport> {
+    // Check the output folder before the (possibly long) load.
+    prepare_output_dir(out_dir)?;
+    let start = Instant::now();
+    let spinner = spinner(g, "loading the scene and building the BVH");
+    let scene = Scene::load(scene_path);
+    spinner.finish_and_clear();
+    let scene = scene?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let bar = progress_bar(g, scene.camera.height() as u64);
+    let report = render_scene(
+        &scene,
+        &RenderOptions {
+            out_dir: out_dir.to_path_buf(),
+            threads,
+            load_seconds,
+        },
+        &mut |done, _| bar.set_position(done as u64),
+    );
+    bar.finish_and_clear();
+    let report = report?;
+    for w in report.warnings.iter().skip(scene.warnings.len()) {
+        eprintln!("warning: {w}");
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).expect("a report serialises")
+        );
+    }
+    g.note(format!(
+        "rendered {}×{} pixels × {} bands, {} rays in {:.2} s ({:.1} Mrays/s); total {:.2} s",
+        report.width,
+        report.height,
+        report.bands,
+        report.rays.total,
+        report.timings_s.trace_and_shade,
+        report.mrays_per_s,
+        report.timings_s.total
+    ));
+    Ok(report)
+}
+
+fn spinner(g: Global, msg: &'static str) -> ProgressBar {
+    if g.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let s = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
+        .with_style(ProgressStyle::default_spinner());
+    s.set_message(msg);
+    s.enable_steady_tick(Duration::from_millis(120));
+    s
+}
+
+fn progress_bar(g: Global, rows: u64) -> ProgressBar {
+    if g.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("tracing {bar:40} {pos}/{len} rows ({eta})") {
+        bar.set_style(style);
+    }
+    bar
 }

@@ -1,1 +1,33 @@
-//! Rendering a scene into hyperspectral cubes and the companion outputs.
+//! Rendering a scene into hyperspectral cubes and the companion outputs (`mottle render`).
+//!
+//! Read in this order:
+//!
+//! 1. [`ShadingMaterials`] — every material's family (expanded, on the sensor bands) and the
+//!    property maps loaded against them;
+//! 2. [`Surfaces`] — what a ray sees: the closest surface that is not a hole, its map
+//!    evaluation, and whether the sun reaches it;
+//! 3. [`PixelShader`] — one pixel: the mean of its rays' weighted curves, the sunlit version,
+//!    the centre ray's labels;
+//! 4. [`Outputs`] — the files, streamed strip by strip; [`material_png`] and [`preview`] for
+//!    the two pictures;
+//! 5. [`render_scene`] — the whole render and its [`RenderReport`].
+//!
+//! User documentation: `docs/render.md`.
+
+pub mod material_png;
+mod materials;
+mod outputs;
+mod pixel;
+pub mod preview;
+mod renderer;
+mod report;
+mod surface;
+
+pub use materials::{MAX_CURVES, ShadingMaterial, ShadingMaterials};
+pub use outputs::{
+    CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT, SHADED, Tally,
+};
+pub use pixel::{NO_CURVE, PixelLayout, PixelScratch, PixelShader};
+pub use renderer::{RenderOptions, prepare_output_dir, render_scene};
+pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
+pub use surface::{SurfaceHit, Surfaces};

@@ -1,0 +1,132 @@
+//! The materials as the renderer shades them: every family expanded (SPEC §2) and on the sensor
+//! bands, the property maps loaded against them, and an `f32` copy of every curve to sum.
+//!
+//! Order matters: an image-driven texture map chooses among the curves of the family it is
+//! attached to, so the families are expanded first and the maps loaded on the result.
+
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::maps::{Evaluation, MapConfig, MapSet, MaterialRegistry, NULL_MATERIAL, load_maps};
+use crate::scene::{Scene, map_configs};
+use crate::spectral::CurveFamily;
+use crate::stats::{Clip, Expansion};
+
+/// The largest family a material may have: `curve-index` is a uint16 image whose value 65535
+/// means "no curve".
+pub const MAX_CURVES: usize = 65535;
+
+/// One material ready to shade.
+#[derive(Debug, Clone)]
+pub struct ShadingMaterial {
+    pub name: String,
+    /// The curves the maps choose among: the measured ones, or the expansion of them.
+    pub family: Arc<CurveFamily>,
+    /// Measured curves before the expansion (equal to the family's size without one).
+    pub measured_curves: usize,
+    /// `family` as `f32`, curve after curve (`n_curves × n_bands`), what the pixels sum.
+    curves_f32: Vec<f32>,
+}
+
+impl ShadingMaterial {
+    /// Curve `i` on the sensor bands.
+    #[inline]
+    pub fn curve(&self, i: u32, n_bands: usize) -> &[f32] {
+        let start = i as usize * n_bands;
+        &self.curves_f32[start..start + n_bands]
+    }
+}
+
+/// Every material of a scene and its maps.
+pub struct ShadingMaterials {
+    pub materials: Vec<ShadingMaterial>,
+    pub maps: MapSet,
+    /// Whether some material map can cut a hole (a `null` LUT entry): only then do rays need
+    /// the hole-aware queries.
+    pub has_holes: bool,
+    pub n_bands: usize,
+    /// Notes for the user (maps that no material uses).
+    pub warnings: Vec<String>,
+}
+
+impl ShadingMaterials {
+    /// Expand every family that asks for it, register the materials (slot i = id i), load the
+    /// maps and check that every object whose material reaches a UV-projected map has UVs.
+    pub fn prepare(scene: &Scene) -> Result<ShadingMaterials> {
+        let n_bands = scene.sensor.n_bands();
+        let mut registry = MaterialRegistry::new();
+        let mut materials = Vec::with_capacity(scene.materials.len());
+        for m in &scene.materials {
+            let family = match m.expand {
+                None => m.curves.clone(),
+                Some(e) => Expansion::from_family(&m.curves)
+                    .and_then(|x| x.draw(e.count, e.seed, Clip::Zero))
+                    .map_err(|err| {
+                        Error::parse(
+                            &scene.path,
+                            Some(m.line),
+                            format!("material '{}': expand = {}: {err}", m.name, e.count),
+                        )
+                    })?,
+            };
+            if family.n_curves() > MAX_CURVES {
+                return Err(Error::parse(
+                    &scene.path,
+                    Some(m.line),
+                    format!(
+                        "material '{}' has {} curves: at most {MAX_CURVES} (the curve-index output is 16-bit)",
+                        m.name,
+                        family.n_curves()
+                    ),
+                ));
+            }
+            let family = Arc::new(family);
+            registry.add_family(&m.name, Arc::clone(&family))?;
+            materials.push(ShadingMaterial {
+                name: m.name.clone(),
+                measured_curves: m.curves.n_curves(),
+                curves_f32: family.values().iter().map(|&v| v as f32).collect(),
+                family,
+            });
+        }
+        let (configs, warnings) = map_configs(scene)?;
+        let has_holes = configs.iter().any(|c| match c {
+            MapConfig::Material(m) => m.lut.iter().any(|e| e.material == NULL_MATERIAL),
+            _ => false,
+        });
+        let maps = load_maps(&configs, &registry, &scene.base_dir)
+            .map_err(|e| e.context(scene.path.display()))?;
+        let geometry = scene.geometry();
+        for object in geometry.objects() {
+            let range = object.first_triangle..object.first_triangle + object.n_triangles;
+            let has_uvs = range.clone().all(|t| geometry.vertex_uvs(t).is_some());
+            let mut seen = vec![false; materials.len()];
+            for t in range {
+                let slot = geometry.triangles()[t as usize].material as usize;
+                if !std::mem::replace(&mut seen[slot], true) {
+                    maps.check_geometry(crate::maps::MaterialId(slot as u16), &object.name, has_uvs)
+                        .map_err(|e| e.context(scene.path.display()))?;
+                }
+            }
+        }
+        Ok(ShadingMaterials {
+            materials,
+            maps,
+            has_holes,
+            n_bands,
+            warnings,
+        })
+    }
+
+    /// Add `weight × Σ contributions` of `evaluation` to `acc` (one value per band).
+    #[inline]
+    pub fn accumulate(&self, evaluation: &Evaluation, weight: f32, acc: &mut [f32]) {
+        for c in evaluation.contributions() {
+            let w = weight * c.weight;
+            let curve = self.materials[c.material.index()].curve(c.curve, self.n_bands);
+            for (a, &r) in acc.iter_mut().zip(curve) {
+                *a += w * r;
+            }
+        }
+    }
+}

@@ -1,0 +1,232 @@
+//! The files of a render, written as the strips of pixels arrive (top to bottom): the cubes and
+//! one-band images stream through [`CubeWriter`]; the small per-pixel images (material labels,
+//! preview) are kept and written at the end. Nothing appears under its final name before
+//! [`Outputs::finish`]: a failed render leaves no output behind.
+
+use std::path::{Path, PathBuf};
+
+use super::material_png::{LegendEntry, legend, write_material_png};
+use super::pixel::{NO_CURVE, PixelLayout};
+use super::preview::PreviewCollector;
+use crate::error::Result;
+use crate::io::envi::{CubeWriter, DataType, EnviHeader, Interleave};
+use crate::scene::Sensor;
+use crate::spectral::WavelengthUnit;
+
+/// File names inside the output folder.
+pub const REFLECTANCE: &str = "reflectance.bil";
+pub const SHADED: &str = "shaded.bil";
+pub const CURVE_INDEX: &str = "curve-index.img";
+pub const MASK: &str = "mask.img";
+pub const MATERIAL_PNG: &str = "material.png";
+pub const LEGEND: &str = "materials.json";
+pub const PREVIEW: &str = "preview.png";
+pub const REPORT: &str = "report.json";
+
+/// What the strips added up to.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tally {
+    /// Pixels with at least one hit / all rays hit / no hit.
+    pub pixels_hit: u64,
+    pub pixels_partial: u64,
+    pub pixels_nodata: u64,
+    pub camera_rays: u64,
+    pub centre_rays: u64,
+    pub shadow_rays: u64,
+    /// Wall time spent writing (converting and writing the streamed files), seconds.
+    pub write_seconds: f64,
+}
+
+/// The open outputs of one render.
+pub struct Outputs {
+    dir: PathBuf,
+    layout: PixelLayout,
+    width: usize,
+    height: usize,
+    rays_per_pixel: u32,
+    reflectance: CubeWriter,
+    shaded: Option<CubeWriter>,
+    curve_index: CubeWriter,
+    mask: CubeWriter,
+    material_codes: Vec<u16>,
+    preview: PreviewCollector,
+    material_names: Vec<String>,
+    tally: Tally,
+    // Reused buffers for one strip.
+    bands_buf: Vec<f32>,
+    label_buf: Vec<f32>,
+}
+
+/// The ENVI header of a float32 cube on the sensor's bands.
+fn cube_header(sensor: &Sensor, width: usize, height: usize, nodata: f64, what: &str) -> EnviHeader {
+    let wl = sensor.wavelengths().as_slice();
+    let mut h = EnviHeader::new(width, height, wl.len(), DataType::F32, Interleave::Bil);
+    h.wavelength_units = Some(WavelengthUnit::Micrometers);
+    h.wavelength = Some(wl.to_vec());
+    h.fwhm = sensor.fwhm().map(<[f64]>::to_vec);
+    h.band_names = Some(wl.iter().map(|w| format!("{w} um")).collect());
+    h.data_ignore_value = Some(nodata);
+    h.description = Some(format!("mottle render: {what}"));
+    h
+}
+
+fn band_header(width: usize, height: usize, dt: DataType, name: &str, what: &str) -> EnviHeader {
+    let mut h = EnviHeader::new(width, height, 1, dt, Interleave::Bsq);
+    h.band_names = Some(vec![name.to_string()]);
+    h.description = Some(format!("mottle render: {what}"));
+    h
+}
+
+impl Outputs {
+    /// Open every streamed output in `dir` (which must exist).
+    #[allow(clippy::too_many_arguments)]
+    pub fn create(
+        dir: &Path,
+        layout: PixelLayout,
+        sensor: &Sensor,
+        width: usize,
+        height: usize,
+        rays_per_pixel: u32,
+        nodata: f64,
+        material_names: Vec<String>,
+    ) -> Result<Outputs> {
+        let reflectance = CubeWriter::create(
+            dir.join(REFLECTANCE),
+            cube_header(sensor, width, height, nodata, "reflectance (mean over each pixel's rays)"),
+        )?;
+        let shaded = if layout.shaded {
+            Some(CubeWriter::create(
+                dir.join(SHADED),
+                cube_header(
+                    sensor,
+                    width,
+                    height,
+                    nodata,
+                    "shaded reflectance factor rho*(cos(i)*visible + sky_fraction)",
+                ),
+            )?)
+        } else {
+            None
+        };
+        let mut ci = band_header(
+            width,
+            height,
+            DataType::U16,
+            "curve index",
+            "curve of the centre ray's material family (0-based), 65535 where none",
+        );
+        ci.data_ignore_value = Some(NO_CURVE as f64);
+        let curve_index = CubeWriter::create(dir.join(CURVE_INDEX), ci)?;
+        let mask = CubeWriter::create(
+            dir.join(MASK),
+            band_header(
+                width,
+                height,
+                DataType::U8,
+                "mask",
+                "1 where at least one ray of the pixel hit a surface, 0 = nodata",
+            ),
+        )?;
+        Ok(Outputs {
+            dir: dir.to_path_buf(),
+            layout,
+            width,
+            height,
+            rays_per_pixel,
+            reflectance,
+            shaded,
+            curve_index,
+            mask,
+            material_codes: Vec::with_capacity(width * height),
+            preview: PreviewCollector::new(sensor.wavelengths(), width * height),
+            material_names,
+            tally: Tally::default(),
+            bands_buf: Vec::new(),
+            label_buf: Vec::new(),
+        })
+    }
+
+    /// Take `rows` whole rows of pixel records (see [`PixelLayout`]).
+    pub fn write_strip(&mut self, rows: usize, values: &[f32]) -> Result<()> {
+        let start = std::time::Instant::now();
+        let l = self.layout;
+        let vpp = l.values_per_pixel();
+        let n = l.n_bands;
+        let pixels = rows * self.width;
+        debug_assert_eq!(values.len(), pixels * vpp);
+        // Bands of one cube, pixel after pixel (BIP), as CubeWriter::write_lines takes them.
+        let cube = |offset: usize, writer: &mut CubeWriter, buf: &mut Vec<f32>| {
+            buf.clear();
+            buf.extend(
+                values
+                    .chunks_exact(vpp)
+                    .flat_map(|p| p[offset..offset + n].iter().copied()),
+            );
+            writer.write_lines(buf)
+        };
+        cube(0, &mut self.reflectance, &mut self.bands_buf)?;
+        if let Some(w) = self.shaded.as_mut() {
+            cube(l.shaded_at(), w, &mut self.bands_buf)?;
+        }
+        self.label_buf.clear();
+        self.label_buf
+            .extend(values.chunks_exact(vpp).map(|p| p[l.curve_at()]));
+        self.curve_index.write_lines(&self.label_buf)?;
+        self.label_buf.clear();
+        for p in values.chunks_exact(vpp) {
+            let hits = p[l.hits_at()] as u32;
+            self.label_buf.push(if hits > 0 { 1.0 } else { 0.0 });
+            self.material_codes.push(p[l.material_at()] as u16);
+            let shown = if l.shaded { &p[l.shaded_at()..] } else { p };
+            self.preview.push(shown, hits > 0);
+            self.tally.camera_rays += self.rays_per_pixel as u64;
+            self.tally.shadow_rays += p[l.shadow_rays_at()] as u64;
+            match hits {
+                0 => self.tally.pixels_nodata += 1,
+                h if h < self.rays_per_pixel => self.tally.pixels_partial += 1,
+                _ => self.tally.pixels_hit += 1,
+            }
+        }
+        if self.rays_per_pixel > 1 {
+            self.tally.centre_rays += pixels as u64;
+        }
+        self.mask.write_lines(&self.label_buf)?;
+        self.tally.write_seconds += start.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// The band indices shown in the preview.
+    pub fn preview_bands(&self) -> [usize; 3] {
+        self.preview.bands()
+    }
+
+    /// Write the end-of-render files and move every output onto its final name. Returns the
+    /// tally and the material legend.
+    pub fn finish(mut self) -> Result<(Tally, Vec<LegendEntry>)> {
+        let start = std::time::Instant::now();
+        let (w, h) = (self.width, self.height);
+        self.preview.write(&self.dir.join(PREVIEW), w, h)?;
+        write_material_png(
+            &self.dir.join(MATERIAL_PNG),
+            w,
+            h,
+            &self.material_codes,
+            self.material_names.len(),
+        )?;
+        let legend = legend(&self.material_names, &self.material_codes);
+        let json = serde_json::to_string_pretty(&serde_json::json!({
+            "description": "material.png: the value of each pixel is the material its centre ray hit",
+            "materials": legend,
+        }))
+        .expect("a legend serialises");
+        crate::io::atomic::write_atomic(self.dir.join(LEGEND), format!("{json}\n").as_bytes())?;
+        self.reflectance.finish()?;
+        if let Some(s) = self.shaded {
+            s.finish()?;
+        }
+        self.curve_index.finish()?;
+        self.mask.finish()?;
+        self.tally.write_seconds += start.elapsed().as_secs_f64();
+        Ok((self.tally, legend))
+    }
+}

@@ -1,0 +1,207 @@
+//! `render_scene`: a loaded scene → the output folder. The image is traced in 16 × 16 tiles in
+//! parallel, strip of rows by strip of rows ([`render_strips`]); each strip goes to the writers
+//! in order, so memory stays bounded by one strip whatever the image height, and every byte is
+//! the same on any number of threads (a pixel depends on (seed, pixel, sample) only).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::materials::ShadingMaterials;
+use super::outputs::{self, Outputs};
+use super::pixel::{PixelLayout, PixelScratch, PixelShader};
+use super::report::{
+    MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings,
+};
+use super::surface::Surfaces;
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+use crate::trace::{TileOrder, render_strips, thread_pool};
+
+/// How to run a render.
+#[derive(Debug, Clone)]
+pub struct RenderOptions {
+    /// The output folder (created if missing; its parent must exist).
+    pub out_dir: PathBuf,
+    /// Worker threads; `None` = the scene's `[render] threads` (0 = one per core).
+    pub threads: Option<usize>,
+    /// Seconds the caller spent loading the scene (BVH build included), for the report.
+    pub load_seconds: f64,
+}
+
+/// Create `dir` if it is missing (not its parents); refuse a path that is not a folder.
+pub fn prepare_output_dir(dir: &Path) -> Result<()> {
+    if dir.is_dir() {
+        return Ok(());
+    }
+    if dir.exists() {
+        return Err(Error::usage(format!(
+            "{}: exists and is not a folder: expected an output folder",
+            dir.display()
+        )));
+    }
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty());
+    if let Some(p) = parent
+        && !p.is_dir()
+    {
+        return Err(Error::usage(format!(
+            "{}: its parent folder {} does not exist: create it first",
+            dir.display(),
+            p.display()
+        )));
+    }
+    std::fs::create_dir(dir).map_err(|e| Error::io(dir, e))
+}
+
+/// Render `scene` into `options.out_dir`; `progress(rows_done, rows)` is called after each strip.
+pub fn render_scene(
+    scene: &Scene,
+    options: &RenderOptions,
+    progress: &mut dyn FnMut(u32, u32),
+) -> Result<RenderReport> {
+    let start = Instant::now();
+    prepare_output_dir(&options.out_dir)?;
+    let shading = ShadingMaterials::prepare(scene)?;
+    let prepare_seconds = start.elapsed().as_secs_f64();
+
+    let camera = &scene.camera;
+    let (w, h) = (camera.width(), camera.height());
+    let layout = PixelLayout {
+        n_bands: scene.sensor.n_bands(),
+        shaded: scene.illumination.is_some(),
+    };
+    let threads = options.threads.unwrap_or(scene.render.threads);
+    let pool = thread_pool(threads)?;
+    let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let mut out = Outputs::create(
+        &options.out_dir,
+        layout,
+        &scene.sensor,
+        w as usize,
+        h as usize,
+        camera.rays_per_pixel(),
+        scene.render.nodata,
+        names,
+    )?;
+    let shader = PixelShader {
+        surfaces: Surfaces {
+            tracer: &scene.tracer,
+            shading: &shading,
+        },
+        camera,
+        illumination: scene.illumination,
+        layout,
+        nodata: scene.render.nodata as f32,
+    };
+    let vpp = layout.values_per_pixel();
+    let traced = Instant::now();
+    render_strips(
+        &pool,
+        w,
+        h,
+        vpp,
+        TileOrder::for_image(w, vpp, 4),
+        PixelScratch::default,
+        |scratch, col, row, px| {
+            shader.shade(scratch, col, row, px);
+            Ok(())
+        },
+        |first_row, rows, values| {
+            out.write_strip(rows as usize, values)?;
+            progress(first_row + rows, h);
+            Ok(())
+        },
+    )?;
+    let render_wall = traced.elapsed().as_secs_f64();
+    let (tally, legend) = out.finish()?;
+    let trace_and_shade = (render_wall - tally.write_seconds).max(0.0);
+
+    let geometry = scene.geometry();
+    let rays = RaySummary {
+        camera: tally.camera_rays,
+        centre: tally.centre_rays,
+        shadow: tally.shadow_rays,
+        total: tally.camera_rays + tally.centre_rays + tally.shadow_rays,
+    };
+    let mut outputs_list = vec![
+        outputs::REFLECTANCE.to_string(),
+        "reflectance.hdr".to_string(),
+    ];
+    if layout.shaded {
+        outputs_list.extend(["shaded.bil".to_string(), "shaded.hdr".to_string()]);
+    }
+    outputs_list.extend(
+        [
+            outputs::MATERIAL_PNG,
+            outputs::LEGEND,
+            outputs::CURVE_INDEX,
+            "curve-index.hdr",
+            outputs::MASK,
+            "mask.hdr",
+            outputs::PREVIEW,
+            outputs::REPORT,
+        ]
+        .map(str::to_string),
+    );
+    let mut warnings = scene.warnings.clone();
+    warnings.extend(shading.warnings.iter().cloned());
+    let wl = scene.sensor.wavelengths();
+    let bvh = scene.tracer.build_time().as_secs_f64();
+    let report = RenderReport {
+        scene: scene.path.display().to_string(),
+        output_dir: options.out_dir.display().to_string(),
+        width: w,
+        height: h,
+        bands: layout.n_bands,
+        wavelength_range_um: [wl.first(), wl.last()],
+        rays_per_pixel: camera.rays_per_pixel(),
+        seed: scene.render.seed,
+        threads: pool.current_num_threads(),
+        triangles: geometry.n_triangles(),
+        objects: geometry.objects().iter().map(|o| o.name.clone()).collect(),
+        materials: scene
+            .materials
+            .iter()
+            .zip(&shading.materials)
+            .map(|(m, s)| MaterialSummary {
+                name: m.name.clone(),
+                measured_curves: s.measured_curves,
+                curves: s.family.n_curves(),
+                expanded: m.expand.is_some(),
+                maps: m.maps.iter().map(|&i| scene.maps[i].name.clone()).collect(),
+            })
+            .collect(),
+        sun: scene.illumination.map(|i| SunSummary {
+            zenith_deg: i.sun_zenith,
+            azimuth_deg: i.sun_azimuth,
+            sky_fraction: i.sky_fraction,
+        }),
+        timings_s: Timings {
+            load: (options.load_seconds - bvh).max(0.0),
+            bvh_build: bvh,
+            prepare: prepare_seconds,
+            trace_and_shade,
+            write: tally.write_seconds,
+            total: options.load_seconds + start.elapsed().as_secs_f64(),
+        },
+        mrays_per_s: if trace_and_shade > 0.0 {
+            rays.total as f64 / trace_and_shade / 1e6
+        } else {
+            0.0
+        },
+        rays,
+        pixels: PixelSummary {
+            full: tally.pixels_hit,
+            partial: tally.pixels_partial,
+            nodata: tally.pixels_nodata,
+        },
+        legend,
+        outputs: outputs_list,
+        warnings,
+    };
+    let json = serde_json::to_string_pretty(&report).expect("a report serialises");
+    crate::io::atomic::write_atomic(
+        options.out_dir.join(outputs::REPORT),
+        format!("{json}\n").as_bytes(),
+    )?;
+    Ok(report)
+}

@@ -1,0 +1,84 @@
+//! `report.json`: what was rendered, how long each phase took and how fast the rays went.
+
+use serde::Serialize;
+
+use super::material_png::LegendEntry;
+
+/// The whole report (also printed with `mottle render --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RenderReport {
+    pub scene: String,
+    pub output_dir: String,
+    pub width: u32,
+    pub height: u32,
+    pub bands: usize,
+    pub wavelength_range_um: [f64; 2],
+    pub rays_per_pixel: u32,
+    pub seed: u64,
+    pub threads: usize,
+    pub triangles: usize,
+    pub objects: Vec<String>,
+    pub materials: Vec<MaterialSummary>,
+    pub sun: Option<SunSummary>,
+    pub timings_s: Timings,
+    pub rays: RaySummary,
+    /// Rays (camera, centre and shadow) per second of the trace-and-shade phase, millions.
+    pub mrays_per_s: f64,
+    pub pixels: PixelSummary,
+    /// Pixels per material (centre ray), with the `material.png` legend.
+    pub legend: Vec<LegendEntry>,
+    /// Output files, relative to `output_dir`.
+    pub outputs: Vec<String>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct MaterialSummary {
+    pub name: String,
+    pub measured_curves: usize,
+    /// Size of the family the maps choose from (after expansion).
+    pub curves: usize,
+    pub expanded: bool,
+    pub maps: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SunSummary {
+    pub zenith_deg: f64,
+    pub azimuth_deg: f64,
+    pub sky_fraction: f64,
+}
+
+/// Wall-clock seconds per phase.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Timings {
+    /// Reading the scene file, curves and meshes, resampling to the sensor (BVH excluded).
+    pub load: f64,
+    /// BVH build.
+    pub bvh_build: f64,
+    /// Expansion of the families and loading of the maps.
+    pub prepare: f64,
+    /// Tracing and shading (map evaluation and spectral accumulation), writing excluded.
+    pub trace_and_shade: f64,
+    /// Converting and writing the outputs.
+    pub write: f64,
+    pub total: f64,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct RaySummary {
+    pub camera: u64,
+    pub centre: u64,
+    pub shadow: u64,
+    pub total: u64,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PixelSummary {
+    /// Every ray of the pixel hit a surface.
+    pub full: u64,
+    /// Some rays hit: the pixel is the mean over those.
+    pub partial: u64,
+    /// No ray hit: nodata, mask 0.
+    pub nodata: u64,
+}
