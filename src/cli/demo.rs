@@ -1,12 +1,100 @@
-//! `mottle demo`. (To be written by its issue.)
+//! `mottle demo [-o DIR]`: render the scene embedded in the binary (`demo/demo.toml` and the real
+//! data it uses from `data/`, with their licences), so that one command shows every part of
+//! mottle on a fresh clone.
+
+use std::path::{Path, PathBuf};
 
 use super::Global;
-use mottle::{Error, Result};
+use super::render::render_file;
+use mottle::Result;
+use mottle::io::atomic::write_atomic;
+use mottle::render::prepare_output_dir;
 
-/// (Not yet implemented.)
+/// Render the built-in demo scene.
+///
+/// A terrain draped with a material map made from a real image's classification (water,
+/// vegetation, bare, built, with real spectra), texture maps from real photos on the vegetated
+/// and bare classes, a UV-mapped globe, a net with holes cut by a `null` material, and the sun's
+/// shadows: 512×512 pixels, 199 bands (0.42–2.40 µm), 4 rays per pixel.
+///
+/// The scene file and its data are written to DIR/scene (render it again with
+/// `mottle render DIR/scene/demo/demo.toml -o OTHER` after editing); the outputs go to DIR.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Output folder (created if missing; its parent must exist).
+    #[arg(short, long, value_name = "DIR", default_value = "mottle-demo")]
+    pub output: PathBuf,
 
-pub fn run(_args: Args, _g: Global) -> Result<()> {
-    Err(Error::invalid("mottle demo is not implemented yet"))
+    /// Worker threads (0 = one per core).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Print the render report as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Every file of the demo: its path under DIR/scene (the repository layout) and its bytes.
+macro_rules! embedded {
+    ($($path:literal),* $(,)?) => {
+        &[$(($path, include_bytes!(concat!("../../", $path)) as &[u8])),*]
+    };
+}
+
+/// The embedded files (paths are repository paths; the scene refers to `../data/...`).
+pub const DEMO_FILES: &[(&str, &[u8])] = embedded![
+    "demo/demo.toml",
+    "demo/pole.obj",
+    "data/SOURCES.md",
+    "data/LICENSES/dirsig-channel_Apache-2.0.txt",
+    "data/LICENSES/earthlib-1.1.0_MIT.txt",
+    "data/LICENSES/pyvista-0.49.3_MIT.txt",
+    "data/LICENSES/rasterio-tests-data_README.rst",
+    "data/LICENSES/scikit-image-0.26.0_LICENSE.txt",
+    "data/dirsig/muddy_water.ems",
+    "data/spectra/earthlib/bare_soil_santa_barbara.csv",
+    "data/spectra/earthlib/bare_sand.csv",
+    "data/spectra/earthlib/built_sidewalk.csv",
+    "data/spectra/earthlib/npv_bark.csv",
+    "data/spectra/usgs_splib07/vegetation_marsh_canopy.csv",
+    "data/spectra/usgs_splib07/brick.csv",
+    "data/spectra/usgs_splib07/asphalt_tar_roofing.csv",
+    "data/maps/bahamas_classes.png",
+    "data/maps/demo_dem.png",
+    "data/maps/demo_net.png",
+    "data/textures/grass.png",
+    "data/textures/gravel.png",
+    "data/textures/brick.png",
+    "data/meshes/globe_uv_sphere.obj",
+];
+
+/// The scene file among [`DEMO_FILES`].
+const SCENE: &str = "demo/demo.toml";
+
+pub fn run(args: Args, g: Global) -> Result<()> {
+    prepare_output_dir(&args.output)?;
+    let scene_dir = args.output.join("scene");
+    write_demo_files(&scene_dir)?;
+    let scene = scene_dir.join(SCENE);
+    g.note(format!("demo scene written to {}", scene.display()));
+    let report = render_file(&scene, &args.output, args.threads, args.json, g)?;
+    if !g.quiet {
+        eprintln!("outputs in {}:", args.output.display());
+        for f in &report.outputs {
+            eprintln!("  {}", args.output.join(f).display());
+        }
+    }
+    Ok(())
+}
+
+/// Write every embedded file under `dir` (atomically, creating folders).
+pub fn write_demo_files(dir: &Path) -> Result<()> {
+    for (rel, bytes) in DEMO_FILES {
+        let path = dir.join(rel);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| mottle::Error::io(parent, e))?;
+        }
+        write_atomic(&path, bytes)?;
+    }
+    Ok(())
 }

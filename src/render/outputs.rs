@@ -53,7 +53,7 @@ pub struct Outputs {
     material_names: Vec<String>,
     tally: Tally,
     // Reused buffers for one strip.
-    bands_buf: Vec<f32>,
+    bytes_buf: Vec<u8>,
     label_buf: Vec<f32>,
 }
 
@@ -141,7 +141,7 @@ impl Outputs {
             preview: PreviewCollector::new(sensor.wavelengths(), width * height),
             material_names,
             tally: Tally::default(),
-            bands_buf: Vec::new(),
+            bytes_buf: Vec::new(),
             label_buf: Vec::new(),
         })
     }
@@ -154,19 +154,27 @@ impl Outputs {
         let n = l.n_bands;
         let pixels = rows * self.width;
         debug_assert_eq!(values.len(), pixels * vpp);
-        // Bands of one cube, pixel after pixel (BIP), as CubeWriter::write_lines takes them.
-        let cube = |offset: usize, writer: &mut CubeWriter, buf: &mut Vec<f32>| {
+        // One cube's bands straight into the BIL file layout (line, band, sample), little-endian
+        // float32: a transposition of the pixel records (CubeWriter::write_lines would do the
+        // same through a per-value conversion, several times slower at ~10⁸ values a render).
+        let w = self.width;
+        let cube = |offset: usize, writer: &mut CubeWriter, buf: &mut Vec<u8>| {
             buf.clear();
-            buf.extend(
-                values
-                    .chunks_exact(vpp)
-                    .flat_map(|p| p[offset..offset + n].iter().copied()),
-            );
-            writer.write_lines(buf)
+            buf.resize(pixels * n * 4, 0);
+            for (r, line) in values.chunks_exact(w * vpp).enumerate() {
+                let dst = &mut buf[r * w * n * 4..(r + 1) * w * n * 4];
+                for (x, p) in line.chunks_exact(vpp).enumerate() {
+                    for (k, v) in p[offset..offset + n].iter().enumerate() {
+                        let o = (k * w + x) * 4;
+                        dst[o..o + 4].copy_from_slice(&v.to_le_bytes());
+                    }
+                }
+            }
+            writer.write_encoded_lines(buf, rows)
         };
-        cube(0, &mut self.reflectance, &mut self.bands_buf)?;
-        if let Some(w) = self.shaded.as_mut() {
-            cube(l.shaded_at(), w, &mut self.bands_buf)?;
+        cube(0, &mut self.reflectance, &mut self.bytes_buf)?;
+        if let Some(wr) = self.shaded.as_mut() {
+            cube(l.shaded_at(), wr, &mut self.bytes_buf)?;
         }
         self.label_buf.clear();
         self.label_buf
