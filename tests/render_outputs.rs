@@ -138,7 +138,8 @@ material = "roof"
     // Camera over x ∈ [-5, 5]; the roof spans x ∈ [-5, 5] at z = 10, strand for x < 0, hole
     // for x ≥ 0. Looking down: left half sees the roof (0.5), right half the ground through the
     // hole. The sun is overhead: the ground under the hole is lit (factor 1.25).
-    d.render(&ground_scene(extra, [0.0, 0.0]), "out", 2).unwrap();
+    d.render(&ground_scene(extra, [0.0, 0.0]), "out", 2)
+        .unwrap();
     let refl = envi(&d.path("out/reflectance.hdr"));
     let shaded = envi(&d.path("out/shaded.hdr"));
     let (_, _, mat) = png_indices(&d.path("out/material.png"));
@@ -146,7 +147,10 @@ material = "roof"
         for s in 0..10 {
             let px = refl.pixel(line, s);
             if s < 5 {
-                assert!(px.iter().all(|&v| v == 0.5), "roof at ({s}, {line}): {px:?}");
+                assert!(
+                    px.iter().all(|&v| v == 0.5),
+                    "roof at ({s}, {line}): {px:?}"
+                );
                 assert_eq!(mat[line * 10 + s], 2);
             } else {
                 assert_eq!(px[0], 0.40);
@@ -172,6 +176,9 @@ material = "roof"
             assert!((v - expect).abs() < 1e-6, "({s}, {line}): {v} vs {expect}");
         }
         let mixed = shaded.pixel(line, 7)[0] as f64;
-        assert!(mixed > 0.1 && mixed < lit, "column 7 is half shaded: {mixed}");
+        assert!(
+            mixed > 0.1 && mixed < lit,
+            "column 7 is half shaded: {mixed}"
+        );
     }
 }

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::Global;
 use mottle::Result;
-use mottle::render::{RenderOptions, RenderReport, prepare_output_dir, render_scene};
+use mottle::render::{RenderOptions, RenderReport, check_output_dir, render_scene};
 use mottle::scene::Scene;
 
 /// Render a scene file (TOML, see docs/scene-format.md) into hyperspectral cubes.
@@ -55,7 +55,7 @@ pub fn render_file(
     g: Global,
 ) -> Result<RenderReport> {
     // Check the output folder before the (possibly long) load.
-    prepare_output_dir(out_dir)?;
+    check_output_dir(out_dir)?;
     let start = Instant::now();
     let spinner = spinner(g, "loading the scene and building the BVH");
     let scene = Scene::load(scene_path);

@@ -87,11 +87,7 @@ pub fn write_material_png(
         let mut enc = png::Encoder::new(file.writer(), width as u32, height as u32);
         enc.set_color(png::ColorType::Indexed);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_palette(
-            (0..=n_materials)
-                .flat_map(colour)
-                .collect::<Vec<u8>>(),
-        );
+        enc.set_palette((0..=n_materials).flat_map(colour).collect::<Vec<u8>>());
         let mut w = enc.write_header().map_err(err)?;
         let bytes: Vec<u8> = codes.iter().map(|&c| c as u8).collect();
         w.write_image_data(&bytes).map_err(err)?;

@@ -104,8 +104,12 @@ impl ShadingMaterials {
             for t in range {
                 let slot = geometry.triangles()[t as usize].material as usize;
                 if !std::mem::replace(&mut seen[slot], true) {
-                    maps.check_geometry(crate::maps::MaterialId(slot as u16), &object.name, has_uvs)
-                        .map_err(|e| e.context(scene.path.display()))?;
+                    maps.check_geometry(
+                        crate::maps::MaterialId(slot as u16),
+                        &object.name,
+                        has_uvs,
+                    )
+                    .map_err(|e| e.context(scene.path.display()))?;
                 }
             }
         }

@@ -28,6 +28,6 @@ pub use outputs::{
     CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT, SHADED, Tally,
 };
 pub use pixel::{NO_CURVE, PixelLayout, PixelScratch, PixelShader};
-pub use renderer::{RenderOptions, prepare_output_dir, render_scene};
+pub use renderer::{RenderOptions, check_output_dir, prepare_output_dir, render_scene};
 pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 pub use surface::{SurfaceHit, Surfaces};

@@ -58,7 +58,13 @@ pub struct Outputs {
 }
 
 /// The ENVI header of a float32 cube on the sensor's bands.
-fn cube_header(sensor: &Sensor, width: usize, height: usize, nodata: f64, what: &str) -> EnviHeader {
+fn cube_header(
+    sensor: &Sensor,
+    width: usize,
+    height: usize,
+    nodata: f64,
+    what: &str,
+) -> EnviHeader {
     let wl = sensor.wavelengths().as_slice();
     let mut h = EnviHeader::new(width, height, wl.len(), DataType::F32, Interleave::Bil);
     h.wavelength_units = Some(WavelengthUnit::Micrometers);
@@ -92,7 +98,13 @@ impl Outputs {
     ) -> Result<Outputs> {
         let reflectance = CubeWriter::create(
             dir.join(REFLECTANCE),
-            cube_header(sensor, width, height, nodata, "reflectance (mean over each pixel's rays)"),
+            cube_header(
+                sensor,
+                width,
+                height,
+                nodata,
+                "reflectance (mean over each pixel's rays)",
+            ),
         )?;
         let shaded = if layout.shaded {
             Some(CubeWriter::create(

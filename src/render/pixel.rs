@@ -107,9 +107,7 @@ impl PixelShader<'_> {
         let centre = if scratch.rays.len() == 1 {
             first
         } else {
-            let ray = self
-                .camera
-                .ray_through(col as f64 + 0.5, row as f64 + 0.5);
+            let ray = self.camera.ray_through(col as f64 + 0.5, row as f64 + 0.5);
             self.surfaces.closest(&ray)
         };
         let (material, curve) = match centre.and_then(|c| dominant(&c)) {

@@ -9,9 +9,7 @@ use std::time::Instant;
 use super::materials::ShadingMaterials;
 use super::outputs::{self, Outputs};
 use super::pixel::{PixelLayout, PixelScratch, PixelShader};
-use super::report::{
-    MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings,
-};
+use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::surface::Surfaces;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
@@ -30,6 +28,15 @@ pub struct RenderOptions {
 
 /// Create `dir` if it is missing (not its parents); refuse a path that is not a folder.
 pub fn prepare_output_dir(dir: &Path) -> Result<()> {
+    check_output_dir(dir)?;
+    if dir.is_dir() {
+        return Ok(());
+    }
+    std::fs::create_dir(dir).map_err(|e| Error::io(dir, e))
+}
+
+/// Check that `dir` is a folder or can be created as one (its parent exists), creating nothing.
+pub fn check_output_dir(dir: &Path) -> Result<()> {
     if dir.is_dir() {
         return Ok(());
     }
@@ -49,7 +56,7 @@ pub fn prepare_output_dir(dir: &Path) -> Result<()> {
             p.display()
         )));
     }
-    std::fs::create_dir(dir).map_err(|e| Error::io(dir, e))
+    Ok(())
 }
 
 /// Render `scene` into `options.out_dir`; `progress(rows_done, rows)` is called after each strip.
@@ -59,9 +66,11 @@ pub fn render_scene(
     progress: &mut dyn FnMut(u32, u32),
 ) -> Result<RenderReport> {
     let start = Instant::now();
-    prepare_output_dir(&options.out_dir)?;
+    check_output_dir(&options.out_dir)?;
     let shading = ShadingMaterials::prepare(scene)?;
     let prepare_seconds = start.elapsed().as_secs_f64();
+    // Created only now, so that a scene with bad maps leaves nothing behind.
+    prepare_output_dir(&options.out_dir)?;
 
     let camera = &scene.camera;
     let (w, h) = (camera.width(), camera.height());
