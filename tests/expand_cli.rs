@@ -40,8 +40,8 @@ fn inputs_on_different_grids_are_resampled_onto_the_first() {
     let kept = asphalt.restrict(0.5, 2.0).unwrap();
     assert!(
         notes.contains(&format!(
-            "kept {} of its 180 bands, 0.5–2 µm",
-            kept.n_bands()
+            "within the range every input covers: {} (of 180 bands)",
+            kept.wavelengths().describe()
         )),
         "{notes}"
     );

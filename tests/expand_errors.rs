@@ -171,7 +171,7 @@ fn files_without_a_common_range_are_refused() {
     );
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        stderr(&o).contains("share no wavelength range"),
+        stderr(&o).contains("no wavelength range in common"),
         "{}",
         stderr(&o)
     );

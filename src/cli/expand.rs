@@ -8,7 +8,7 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Global;
-use mottle::io::curves::{CurveFormat, ReadOptions, WriteOptions, read_curves, write_curves};
+use mottle::io::curves::{CurveFormat, ReadOptions, WriteOptions, read_curve_set, write_curves};
 use mottle::spectral::CurveFamily;
 use mottle::stats::{
     Clip, ClipCounts, DEFAULT_SEED, Expansion, ExpansionOptions, Model, QualityReport,
@@ -238,84 +238,20 @@ pub(super) fn check_folder(path: &Path) -> Result<()> {
 }
 
 /// Read one or more curve files of one class and join them on the first file's grid (restricted
-/// to the range all files cover), with a note for every band dropped or file resampled.
+/// to the range all files cover), with a note for every band dropped or file resampled
+/// ([`read_curve_set`], the same join as `mottle convert`).
 pub(super) fn load_class(
     paths: &[PathBuf],
     scale: Option<f64>,
 ) -> Result<(CurveFamily, Vec<String>)> {
-    let mut notes = Vec::new();
-    let mut files = Vec::new();
-    for p in paths {
-        let f = read_curves(
-            p,
-            &ReadOptions {
-                scale,
-                ..Default::default()
-            },
-        )?;
-        notes.extend(f.notes);
-        files.push((p.display().to_string(), f.family));
-    }
-    let (mut joined, more) = onto_common_grid(files)?;
-    notes.extend(more);
-    let first = joined.remove(0);
-    let family = joined.into_iter().try_fold(first, |acc, f| acc.concat(f))?;
-    Ok((family, notes))
-}
-
-/// Put every family on the first one's grid, restricted to the range they all cover.
-pub(super) fn onto_common_grid(
-    files: Vec<(String, CurveFamily)>,
-) -> Result<(Vec<CurveFamily>, Vec<String>)> {
-    let lo = files
-        .iter()
-        .map(|f| f.1.wavelengths().first())
-        .fold(f64::NEG_INFINITY, f64::max);
-    let hi = files
-        .iter()
-        .map(|f| f.1.wavelengths().last())
-        .fold(f64::INFINITY, f64::min);
-    if lo > hi {
-        let ranges: Vec<String> = files
-            .iter()
-            .map(|(n, f)| format!("{n} covers {}", f.wavelengths().describe()))
-            .collect();
-        return Err(Error::invalid(format!(
-            "the curve files share no wavelength range: {}",
-            ranges.join("; ")
-        )));
-    }
-    let mut notes = Vec::new();
-    let (first_name, first) = &files[0];
-    let target = if first.wavelengths().first() < lo || first.wavelengths().last() > hi {
-        let r = first.restrict(lo, hi)?;
-        notes.push(format!(
-            "{first_name}: kept {} of its {} bands, {}–{} µm, the range all inputs cover",
-            r.n_bands(),
-            first.n_bands(),
-            r.wavelengths().first(),
-            r.wavelengths().last()
-        ));
-        r
-    } else {
-        first.clone()
-    };
-    let grid = target.wavelengths().clone();
-    let mut out = vec![target];
-    for (name, f) in files.iter().skip(1) {
-        if f.wavelengths() == &grid {
-            out.push(f.clone());
-        } else {
-            out.push(f.resample(&grid).map_err(|e| e.context(name))?);
-            notes.push(format!(
-                "{name}: resampled from {} onto the grid of {first_name} ({}) by linear \
-                 interpolation",
-                f.wavelengths().describe(),
-                grid.describe()
-            ));
-        }
-    }
-    Ok((out, notes))
+    let file = read_curve_set(
+        paths,
+        &ReadOptions {
+            scale,
+            ..Default::default()
+        },
+    )?;
+    Ok((file.family, file.notes))
 }
 
 /// Round every value to `d` decimals, to nearest with ties to even: x → round(x·10^d)/10^d, the

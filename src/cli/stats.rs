@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use super::Global;
-use super::expand::{onto_common_grid, spinner};
+use super::expand::spinner;
 use mottle::Result;
-use mottle::io::curves::{ReadOptions, read_curves};
+use mottle::io::curves::{ReadOptions, onto_first_grid, read_curves};
 use mottle::stats::QualityReport;
 
 /// Report how faithful a curve family is (SPEC §6).
@@ -41,13 +41,14 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     };
     let fam = read_curves(&args.family, &opts)?;
     fam.notes.iter().for_each(|n| g.note(n));
-    let mut files = vec![(args.family.display().to_string(), fam.family)];
+    let mut files = vec![(args.family.clone(), fam.family)];
     for p in &args.against {
         let f = read_curves(p, &opts)?;
         f.notes.iter().for_each(|n| g.note(n));
-        files.push((p.display().to_string(), f.family));
+        files.push((p.clone(), f.family));
     }
-    let (mut on_grid, notes) = onto_common_grid(files)?;
+    let mut notes = Vec::new();
+    let mut on_grid = onto_first_grid(files, &mut notes)?;
     notes.iter().for_each(|n| g.note(n));
     let family = on_grid.remove(0);
     let measured = match on_grid.len() {

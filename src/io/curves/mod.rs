@@ -12,7 +12,7 @@ pub mod ems;
 mod set;
 pub mod usgs;
 
-pub use set::read_curve_set;
+pub use set::{onto_first_grid, read_curve_set};
 
 /// The curve-file formats mottle reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -78,9 +78,20 @@ pub fn read_curve_set<P: AsRef<Path>>(paths: &[P], opts: &ReadOptions) -> Result
 
 /// Join families, resampling onto the first one's grid within the common range when they differ.
 fn join(pieces: Vec<(PathBuf, CurveFamily)>, notes: &mut Vec<String>) -> Result<CurveFamily> {
+    concat_all(onto_first_grid(pieces, notes)?.into_iter())
+}
+
+/// Put every family on the first one's grid, restricted to the wavelength range they all cover
+/// (the others resampled by linear interpolation), with a note for each change. The families are
+/// returned in order, not joined, so a caller can keep them apart (`mottle stats` compares the
+/// first with the rest).
+pub fn onto_first_grid(
+    pieces: Vec<(PathBuf, CurveFamily)>,
+    notes: &mut Vec<String>,
+) -> Result<Vec<CurveFamily>> {
     let first_grid = pieces[0].1.wavelengths().clone();
     if pieces.iter().all(|(_, f)| *f.wavelengths() == first_grid) {
-        return concat_all(pieces.into_iter().map(|(_, f)| f));
+        return Ok(pieces.into_iter().map(|(_, f)| f).collect());
     }
     let lo = pieces
         .iter()
@@ -133,7 +144,7 @@ fn join(pieces: Vec<(PathBuf, CurveFamily)>, notes: &mut Vec<String>) -> Result<
             out.push(f.resample(&target).map_err(|e| e.context(p.display()))?);
         }
     }
-    concat_all(out.into_iter())
+    Ok(out)
 }
 
 fn concat_all(mut families: impl Iterator<Item = CurveFamily>) -> Result<CurveFamily> {
