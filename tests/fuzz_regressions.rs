@@ -36,6 +36,10 @@ const TARGETS: &[(&str, Check)] = &[
 /// (target, regression file, piece of the message it must give; `None` = must be accepted).
 #[rustfmt::skip]
 const EXPECTED: &[(&str, &str, Option<&str>)] = &[
+    // Out of memory before the fix: a 16×67108864 gray+alpha IHDR over 357 bytes made
+    // `read_png` allocate a 2 GiB frame buffer (found by raster_png in 2 s on the unfixed code).
+    ("raster_png", "oom_16x67108864_gray_alpha", Some("PNG declares 16×67108864 pixels")),
+    // The same claim made by hand: 30000×30000 RGBA 16-bit (7.2 GB) over 68 bytes.
     ("raster_png", "huge_claim_rgba16", Some("more than the 68-byte file can hold")),
 ];
 
