@@ -254,6 +254,7 @@ fn print_row(c: &Case, code: Option<i32>, err: &str, out_dir: &Path) {
         .collect::<Vec<_>>()
         .join(" ")
         .replace(&root, "")
+        .replace(root.trim_end_matches('/'), "tests/bad_inputs")
         .replace(&format!("{}/", out_dir.display()), "OUT/")
         .replace('|', "\\|");
     let args: Vec<String> = c
