@@ -189,6 +189,7 @@ fn main() {
             out_dir: root.join("out"),
             threads: Some(threads),
             load_seconds: load,
+            ..Default::default()
         },
         &mut |_, _| {},
     )

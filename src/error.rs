@@ -34,6 +34,10 @@ pub enum Error {
     /// The command was called wrongly (CLI exit code 2).
     #[error("{0}")]
     Usage(String),
+    /// A stop was requested (SIGINT or SIGTERM in the CLI, exit code 128 + `signal`); the
+    /// message says what was left behind.
+    #[error("{msg}")]
+    Interrupted { signal: i32, msg: String },
 }
 
 struct Line(Option<usize>);

@@ -18,6 +18,7 @@ fn render(threads: usize, out: &Path) {
             out_dir: out.to_path_buf(),
             threads: Some(threads),
             load_seconds: 0.0,
+            ..Default::default()
         },
         &mut |_, _| {},
     )

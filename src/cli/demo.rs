@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use super::Global;
-use super::render::render_file;
+use super::render::{RenderJob, render_file};
 use mottle::Result;
 use mottle::io::atomic::write_atomic;
-use mottle::render::prepare_output_dir;
+use mottle::render::{check_output_dir, prepare_output_dir, refuse_existing};
 
 /// Render the built-in demo scene.
 ///
@@ -21,9 +21,14 @@ use mottle::render::prepare_output_dir;
 /// `mottle render DIR/scene/demo/demo.toml -o OTHER` after editing); the outputs go to DIR.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Output folder (created if missing; its parent must exist).
+    /// Output folder (created if missing; its parent must exist). Nothing is written outside it.
     #[arg(short, long, value_name = "DIR", default_value = "mottle-demo")]
     pub output: PathBuf,
+
+    /// Replace the files of an earlier demo in DIR (the outputs and DIR/scene's files; other
+    /// files are kept). Without it, a DIR holding any of them is refused.
+    #[arg(long)]
+    pub force: bool,
 
     /// Worker threads (0 = one per core).
     #[arg(long, value_name = "N")]
@@ -72,12 +77,22 @@ pub const DEMO_FILES: &[(&str, &[u8])] = embedded![
 const SCENE: &str = "demo/demo.toml";
 
 pub fn run(args: Args, g: Global) -> Result<()> {
+    check_output_dir(&args.output, args.force)?;
+    if !args.force {
+        let scene_files = DEMO_FILES.iter().map(|(rel, _)| Path::new("scene").join(rel));
+        refuse_existing(&args.output, scene_files)?;
+    }
     prepare_output_dir(&args.output)?;
     let scene_dir = args.output.join("scene");
     write_demo_files(&scene_dir)?;
     let scene = scene_dir.join(SCENE);
     g.note(format!("demo scene written to {}", scene.display()));
-    let report = render_file(&scene, &args.output, args.threads, args.json, g)?;
+    let job = RenderJob {
+        threads: args.threads,
+        json: args.json,
+        force: args.force,
+    };
+    let report = render_file(&scene, &args.output, &job, g)?;
     if !g.quiet {
         eprintln!("outputs in {}:", args.output.display());
         for f in &report.outputs {

@@ -1,5 +1,6 @@
 //! Command-line front end: parses arguments (clap), runs one subcommand, maps errors to exit
-//! codes (0 ok, 1 failed, 2 bad usage) and prints one clear message on stderr.
+//! codes (0 ok, 1 failed, 2 bad usage, 128 + signal when stopped by SIGINT/SIGTERM) and prints
+//! one clear message on stderr.
 
 use std::process::ExitCode;
 
@@ -13,6 +14,7 @@ mod expand;
 mod plot;
 mod render;
 mod select;
+mod signals;
 mod stats;
 
 /// Spatially varying spectral properties for synthetic remote-sensing scenes.
@@ -24,7 +26,8 @@ mod stats;
 #[derive(Parser, Debug)]
 #[command(name = "mottle", version, propagate_version = true)]
 pub struct Cli {
-    /// Print no progress bars or notes on stderr (errors are still printed).
+    /// Print no progress bars, notes or warnings on stderr (errors are still printed; warnings
+    /// also go into report files).
     #[arg(long, short, global = true)]
     pub quiet: bool,
 
@@ -56,6 +59,13 @@ impl Global {
             eprintln!("note: {msg}");
         }
     }
+
+    /// Print a warning on stderr unless `--quiet`.
+    pub fn warn(&self, msg: impl std::fmt::Display) {
+        if !self.quiet {
+            eprintln!("warning: {msg}");
+        }
+    }
 }
 
 pub fn main() -> ExitCode {
@@ -82,7 +92,11 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(if matches!(e, Error::Usage(_)) { 2 } else { 1 })
+            ExitCode::from(match e {
+                Error::Usage(_) => 2,
+                Error::Interrupted { signal, .. } => signals::exit_code(signal),
+                _ => 1,
+            })
         }
     }
 }

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::Global;
+use super::signals::{self, Watchdog};
 use mottle::Result;
 use mottle::render::{RenderOptions, RenderReport, check_output_dir, render_scene};
 use mottle::scene::Scene;
@@ -19,7 +20,12 @@ use mottle::scene::Scene;
 /// material.png + materials.json (material of each pixel's centre ray), curve-index.hdr/.img
 /// (uint16 curve of the centre ray, 65535 = none), mask.hdr/.img (1 = data), preview.png (true
 /// colour, 2–98 % stretch) and report.json (timings, rays, Mrays/s, pixels per material).
-/// Every file is written under a temporary name and renamed when complete.
+///
+/// Every file is written under a temporary name (.NAME.mottle-tmp-PID) and the whole set is
+/// renamed only when all are complete, report.json last: a report.json in DIR means DIR holds
+/// one render's complete outputs. Ctrl-C (SIGINT) or SIGTERM stops within a second, removes
+/// the temporary files and leaves DIR as it was (exit code 130 / 143). A DIR that already holds
+/// mottle outputs is refused unless --force; other files in DIR are never touched.
 ///
 /// Example: mottle render scene.toml -o out
 #[derive(clap::Args, Debug)]
@@ -28,9 +34,14 @@ pub struct Args {
     #[arg(value_name = "SCENE.toml")]
     pub scene: PathBuf,
 
-    /// Output folder (created if missing; its parent must exist).
+    /// Output folder (created if missing; its parent must exist). Nothing is written outside it.
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
+
+    /// Replace the outputs of an earlier render in DIR (only the files mottle writes; other
+    /// files in DIR are kept). Without it, a DIR holding any of them is refused.
+    #[arg(long)]
+    pub force: bool,
 
     /// Worker threads (default: the scene's [render] threads; 0 = one per core). The outputs
     /// are byte-identical on any number.
@@ -43,19 +54,32 @@ pub struct Args {
 }
 
 pub fn run(args: Args, g: Global) -> Result<()> {
-    render_file(&args.scene, &args.output, args.threads, args.json, g).map(|_| ())
+    let job = RenderJob {
+        threads: args.threads,
+        json: args.json,
+        force: args.force,
+    };
+    render_file(&args.scene, &args.output, &job, g).map(|_| ())
+}
+
+/// The options `render` and `demo` share.
+pub struct RenderJob {
+    pub threads: Option<usize>,
+    pub json: bool,
+    pub force: bool,
 }
 
 /// Load, render and report: shared by `render` and `demo`.
 pub fn render_file(
     scene_path: &Path,
     out_dir: &Path,
-    threads: Option<usize>,
-    json: bool,
+    job: &RenderJob,
     g: Global,
 ) -> Result<RenderReport> {
     // Check the output folder before the (possibly long) load.
-    check_output_dir(out_dir)?;
+    check_output_dir(out_dir, job.force)?;
+    let stop = signals::stop_flag();
+    let _watchdog = Watchdog::start(stop.clone(), out_dir.to_path_buf());
     let start = Instant::now();
     let spinner = spinner(g, "loading the scene and building the BVH");
     let scene = Scene::load(scene_path);
@@ -63,24 +87,41 @@ pub fn render_file(
     let scene = scene?;
     let load_seconds = start.elapsed().as_secs_f64();
     for w in &scene.warnings {
-        eprintln!("warning: {w}");
+        g.warn(w);
     }
     let bar = progress_bar(g, scene.camera.height() as u64);
     let report = render_scene(
         &scene,
         &RenderOptions {
             out_dir: out_dir.to_path_buf(),
-            threads,
+            threads: job.threads,
             load_seconds,
+            force: job.force,
+            stop,
         },
         &mut |done, _| bar.set_position(done as u64),
     );
     bar.finish_and_clear();
     let report = report?;
     for w in report.warnings.iter().skip(scene.warnings.len()) {
-        eprintln!("warning: {w}");
+        g.warn(w);
     }
-    if json {
+    if !report.stale_temps_removed.is_empty() {
+        g.note(format!(
+            "removed {} temporary file(s) of an earlier, killed render from {}: {}",
+            report.stale_temps_removed.len(),
+            out_dir.display(),
+            report.stale_temps_removed.join(", ")
+        ));
+    }
+    if !report.inputs_outside_scene_folder.is_empty() {
+        g.note(format!(
+            "{} input file(s) outside the scene file's folder (listed in report.json): {}",
+            report.inputs_outside_scene_folder.len(),
+            report.inputs_outside_scene_folder.join(", ")
+        ));
+    }
+    if job.json {
         println!(
             "{}",
             serde_json::to_string(&report).expect("a report serialises")

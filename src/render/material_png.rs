@@ -8,7 +8,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, Staged};
+use crate::io::raster::png_write::{PngPixels, encode_png};
 
 /// Colour of "nothing" (index 0).
 const NONE_COLOUR: [u8; 3] = [0, 0, 0];
@@ -68,18 +69,19 @@ pub fn legend(names: &[String], codes: &[u16]) -> Vec<LegendEntry> {
 }
 
 /// Write `codes` (`width × height`, row-major) as an indexed PNG (up to 255 materials) or a
-/// 16-bit gray PNG (more), atomically.
-pub fn write_material_png(
+/// 16-bit gray PNG (more) under a temporary name; commit the result to put it in place.
+pub fn stage_material_png(
     path: &Path,
     width: usize,
     height: usize,
     codes: &[u16],
     n_materials: usize,
-) -> Result<()> {
-    if n_materials >= 256 {
-        return crate::io::raster::png_write::write_png_gray16(path, width, height, codes);
-    }
+) -> Result<Staged> {
     let mut file = AtomicFile::create(path)?;
+    if n_materials >= 256 {
+        encode_png(file.writer(), path, width, height, PngPixels::Gray16(codes))?;
+        return file.stage();
+    }
     {
         let err = |e: png::EncodingError| {
             Error::invalid(format!("{}: cannot encode PNG: {e}", path.display()))
@@ -93,5 +95,5 @@ pub fn write_material_png(
         w.write_image_data(&bytes).map_err(err)?;
         w.finish().map_err(err)?;
     }
-    file.commit()
+    file.stage()
 }

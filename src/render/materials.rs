@@ -47,6 +47,8 @@ pub struct ShadingMaterials {
     pub n_bands: usize,
     /// Notes for the user (maps that no material uses).
     pub warnings: Vec<String>,
+    /// The image files of the maps, resolved against the scene's folder.
+    pub map_images: Vec<std::path::PathBuf>,
 }
 
 impl ShadingMaterials {
@@ -94,6 +96,16 @@ impl ShadingMaterials {
             MapConfig::Material(m) => m.lut.iter().any(|e| e.material == NULL_MATERIAL),
             _ => false,
         });
+        let map_images = configs
+            .iter()
+            .flat_map(|c| match c {
+                MapConfig::Material(m) => vec![&m.image],
+                MapConfig::Texture(t) => t.bands.iter().map(|b| &b.image).collect(),
+                MapConfig::Mixture(m) => vec![&m.image],
+                MapConfig::Curve(m) => vec![&m.image],
+            })
+            .map(|image| scene.base_dir.join(image))
+            .collect();
         let maps = load_maps(&configs, &registry, &scene.base_dir)
             .map_err(|e| e.context(scene.path.display()))?;
         let geometry = scene.geometry();
@@ -119,6 +131,7 @@ impl ShadingMaterials {
             has_holes,
             n_bands,
             warnings,
+            map_images,
         })
     }
 

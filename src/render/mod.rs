@@ -10,7 +10,8 @@
 //!    the centre ray's labels;
 //! 4. [`Outputs`] — the files, streamed strip by strip; [`material_png`] and [`preview`] for
 //!    the two pictures;
-//! 5. [`render_scene`] — the whole render and its [`RenderReport`].
+//! 5. [`render_scene`] — the whole render and its [`RenderReport`]; [`StopFlag`] stops it
+//!    cleanly (the CLI sets it from SIGINT/SIGTERM).
 //!
 //! User documentation: `docs/render.md`.
 
@@ -21,13 +22,18 @@ mod pixel;
 pub mod preview;
 mod renderer;
 mod report;
+mod stop;
 mod surface;
 
 pub use materials::{MAX_CURVES, ShadingMaterial, ShadingMaterials};
 pub use outputs::{
-    CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT, SHADED, Tally,
+    ALL_OUTPUTS, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT, SHADED, Tally,
 };
 pub use pixel::{NO_CURVE, PixelLayout, PixelScratch, PixelShader};
-pub use renderer::{RenderOptions, check_output_dir, prepare_output_dir, render_scene};
+pub use renderer::{
+    RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,
+    render_scene,
+};
+pub use stop::{CommitState, StopFlag, signal_name};
 pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 pub use surface::{SurfaceHit, Surfaces};

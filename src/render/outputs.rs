@@ -1,14 +1,17 @@
 //! The files of a render, written as the strips of pixels arrive (top to bottom): the cubes and
 //! one-band images stream through [`CubeWriter`]; the small per-pixel images (material labels,
-//! preview) are kept and written at the end. Nothing appears under its final name before
-//! [`Outputs::finish`]: a failed render leaves no output behind.
+//! preview) are kept and written at the end. [`Outputs::finish`] completes every file under its
+//! temporary name and hands them back in commit order; nothing appears under a final name
+//! before the renderer renames the whole set, so a failed or stopped render changes nothing.
 
 use std::path::{Path, PathBuf};
 
-use super::material_png::{LegendEntry, legend, write_material_png};
+use super::material_png::{LegendEntry, legend, stage_material_png};
 use super::pixel::{NO_CURVE, PixelLayout};
 use super::preview::PreviewCollector;
+use super::stop::StopFlag;
 use crate::error::Result;
+use crate::io::atomic::{AtomicFile, Staged};
 use crate::io::envi::{CubeWriter, DataType, EnviHeader, Interleave};
 use crate::scene::Sensor;
 use crate::spectral::WavelengthUnit;
@@ -22,6 +25,23 @@ pub const MATERIAL_PNG: &str = "material.png";
 pub const LEGEND: &str = "materials.json";
 pub const PREVIEW: &str = "preview.png";
 pub const REPORT: &str = "report.json";
+
+/// Every file a render may write, in the order a finished render renames them onto their final
+/// names: the data files, then their headers (a header never points at missing data), the
+/// pictures and legend, and `report.json` last — its presence says the set is complete.
+pub const ALL_OUTPUTS: [&str; 11] = [
+    REFLECTANCE,
+    SHADED,
+    CURVE_INDEX,
+    MASK,
+    "reflectance.hdr",
+    "shaded.hdr",
+    "curve-index.hdr",
+    "mask.hdr",
+    MATERIAL_PNG,
+    LEGEND,
+    PREVIEW,
+];
 
 /// What the strips added up to.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -150,7 +170,7 @@ impl Outputs {
             curve_index,
             mask,
             material_codes: Vec::with_capacity(width * height),
-            preview: PreviewCollector::new(sensor.wavelengths(), width * height),
+            preview: PreviewCollector::new(sensor.wavelengths(), width, height),
             material_names,
             tally: Tally::default(),
             bytes_buf: Vec::new(),
@@ -220,13 +240,23 @@ impl Outputs {
         self.preview.bands()
     }
 
-    /// Write the end-of-render files and move every output onto its final name. Returns the
-    /// tally and the material legend.
-    pub fn finish(mut self) -> Result<(Tally, Vec<LegendEntry>)> {
+    /// Write the end-of-render files and complete every output under its temporary name
+    /// (checking `stop` between files). Returns the tally, the material legend and the staged
+    /// files in commit order (see [`ALL_OUTPUTS`]; `report.json` is the caller's).
+    pub fn finish(mut self, stop: &StopFlag) -> Result<(Tally, Vec<LegendEntry>, Vec<Staged>)> {
         let start = std::time::Instant::now();
         let (w, h) = (self.width, self.height);
-        self.preview.write(&self.dir.join(PREVIEW), w, h)?;
-        write_material_png(
+        let mut data = Vec::new();
+        let mut headers = Vec::new();
+        let cubes = [Some(self.reflectance), self.shaded, Some(self.curve_index), Some(self.mask)];
+        for cube in cubes.into_iter().flatten() {
+            stop.check()?;
+            let [d, hdr] = cube.stage()?;
+            data.push(d);
+            headers.push(hdr);
+        }
+        stop.check()?;
+        let material_png = stage_material_png(
             &self.dir.join(MATERIAL_PNG),
             w,
             h,
@@ -239,14 +269,15 @@ impl Outputs {
             "materials": legend,
         }))
         .expect("a legend serialises");
-        crate::io::atomic::write_atomic(self.dir.join(LEGEND), format!("{json}\n").as_bytes())?;
-        self.reflectance.finish()?;
-        if let Some(s) = self.shaded {
-            s.finish()?;
-        }
-        self.curve_index.finish()?;
-        self.mask.finish()?;
+        let mut legend_file = AtomicFile::create(self.dir.join(LEGEND))?;
+        legend_file.write_all(format!("{json}\n").as_bytes())?;
+        let legend_file = legend_file.stage()?;
+        stop.check()?;
+        let preview = self.preview.stage(&self.dir.join(PREVIEW), w, h)?;
+        let mut staged = data;
+        staged.extend(headers);
+        staged.extend([material_png, legend_file, preview]);
         self.tally.write_seconds += start.elapsed().as_secs_f64();
-        Ok((self.tally, legend))
+        Ok((self.tally, legend, staged))
     }
 }

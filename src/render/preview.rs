@@ -1,17 +1,22 @@
 //! `preview.png`: a true-colour picture of the cube — the bands nearest 0.65, 0.55 and 0.47 µm
 //! as red, green and blue, each stretched linearly between its 2nd and 98th percentile over the
-//! pixels that hold data (nodata pixels are black).
+//! pixels that hold data (nodata pixels are black). An image larger than [`MAX_SIDE`] pixels
+//! on a side is shown decimated (every k-th pixel of every k-th row, k the smallest step that
+//! fits), so the preview's memory stays bounded however large the render.
 
 use std::path::Path;
 
 use crate::error::Result;
-use crate::io::raster::png_write::write_png_rgb8;
+use crate::io::atomic::{AtomicFile, Staged};
+use crate::io::raster::png_write::{PngPixels, encode_png};
 use crate::spectral::Wavelengths;
 
 /// Wavelengths (µm) shown as red, green, blue.
 pub const TRUE_COLOUR_UM: [f64; 3] = [0.65, 0.55, 0.47];
 /// Percentiles of the linear stretch.
 pub const STRETCH: (f64, f64) = (0.02, 0.98);
+/// The longest side of the preview, in pixels (4 M pixels, about 64 MB while collecting).
+pub const MAX_SIDE: usize = 2048;
 
 /// The band indices nearest [`TRUE_COLOUR_UM`] (the first of two equally near).
 pub fn true_colour_bands(wl: &Wavelengths) -> [usize; 3] {
@@ -26,20 +31,31 @@ pub fn true_colour_bands(wl: &Wavelengths) -> [usize; 3] {
     })
 }
 
-/// The three chosen bands of every pixel, collected while the cube streams past.
+/// The three chosen bands of every kept pixel, collected while the cube streams past.
 pub struct PreviewCollector {
     bands: [usize; 3],
-    /// R, G, B per pixel, row-major.
+    /// Image width, and the decimation step (1 = every pixel).
+    width: usize,
+    step: usize,
+    /// Pixels pushed so far (kept or not).
+    seen: usize,
+    /// R, G, B per kept pixel, row-major.
     rgb: Vec<f32>,
     valid: Vec<bool>,
 }
 
 impl PreviewCollector {
-    pub fn new(wl: &Wavelengths, pixels: usize) -> Self {
+    /// A collector for a `width × height` image.
+    pub fn new(wl: &Wavelengths, width: usize, height: usize) -> Self {
+        let step = width.max(height).div_ceil(MAX_SIDE).max(1);
+        let kept = width.div_ceil(step) * height.div_ceil(step);
         PreviewCollector {
             bands: true_colour_bands(wl),
-            rgb: Vec::with_capacity(pixels * 3),
-            valid: Vec::with_capacity(pixels),
+            width: width.max(1),
+            step,
+            seen: 0,
+            rgb: Vec::with_capacity(kept * 3),
+            valid: Vec::with_capacity(kept),
         }
     }
 
@@ -48,16 +64,28 @@ impl PreviewCollector {
         self.bands
     }
 
-    /// Add one pixel's spectrum (`valid` = it holds data).
-    #[inline]
-    pub fn push(&mut self, spectrum: &[f32], valid: bool) {
-        self.rgb.extend(self.bands.map(|b| spectrum[b]));
-        self.valid.push(valid);
+    /// The size of the preview image for a `width × height` render.
+    pub fn size(&self, width: usize, height: usize) -> (usize, usize) {
+        (width.div_ceil(self.step), height.div_ceil(self.step))
     }
 
-    /// Stretch and write the PNG atomically.
-    pub fn write(&self, path: &Path, width: usize, height: usize) -> Result<()> {
-        write_png_rgb8(path, width, height, &self.stretched())
+    /// Add the next pixel's spectrum, in row-major order (`valid` = it holds data).
+    #[inline]
+    pub fn push(&mut self, spectrum: &[f32], valid: bool) {
+        let (x, y) = (self.seen % self.width, self.seen / self.width);
+        self.seen += 1;
+        if x % self.step == 0 && y % self.step == 0 {
+            self.rgb.extend(self.bands.map(|b| spectrum[b]));
+            self.valid.push(valid);
+        }
+    }
+
+    /// Stretch and write the PNG of a `width × height` render under a temporary name.
+    pub fn stage(&self, path: &Path, width: usize, height: usize) -> Result<Staged> {
+        let (w, h) = self.size(width, height);
+        let mut file = AtomicFile::create(path)?;
+        encode_png(file.writer(), path, w, h, PngPixels::Rgb8(&self.stretched()))?;
+        file.stage()
     }
 
     /// 8-bit R, G, B per pixel.
@@ -104,7 +132,7 @@ mod tests {
     fn nearest_bands_and_stretch() {
         let wl = Wavelengths::new(vec![0.45, 0.5, 0.55, 0.6, 0.66]).unwrap();
         assert_eq!(true_colour_bands(&wl), [4, 2, 0]);
-        let mut p = PreviewCollector::new(&wl, 101);
+        let mut p = PreviewCollector::new(&wl, 102, 1);
         for i in 0..101 {
             let v = i as f32;
             p.push(&[v, 0.0, v, 0.0, v], true);
@@ -116,5 +144,20 @@ mod tests {
         assert_eq!(s[50 * 3], 128);
         assert_eq!(s[98 * 3 + 1], 255);
         assert_eq!(&s[101 * 3..], &[0, 0, 0]);
+    }
+
+    #[test]
+    fn a_large_image_is_decimated_to_the_maximum_side() {
+        let wl = Wavelengths::new(vec![0.47, 0.55, 0.65]).unwrap();
+        let (w, h) = (2 * MAX_SIDE + 1, 3);
+        let mut p = PreviewCollector::new(&wl, w, h);
+        for k in 0..w * h {
+            let (x, y) = ((k % w) as f32, (k / w) as f32);
+            p.push(&[x, y, 0.0], true);
+        }
+        // Step 3: columns 0, 3, 6, … and row 0 only.
+        assert_eq!(p.size(w, h), (w.div_ceil(3), 1));
+        assert_eq!(p.valid.len(), w.div_ceil(3));
+        assert_eq!(&p.rgb[..6], &[0.0, 0.0, 0.0, 0.0, 0.0, 3.0]);
     }
 }

@@ -10,13 +10,15 @@ use super::materials::ShadingMaterials;
 use super::outputs::{self, Outputs};
 use super::pixel::{PixelLayout, PixelScratch, PixelShader};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
+use super::stop::StopFlag;
 use super::surface::Surfaces;
+use crate::io::atomic::AtomicFile;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
 use crate::trace::{TileOrder, render_strips, thread_pool};
 
 /// How to run a render.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct RenderOptions {
     /// The output folder (created if missing; its parent must exist).
     pub out_dir: PathBuf,
@@ -24,21 +26,32 @@ pub struct RenderOptions {
     pub threads: Option<usize>,
     /// Seconds the caller spent loading the scene (BVH build included), for the report.
     pub load_seconds: f64,
+    /// Replace the outputs of an earlier render in `out_dir` (`--force`); without it a folder
+    /// holding any of them is refused. Other files in the folder are never touched.
+    pub force: bool,
+    /// Checked between pixels, strips and files: a request stops the render with
+    /// [`Error::Interrupted`], leaving every final name as it was.
+    pub stop: StopFlag,
 }
 
 /// Create `dir` if it is missing (not its parents); refuse a path that is not a folder.
 pub fn prepare_output_dir(dir: &Path) -> Result<()> {
-    check_output_dir(dir)?;
+    check_output_dir(dir, true)?;
     if dir.is_dir() {
         return Ok(());
     }
     std::fs::create_dir(dir).map_err(|e| Error::io(dir, e))
 }
 
-/// Check that `dir` is a folder or can be created as one (its parent exists), creating nothing.
-pub fn check_output_dir(dir: &Path) -> Result<()> {
+/// Check that `dir` is a folder or can be created as one (its parent exists), creating nothing;
+/// unless `force`, refuse a folder that already holds an output of a render
+/// ([`outputs::ALL_OUTPUTS`] or `report.json`).
+pub fn check_output_dir(dir: &Path, force: bool) -> Result<()> {
     if dir.is_dir() {
-        return Ok(());
+        if force {
+            return Ok(());
+        }
+        return refuse_existing(dir, outputs::ALL_OUTPUTS.iter().chain([&outputs::REPORT]));
     }
     if dir.exists() {
         return Err(Error::usage(format!(
@@ -59,6 +72,31 @@ pub fn check_output_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// A usage error naming the first of `names` (relative to `dir`) that exists, if one does.
+pub fn refuse_existing<S: AsRef<Path>>(
+    dir: &Path,
+    names: impl IntoIterator<Item = S>,
+) -> Result<()> {
+    match names.into_iter().find(|n| dir.join(n).symlink_metadata().is_ok()) {
+        None => Ok(()),
+        Some(n) => Err(Error::usage(format!(
+            "{}: already holds {}, an output of mottle: pass --force to replace mottle's outputs; other files in the folder are kept",
+            dir.display(),
+            n.as_ref().display()
+        ))),
+    }
+}
+
+/// Remove the temporary files of a killed render from `dir` (only mottle's temporary names of
+/// render outputs whose process is gone, and `own_pid`'s when given). Returns their names.
+pub fn remove_stale_temps(dir: &Path, own_pid: Option<u32>) -> Vec<String> {
+    crate::io::atomic::remove_stale_temps(
+        dir,
+        |name| name == outputs::REPORT || outputs::ALL_OUTPUTS.contains(&name),
+        own_pid,
+    )
+}
+
 /// Render `scene` into `options.out_dir`; `progress(rows_done, rows)` is called after each strip.
 pub fn render_scene(
     scene: &Scene,
@@ -66,11 +104,14 @@ pub fn render_scene(
     progress: &mut dyn FnMut(u32, u32),
 ) -> Result<RenderReport> {
     let start = Instant::now();
-    check_output_dir(&options.out_dir)?;
+    let stop = &options.stop;
+    check_output_dir(&options.out_dir, options.force)?;
     let shading = ShadingMaterials::prepare(scene)?;
     let prepare_seconds = start.elapsed().as_secs_f64();
+    stop.check()?;
     // Created only now, so that a scene with bad maps leaves nothing behind.
     prepare_output_dir(&options.out_dir)?;
+    let stale_temps_removed = remove_stale_temps(&options.out_dir, None);
 
     let camera = &scene.camera;
     let (w, h) = (camera.width(), camera.height());
@@ -111,17 +152,20 @@ pub fn render_scene(
         TileOrder::for_image(w, vpp, 4),
         PixelScratch::default,
         |scratch, col, row, px| {
+            // One relaxed load a pixel (a pixel takes microseconds): a stop is seen within
+            // the pixels already in flight, however large the tiles and strips.
+            stop.check()?;
             shader.shade(scratch, col, row, px);
             Ok(())
         },
         |first_row, rows, values| {
             out.write_strip(rows as usize, values)?;
             progress(first_row + rows, h);
-            Ok(())
+            stop.check()
         },
     )?;
     let render_wall = traced.elapsed().as_secs_f64();
-    let (tally, legend) = out.finish()?;
+    let (tally, legend, staged) = out.finish(stop)?;
     let trace_and_shade = (render_wall - tally.write_seconds).max(0.0);
 
     let geometry = scene.geometry();
@@ -131,26 +175,12 @@ pub fn render_scene(
         shadow: tally.shadow_rays,
         total: tally.camera_rays + tally.centre_rays + tally.shadow_rays,
     };
-    let mut outputs_list = vec![
-        outputs::REFLECTANCE.to_string(),
-        "reflectance.hdr".to_string(),
-    ];
-    if layout.shaded {
-        outputs_list.extend(["shaded.bil".to_string(), "shaded.hdr".to_string()]);
-    }
-    outputs_list.extend(
-        [
-            outputs::MATERIAL_PNG,
-            outputs::LEGEND,
-            outputs::CURVE_INDEX,
-            "curve-index.hdr",
-            outputs::MASK,
-            "mask.hdr",
-            outputs::PREVIEW,
-            outputs::REPORT,
-        ]
-        .map(str::to_string),
-    );
+    let mut outputs_list: Vec<String> = staged
+        .iter()
+        .filter_map(|f| f.path().file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .collect();
+    outputs_list.push(outputs::REPORT.to_string());
     let mut warnings = scene.warnings.clone();
     warnings.extend(shading.warnings.iter().cloned());
     let wl = scene.sensor.wavelengths();
@@ -215,11 +245,60 @@ pub fn render_scene(
         legend,
         outputs: outputs_list,
         warnings,
+        inputs_outside_scene_folder: outside_folder(
+            &scene.base_dir,
+            scene.inputs.iter().chain(&shading.map_images),
+        ),
+        stale_temps_removed,
     };
     let json = serde_json::to_string_pretty(&report).expect("a report serialises");
-    crate::io::atomic::write_atomic(
-        options.out_dir.join(outputs::REPORT),
-        format!("{json}\n").as_bytes(),
-    )?;
+    let mut report_file = AtomicFile::create(options.out_dir.join(outputs::REPORT))?;
+    report_file.write_all(format!("{json}\n").as_bytes())?;
+    let report_file = report_file.stage()?;
+    stop.commit(|| commit_set(&options.out_dir, staged, report_file))?;
     Ok(report)
+}
+
+/// The files of `inputs` that resolve outside `folder` (symbolic links and `..` followed),
+/// each once, as resolved against the scene's folder.
+fn outside_folder<'a>(folder: &Path, inputs: impl Iterator<Item = &'a PathBuf>) -> Vec<String> {
+    let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let root = canon(if folder.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        folder
+    });
+    let mut out: Vec<String> = Vec::new();
+    for p in inputs {
+        let shown = p.display().to_string();
+        if !canon(p).starts_with(&root) && !out.contains(&shown) {
+            out.push(shown);
+        }
+    }
+    out
+}
+
+/// The final rename burst (microseconds: renames in one folder). `report.json` of an earlier
+/// render goes first and the new one is renamed last, so whenever a `report.json` exists the
+/// folder holds one render's complete set; mottle's outputs of an earlier render that this one
+/// does not write (a `shaded` cube of a scene that had a sun) are removed with it.
+fn commit_set(
+    dir: &Path,
+    staged: Vec<crate::io::atomic::Staged>,
+    report: crate::io::atomic::Staged,
+) -> Result<()> {
+    let remove = |name: &str| match std::fs::remove_file(dir.join(name)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(dir.join(name), e)),
+        _ => Ok(()),
+    };
+    remove(outputs::REPORT)?;
+    for name in outputs::ALL_OUTPUTS {
+        if !staged.iter().any(|f| f.path() == dir.join(name)) {
+            remove(name)?;
+        }
+    }
+    for file in staged {
+        file.commit()?;
+    }
+    report.commit()
 }

@@ -30,6 +30,12 @@ pub struct RenderReport {
     /// Output files, relative to `output_dir`.
     pub outputs: Vec<String>,
     pub warnings: Vec<String>,
+    /// Input files (curves, meshes, DEMs, band files, map images) that resolve outside the
+    /// scene file's folder (`..`, absolute paths): allowed, listed so the scene's
+    /// dependencies are known.
+    pub inputs_outside_scene_folder: Vec<String>,
+    /// Temporary files of an earlier, killed render that this one removed from `output_dir`.
+    pub stale_temps_removed: Vec<String>,
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -62,6 +62,9 @@ pub struct Scene {
     pub illumination: Option<Illumination>,
     /// Things the user should know that do not stop the render (print them).
     pub warnings: Vec<String>,
+    /// Every file the scene's sections named (bands, curves, meshes, DEMs), resolved against
+    /// `base_dir`, in the order they were read; map images are listed by the maps' configs.
+    pub inputs: Vec<PathBuf>,
 }
 
 impl Scene {
@@ -81,6 +84,7 @@ impl Scene {
             src,
             base_dir,
             warnings: Vec::new(),
+            inputs: Default::default(),
         }
         .load(file)
     }
@@ -109,6 +113,8 @@ struct Loader<'a> {
     src: SceneSource<'a>,
     base_dir: PathBuf,
     warnings: Vec<String>,
+    /// The files `existing` resolved (a cell: it is called from `&self` methods).
+    inputs: std::cell::RefCell<Vec<PathBuf>>,
 }
 
 impl Loader<'_> {
@@ -170,6 +176,7 @@ impl Loader<'_> {
             render,
             illumination,
             warnings: self.warnings,
+            inputs: self.inputs.into_inner(),
         })
     }
 
@@ -189,6 +196,7 @@ impl Loader<'_> {
     /// Resolve a path of the scene file and check that it exists.
     fn existing(&self, p: &Spanned<String>, what: &str) -> Result<PathBuf> {
         let resolved = self.base_dir.join(p.get_ref());
+        self.inputs.borrow_mut().push(resolved.clone());
         if !resolved.exists() {
             return Err(self.src.error_at(
                 p.span(),

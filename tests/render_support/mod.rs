@@ -39,6 +39,7 @@ impl Dir {
                 out_dir: self.path(out),
                 threads: Some(threads),
                 load_seconds: 0.0,
+                ..Default::default()
             },
             &mut |_, _| {},
         )

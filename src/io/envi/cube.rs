@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use super::header::{DataType, EnviHeader, Interleave};
 use crate::error::{Error, Result};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{AtomicFile, Staged};
 
 /// The header file that belongs to an ENVI data file: `name.hdr` beside `name.bil`.
 pub fn header_path_for(data_path: &Path) -> PathBuf {
@@ -173,6 +173,14 @@ impl CubeWriter {
 
     /// Check every line was written, then rename data and header onto their final names.
     pub fn finish(self) -> Result<()> {
+        let [data, header] = self.stage()?;
+        data.commit()?;
+        header.commit()
+    }
+
+    /// Check every line was written and complete data and header under their temporary names;
+    /// commit them in the order returned (data, then header) to finish.
+    pub fn stage(self) -> Result<[Staged; 2]> {
         if self.lines_done != self.header.lines {
             return Err(Error::invalid(format!(
                 "{}: only {} of {} lines were written",
@@ -183,8 +191,7 @@ impl CubeWriter {
         }
         let mut hdr = AtomicFile::create(&self.header_path)?;
         hdr.write_all(self.header.to_text().as_bytes())?;
-        self.data.commit()?;
-        hdr.commit()
+        Ok([self.data.stage()?, hdr.stage()?])
     }
 }
 
