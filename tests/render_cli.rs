@@ -29,6 +29,8 @@ fn run(d: &Dir, scene: &str) -> Output {
         .arg(d.path("scene.toml"))
         .arg("-o")
         .arg(d.path("out"))
+        // Tests render into the same folder again: replace the earlier outputs.
+        .arg("--force")
         .output()
         .unwrap()
 }
