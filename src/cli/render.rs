@@ -115,10 +115,12 @@ pub fn render_file(
         ));
     }
     if !report.inputs_outside_scene_folder.is_empty() {
+        let outside = &report.inputs_outside_scene_folder;
         g.note(format!(
-            "{} input file(s) outside the scene file's folder (listed in report.json): {}",
-            report.inputs_outside_scene_folder.len(),
-            report.inputs_outside_scene_folder.join(", ")
+            "{} input file(s) outside the scene file's folder, first {}{} (report.json lists them under inputs_outside_scene_folder)",
+            outside.len(),
+            outside[0],
+            if outside.len() > 1 { ", …" } else { "" }
         ));
     }
     if job.json {
