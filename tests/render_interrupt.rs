@@ -256,7 +256,8 @@ fn killed_renders_leave_the_previous_outputs_or_none() {
         match ending {
             Ending::Finished => previous = now,
             Ending::Killed => assert_eq!(
-                now, previous,
+                now,
+                previous,
                 "{} at {fraction} of the run changed a final-name file",
                 if sigint { "SIGINT" } else { "SIGKILL" }
             ),

@@ -75,7 +75,11 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
             &dir.join("small"),
         ],
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let mut small = std::fs::File::open(dir.join("small/reflectance.bil")).unwrap();
     let reference = pixel(&mut small, 64, 0, 0);
     assert!((reference[0] - 0.12).abs() < 0.01, "{reference:?}");
@@ -93,15 +97,28 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
             Path::new("2"),
         ],
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let size = |name: &str| std::fs::metadata(big.join(name)).unwrap().len();
     let cube_bytes = (SIDE * SIDE * BANDS * 4) as u64;
     assert_eq!(size("reflectance.bil"), cube_bytes);
-    assert!(cube_bytes > 6 * LIMIT_KIB * 1024, "the cube must dwarf the limit");
+    assert!(
+        cube_bytes > 6 * LIMIT_KIB * 1024,
+        "the cube must dwarf the limit"
+    );
     assert_eq!(size("mask.img"), (SIDE * SIDE) as u64);
     assert_eq!(size("curve-index.img"), (SIDE * SIDE * 2) as u64);
     let mut cube = std::fs::File::open(big.join("reflectance.bil")).unwrap();
-    for (x, y) in [(0, 0), (SIDE - 1, 0), (1234, 2345), (0, SIDE - 1), (SIDE - 1, SIDE - 1)] {
+    for (x, y) in [
+        (0, 0),
+        (SIDE - 1, 0),
+        (1234, 2345),
+        (0, SIDE - 1),
+        (SIDE - 1, SIDE - 1),
+    ] {
         assert_eq!(pixel(&mut cube, SIDE, x, y), reference, "pixel ({x}, {y})");
     }
     // The preview is decimated to at most 2048 pixels a side.
@@ -169,13 +186,21 @@ fn inputs_declaring_a_trillion_samples_fail_at_once_naming_the_file() {
         std::fs::write(&scene, claim_scene(role, file)).unwrap();
         let out = mottle_limited(
             256 * 1024,
-            &[Path::new("render"), &scene, Path::new("-o"), &dir.join("out")],
+            &[
+                Path::new("render"),
+                &scene,
+                Path::new("-o"),
+                &dir.join("out"),
+            ],
         );
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{role} {file}: {err}");
         assert!(err.contains(named), "{role} {file}: {err}");
         assert_eq!(err.matches("error:").count(), 1, "{role} {file}: {err}");
         assert!(!err.contains("memory allocation"), "{role} {file}: {err}");
-        assert!(!dir.join("out").exists(), "{role} {file}: an output folder was made");
+        assert!(
+            !dir.join("out").exists(),
+            "{role} {file}: an output folder was made"
+        );
     }
 }

@@ -49,7 +49,10 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 
 fn setup() -> Dir {
     let d = Dir::new();
-    d.write("scene/ground.csv", &family_csv(2, |i, w| 0.1 + 0.1 * i as f64 * w));
+    d.write(
+        "scene/ground.csv",
+        &family_csv(2, |i, w| 0.1 + 0.1 * i as f64 * w),
+    );
     d.write(
         "scene/with_sun.toml",
         &[SENSOR, CAMERA, SUN, &ground("ground.csv"), PLANE].join("\n"),
@@ -92,7 +95,10 @@ fn an_earlier_render_is_refused_without_force_and_only_its_files_replaced_with_i
     assert_eq!(snapshot(&out), before, "a refused render changed DIR");
 
     // --force, and a scene without a sun: the earlier shaded cube goes with the rest of the set.
-    let r = mottle(&cwd, &["render", "../scene/no_sun.toml", "-o", outs, "--force"]);
+    let r = mottle(
+        &cwd,
+        &["render", "../scene/no_sun.toml", "-o", outs, "--force"],
+    );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let after = snapshot(&out);
     assert_eq!(after["notes.txt"], b"mine");
@@ -109,7 +115,12 @@ fn an_existing_empty_folder_needs_no_force() {
     std::fs::create_dir(d.path("empty")).unwrap();
     let r = mottle(
         &d.path("cwd"),
-        &["render", "../scene/no_sun.toml", "-o", d.path("empty").to_str().unwrap()],
+        &[
+            "render",
+            "../scene/no_sun.toml",
+            "-o",
+            d.path("empty").to_str().unwrap(),
+        ],
     );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
@@ -136,13 +147,23 @@ fn inputs_outside_the_scene_folder_are_listed_and_noted_once() {
     ]
     .join("\n");
     d.write("scene/inner/outside.toml", &text);
-    d.write("scene/inner/inside.toml", &text.replace("../ground.csv", "g.csv"));
+    d.write(
+        "scene/inner/inside.toml",
+        &text.replace("../ground.csv", "g.csv"),
+    );
     d.write("scene/inner/g.csv", &family_csv(2, |_, _| 0.3));
     let cwd = d.path("cwd");
-    let r = mottle(&cwd, &["render", "../scene/inner/outside.toml", "-o", "../o1"]);
+    let r = mottle(
+        &cwd,
+        &["render", "../scene/inner/outside.toml", "-o", "../o1"],
+    );
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{err}");
-    assert_eq!(err.matches("outside the scene file's folder").count(), 1, "{err}");
+    assert_eq!(
+        err.matches("outside the scene file's folder").count(),
+        1,
+        "{err}"
+    );
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.path("o1/report.json")).unwrap()).unwrap();
     let listed: Vec<&str> = report["inputs_outside_scene_folder"]
@@ -157,11 +178,21 @@ fn inputs_outside_the_scene_folder_are_listed_and_noted_once() {
         "{report}"
     );
     // --quiet: no note, the report still lists them.
-    let r = mottle(&cwd, &["render", "../scene/inner/outside.toml", "-o", "../o2", "-q"]);
+    let r = mottle(
+        &cwd,
+        &["render", "../scene/inner/outside.toml", "-o", "../o2", "-q"],
+    );
     assert!(r.status.success());
-    assert!(r.stderr.is_empty(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        r.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
     // Inside the folder: listed only for the absolute map path.
-    let r = mottle(&cwd, &["render", "../scene/inner/inside.toml", "-o", "../o3"]);
+    let r = mottle(
+        &cwd,
+        &["render", "../scene/inner/inside.toml", "-o", "../o3"],
+    );
     assert!(r.status.success());
     let report = std::fs::read_to_string(d.path("o3/report.json")).unwrap();
     assert!(!report.contains("g.csv"), "{report}");
@@ -177,7 +208,9 @@ fn the_demo_refuses_its_earlier_files_and_is_quiet_with_quiet() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("../demo: already holds scene/demo/demo.toml, an output of mottle: pass --force"),
+        err.contains(
+            "../demo: already holds scene/demo/demo.toml, an output of mottle: pass --force"
+        ),
         "{err}"
     );
     assert_eq!(
@@ -187,10 +220,28 @@ fn the_demo_refuses_its_earlier_files_and_is_quiet_with_quiet() {
     // With --force and --quiet: replaced, the user's other file kept, nothing on stderr (the
     // demo's zero-area-triangle warning goes to report.json only).
     d.write("demo/notes.txt", "mine");
-    let r = mottle(&cwd, &["demo", "-o", "../demo", "--force", "--quiet", "--threads", "2"]);
+    let r = mottle(
+        &cwd,
+        &[
+            "demo",
+            "-o",
+            "../demo",
+            "--force",
+            "--quiet",
+            "--threads",
+            "2",
+        ],
+    );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(r.stderr.is_empty(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert_eq!(std::fs::read_to_string(d.path("demo/notes.txt")).unwrap(), "mine");
+    assert!(
+        r.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.path("demo/notes.txt")).unwrap(),
+        "mine"
+    );
     let report = std::fs::read_to_string(d.path("demo/report.json")).unwrap();
     assert!(report.contains("triangle(s) of zero area"), "{report}");
     assert!(snapshot(&cwd).is_empty());

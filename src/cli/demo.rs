@@ -79,7 +79,9 @@ const SCENE: &str = "demo/demo.toml";
 pub fn run(args: Args, g: Global) -> Result<()> {
     check_output_dir(&args.output, args.force)?;
     if !args.force {
-        let scene_files = DEMO_FILES.iter().map(|(rel, _)| Path::new("scene").join(rel));
+        let scene_files = DEMO_FILES
+            .iter()
+            .map(|(rel, _)| Path::new("scene").join(rel));
         refuse_existing(&args.output, scene_files)?;
     }
     prepare_output_dir(&args.output)?;

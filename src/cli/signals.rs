@@ -7,9 +7,9 @@
 //! folder and exits itself — unless the final renames already happened.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Duration;
 
 use mottle::render::{CommitState, StopFlag, remove_stale_temps, signal_name};

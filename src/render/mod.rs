@@ -27,13 +27,14 @@ mod surface;
 
 pub use materials::{MAX_CURVES, ShadingMaterial, ShadingMaterials};
 pub use outputs::{
-    ALL_OUTPUTS, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT, SHADED, Tally,
+    ALL_OUTPUTS, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT,
+    SHADED, Tally,
 };
 pub use pixel::{NO_CURVE, PixelLayout, PixelScratch, PixelShader};
 pub use renderer::{
     RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,
     render_scene,
 };
-pub use stop::{CommitState, StopFlag, signal_name};
 pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
+pub use stop::{CommitState, StopFlag, signal_name};
 pub use surface::{SurfaceHit, Surfaces};

@@ -248,7 +248,12 @@ impl Outputs {
         let (w, h) = (self.width, self.height);
         let mut data = Vec::new();
         let mut headers = Vec::new();
-        let cubes = [Some(self.reflectance), self.shaded, Some(self.curve_index), Some(self.mask)];
+        let cubes = [
+            Some(self.reflectance),
+            self.shaded,
+            Some(self.curve_index),
+            Some(self.mask),
+        ];
         for cube in cubes.into_iter().flatten() {
             stop.check()?;
             let [d, hdr] = cube.stage()?;

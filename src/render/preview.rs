@@ -84,7 +84,13 @@ impl PreviewCollector {
     pub fn stage(&self, path: &Path, width: usize, height: usize) -> Result<Staged> {
         let (w, h) = self.size(width, height);
         let mut file = AtomicFile::create(path)?;
-        encode_png(file.writer(), path, w, h, PngPixels::Rgb8(&self.stretched()))?;
+        encode_png(
+            file.writer(),
+            path,
+            w,
+            h,
+            PngPixels::Rgb8(&self.stretched()),
+        )?;
         file.stage()
     }
 

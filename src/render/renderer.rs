@@ -12,8 +12,8 @@ use super::pixel::{PixelLayout, PixelScratch, PixelShader};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
 use super::surface::Surfaces;
-use crate::io::atomic::AtomicFile;
 use crate::error::{Error, Result};
+use crate::io::atomic::AtomicFile;
 use crate::scene::Scene;
 use crate::trace::{TileOrder, render_strips, thread_pool};
 
@@ -77,7 +77,10 @@ pub fn refuse_existing<S: AsRef<Path>>(
     dir: &Path,
     names: impl IntoIterator<Item = S>,
 ) -> Result<()> {
-    match names.into_iter().find(|n| dir.join(n).symlink_metadata().is_ok()) {
+    match names
+        .into_iter()
+        .find(|n| dir.join(n).symlink_metadata().is_ok())
+    {
         None => Ok(()),
         Some(n) => Err(Error::usage(format!(
             "{}: already holds {}, an output of mottle: pass --force to replace mottle's outputs; other files in the folder are kept",

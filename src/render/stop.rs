@@ -141,7 +141,10 @@ mod tests {
         stop.request(2);
         let e = stop.check().unwrap_err();
         assert!(matches!(e, Error::Interrupted { signal: 2, .. }));
-        assert!(e.to_string().starts_with("interrupted by SIGINT: no outputs"));
+        assert!(
+            e.to_string()
+                .starts_with("interrupted by SIGINT: no outputs")
+        );
         let mut ran = false;
         assert!(
             stop.commit(|| {
