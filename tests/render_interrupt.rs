@@ -210,17 +210,13 @@ fn kill_after(scene: &Path, out: &Path, delay: Duration, sigint: bool) -> Ending
         return Ending::Killed;
     }
     interrupt(&child);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            sent.elapsed() < Duration::from_secs(1),
-            "SIGINT after {delay:?}: still running after 1 s"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    };
+    let status = child.wait().unwrap();
+    let took = sent.elapsed();
     let err = stderr_of(&mut child);
+    assert!(
+        took < Duration::from_secs(1),
+        "SIGINT after {delay:?}: the child took {took:?} to end ({status}): {err}"
+    );
     if status.success() {
         // The signal landed after the final renames: the render is complete.
         return Ending::Finished;

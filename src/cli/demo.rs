@@ -84,6 +84,9 @@ pub fn run(args: Args, g: Global) -> Result<()> {
             .map(|(rel, _)| Path::new("scene").join(rel));
         refuse_existing(&args.output, scene_files)?;
     }
+    // Handle Ctrl-C from here on: while the scene files are written it is seen when the render
+    // starts (the files are complete: each is atomic).
+    super::signals::stop_flag();
     prepare_output_dir(&args.output)?;
     let scene_dir = args.output.join("scene");
     write_demo_files(&scene_dir)?;

@@ -16,7 +16,7 @@ use mottle::render::{CommitState, StopFlag, remove_stale_temps, signal_name};
 use signal_hook::consts::{SIGINT, SIGTERM};
 
 /// How long after a stop request the command may take to end on its own.
-pub const GRACE: Duration = Duration::from_millis(600);
+pub const GRACE: Duration = Duration::from_millis(400);
 /// How often the watchdog looks at the flag.
 const POLL: Duration = Duration::from_millis(20);
 
