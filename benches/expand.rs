@@ -174,7 +174,32 @@ fn bench_kernel(c: &mut Criterion) {
     g.finish();
 }
 
+/// Printing one CSV row of 10 000 reflectances (uniform in 0..1, as drawn) at the default 7
+/// decimals and at full precision.
+fn bench_row_text(c: &mut Criterion) {
+    use mottle::io::curves::numerals::Precision;
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+    let row: Vec<f64> = (0..10_000).map(|_| rng.random::<f64>()).collect();
+    let mut out = Vec::new();
+    let mut buf = zmij::Buffer::new();
+    let mut g = c.benchmark_group("csv_row_10000");
+    for (name, p) in [
+        ("decimals_7", Precision::Decimals(7)),
+        ("shortest", Precision::Shortest),
+    ] {
+        g.bench_function(name, |bch| {
+            bch.iter(|| {
+                out.clear();
+                p.push_row(&mut out, black_box(&row), &mut buf);
+                black_box(out.len())
+            })
+        });
+    }
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_row_text(c);
     bench_kernel(c);
     bench_small(c);
     bench_job(c, "expand_20x2151", rank_deficient_input());

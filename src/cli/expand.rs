@@ -3,11 +3,14 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Global;
+use mottle::io::curves::csv::write_csv_bands;
+use mottle::io::curves::numerals::{Precision, round_to_decimals};
 use mottle::io::curves::{CurveFormat, ReadOptions, WriteOptions, read_curve_set, write_curves};
 use mottle::spectral::CurveFamily;
 use mottle::stats::{
@@ -133,45 +136,81 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         ));
     }
 
-    let bar = progress(g, args.count as u64, "drawing curves");
-    let mut values = expansion.allocate(args.count)?;
     let decimals = (!args.full_precision).then_some(args.decimals);
-    let b = measured.n_bands();
-    let clipped = expansion.draw_into(0, args.seed, args.clip, &mut values, &|block| {
-        if let Some(d) = decimals {
-            round_values(block, d);
-        }
-        bar.inc((block.len() / b) as u64);
-    })?;
-    bar.finish_and_clear();
-    let family = CurveFamily::new(
-        expansion.wavelengths().clone(),
-        Expansion::curve_names(args.count),
-        values,
-    )?;
-
+    let format = CurveFormat::from_path(&args.output)?;
     let description = provenance(&args, &measured, &expansion, decimals);
-    let bar = spinner(g, "writing");
-    write_curves(
-        &args.output,
-        &family,
-        &WriteOptions {
-            description: Some(description.clone()),
-        },
-    )?;
-    if CurveFormat::from_path(&args.output)? == CurveFormat::Ems {
-        // .ems files hold numbers only: the provenance goes into a sidecar.
-        let sidecar = provenance_sidecar(&args.output);
-        mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
-        g.note(format!(
-            "provenance (seed …) written to {}",
-            sidecar.display()
-        ));
+    let names = Expansion::curve_names(args.count);
+    let mut clipped = ClipCounts::default();
+    if format == CurveFormat::Csv {
+        // One row per band: drawn band by band and written as it is formatted (no family).
+        let draw = expansion.band_major(args.count, args.seed, args.clip)?;
+        let bar = progress(g, measured.n_bands() as u64, "drawing and writing bands");
+        let counts = Mutex::new(ClipCounts::default());
+        write_csv_bands(
+            &args.output,
+            Some(&description),
+            expansion.wavelengths(),
+            &names,
+            match decimals {
+                Some(d) => Precision::Decimals(d),
+                None => Precision::Shortest,
+            },
+            &|bands, tile| {
+                let n = bands.len() as u64;
+                let c = draw.fill_bands(bands, tile);
+                if let Ok(mut total) = counts.lock() {
+                    *total = *total + c;
+                }
+                bar.inc(n);
+            },
+        )?;
+        bar.finish_and_clear();
+        clipped = counts.into_inner().unwrap_or_default();
     }
-    bar.finish_and_clear();
+    // The family of the written values, curve after curve: what the .sli and .ems writers take,
+    // and what --json reports on (for a CSV the same values as the rows just written).
+    let family = if format != CurveFormat::Csv || args.json {
+        let bar = progress(g, args.count as u64, "drawing curves");
+        let mut values = expansion.allocate(args.count)?;
+        let b = measured.n_bands();
+        clipped = expansion.draw_into(0, args.seed, args.clip, &mut values, &|block| {
+            if let Some(d) = decimals {
+                block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+            }
+            bar.inc((block.len() / b) as u64);
+        })?;
+        bar.finish_and_clear();
+        Some(CurveFamily::new(
+            expansion.wavelengths().clone(),
+            names,
+            values,
+        )?)
+    } else {
+        None
+    };
+    if let (Some(family), false) = (&family, format == CurveFormat::Csv) {
+        let bar = spinner(g, "writing");
+        write_curves(
+            &args.output,
+            family,
+            &WriteOptions {
+                description: Some(description.clone()),
+            },
+        )?;
+        if format == CurveFormat::Ems {
+            // .ems files hold numbers only: the provenance goes into a sidecar.
+            let sidecar = provenance_sidecar(&args.output);
+            mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
+            g.note(format!(
+                "provenance (seed …) written to {}",
+                sidecar.display()
+            ));
+        }
+        bar.finish_and_clear();
+    }
 
-    if args.json {
-        let quality = QualityReport::of(&family, Some(&measured))?;
+    if let (true, Some(family)) = (args.json, &family) {
+        let quality = QualityReport::of(family, Some(&measured))?;
         let report = ExpandReport {
             output: args.output.display().to_string(),
             inputs: args
@@ -196,8 +235,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     }
     g.note(format!(
         "wrote {} curves × {} bands to {} (seed {}, {}, rank {} by {}, {:.3} % of values clipped)",
-        family.n_curves(),
-        family.n_bands(),
+        args.count,
+        measured.n_bands(),
         args.output.display(),
         args.seed,
         args.model.name(),
@@ -252,21 +291,6 @@ pub(super) fn load_class(
         },
     )?;
     Ok((file.family, file.notes))
-}
-
-/// Round every value to `d` decimals, to nearest with ties to even: x → round(x·10^d)/10^d, the
-/// double nearest to that decimal, which the CSV writer then prints with at most `d` decimals.
-/// −0 becomes 0. (Rounding by adding and subtracting 1.5·2⁵² is exact for |x·10^d| < 2⁵¹ and
-/// avoids a libm call per value; larger values are left as they are.)
-fn round_values(values: &mut [f64], d: u32) {
-    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²
-    let scale = 10f64.powi(d as i32);
-    for v in values.iter_mut() {
-        let x = *v * scale;
-        if x.abs() < 2_251_799_813_685_248.0 {
-            *v = ((x + MAGIC) - MAGIC) / scale + 0.0;
-        }
-    }
 }
 
 /// `family.ems` → `family.ems.provenance.txt`.

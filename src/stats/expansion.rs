@@ -342,6 +342,10 @@ impl Expansion {
     pub fn mean(&self) -> &[f64] {
         &self.mean
     }
+    /// Row j = √λⱼ·eⱼ of the back-transform (r × B, row-major).
+    pub(super) fn loadings(&self) -> &[f64] {
+        &self.loadings
+    }
     /// Centre of the draws in the drawing space: the mean (Gaussian) or μ (log space).
     pub fn location(&self) -> &[f64] {
         &self.location

@@ -10,8 +10,10 @@
 //! - [`synthesis`] — the back-transform x = E z + m (6-9) for a block of curves;
 //! - [`clip`] — what happens to values below 0 (and above 1);
 //! - [`expansion`] — [`Expansion`], the generator a renderer builds once and draws from;
+//! - [`band_major`] — the same curves drawn band by band, for writers of one row per band;
 //! - [`quality`] — [`QualityReport`], SPEC §6.
 
+pub mod band_major;
 pub mod basis;
 pub mod clip;
 pub mod expansion;
@@ -21,6 +23,7 @@ pub mod quality;
 pub mod streams;
 pub mod synthesis;
 
+pub use band_major::BandMajorDraw;
 pub use basis::{DecompositionPath, PrincipalBasis, RANK_TOLERANCE};
 pub use clip::{Clip, ClipCounts};
 pub use expansion::{DEFAULT_SEED, Expansion, ExpansionOptions, Model, PathChoice};

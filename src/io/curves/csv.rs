@@ -4,11 +4,14 @@
 //! Lines starting with `#` are comments (mottle writes provenance there); blank lines are
 //! skipped. One record a line: a quoted cell may hold commas but not a line break.
 
+use std::borrow::Cow;
+use std::ops::Range;
 use std::path::Path;
 
 use super::CurveFile;
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
+use super::numerals::{Precision, push_shortest};
 use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
 /// Read a CSV curve file.
@@ -68,7 +71,7 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let declared = header[0]
         .split(|c: char| !c.is_alphanumeric())
         .find_map(WavelengthUnit::parse);
-    let names: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
+    let names: Vec<String> = header.iter().skip(1).map(|c| c.to_string()).collect();
     if let Some(i) = names.iter().position(|n| n.is_empty()) {
         return Err(Error::parse(
             path,
@@ -81,7 +84,7 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); n];
     for rec in records {
         let (line, rec) = rec?;
-        if rec.iter().all(str::is_empty) {
+        if rec.iter().all(|c| c.is_empty()) {
             continue; // a row of empty cells, as spreadsheets export at the end
         }
         if rec.len() != n + 1 {
@@ -161,16 +164,28 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
 }
 
 /// Split one line into trimmed cells (quotes as in RFC 4180).
-fn split_record(line: &str) -> std::result::Result<::csv::StringRecord, ::csv::Error> {
+///
+/// Lines without a quote or a carriage return — every data row of a curve file — are split at
+/// their commas directly: that is what the csv crate does with such a line (its default
+/// dialect has no escape or comment character), and building a csv reader for each of a few
+/// thousand lines cost more than parsing their numbers. Other lines go through the csv crate.
+fn split_record(line: &str) -> std::result::Result<Vec<Cow<'_, str>>, ::csv::Error> {
+    if !line.contains(['"', '\r']) {
+        return Ok(line
+            .split(',')
+            .map(|c| Cow::Borrowed(c.trim_ascii()))
+            .collect());
+    }
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
         .trim(::csv::Trim::All)
         .from_reader(line.as_bytes());
-    reader
+    let record = reader
         .records()
         .next()
-        .unwrap_or_else(|| Ok(::csv::StringRecord::new()))
+        .unwrap_or_else(|| Ok(::csv::StringRecord::new()))?;
+    Ok(record.iter().map(|c| Cow::Owned(c.to_string())).collect())
 }
 
 fn csv_error(path: &Path, line: usize, e: ::csv::Error) -> Error {
@@ -179,17 +194,51 @@ fn csv_error(path: &Path, line: usize, e: ::csv::Error) -> Error {
 
 /// Write a family as CSV (`wavelength_um` first column, shortest round-trip numbers), with
 /// `description` as `#` comment lines before the header.
-///
-/// Rows (one per band) are formatted in parallel batches and written in order, so the bytes do
-/// not depend on the thread count; a 10 000-curve × 2151-band family is ~200 MB of text.
 pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
+    let (n, b) = (family.n_curves(), family.n_bands());
+    let values = family.values();
+    // Values are stored curve after curve, so a row takes one value from every curve, B values
+    // apart: each curve gives the rows of a task as one run (8 values, one cache line).
+    let gather = |bands: Range<usize>, tile: &mut [f64]| {
+        for i in 0..n {
+            for (t, &v) in values[i * b + bands.start..i * b + bands.end]
+                .iter()
+                .enumerate()
+            {
+                tile[t * n + i] = v;
+            }
+        }
+    };
+    write_csv_bands(
+        path,
+        description,
+        family.wavelengths(),
+        family.names(),
+        Precision::Shortest,
+        &gather,
+    )
+}
+
+/// Write a CSV curve table whose values are produced band by band: `fill(bands, tile)` puts the
+/// values of bands `bands` of every curve into `tile` (row-major: `bands.len()` rows of
+/// `names.len()` values, row t = band `bands.start + t`). Nothing else is held, so a table of
+/// any size is written in a few MB — `mottle expand` draws its curves this way
+/// ([`crate::stats::BandMajorDraw`]) without ever building the family.
+///
+/// Rows are filled and formatted in parallel tasks of [`ROWS_PER_TASK`] bands and written in
+/// order while the next batch is formatted, so the bytes do not depend on the thread count.
+pub fn write_csv_bands(
+    path: &Path,
+    description: Option<&str>,
+    wavelengths: &Wavelengths,
+    names: &[String],
+    precision: Precision,
+    fill: &(dyn Fn(Range<usize>, &mut [f64]) + Sync),
+) -> Result<()> {
     use rayon::prelude::*;
     use std::fmt::Write as _;
+    use std::io::Write as _;
     use std::sync::Mutex;
-    /// Rows (bands) per task. Values are stored curve after curve, so a row takes one value from
-    /// every curve, B values apart: a task first gathers its rows from each curve (8 values, one
-    /// cache line) into a row-major block, then formats the block.
-    const ROWS_PER_TASK: usize = 8;
     /// Tasks per batch: small enough that a batch's text stays in cache until it is written.
     const TASKS_PER_BATCH: usize = 8;
 
@@ -200,29 +249,26 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
         }
     }
     head.push_str("wavelength_um");
-    for n in family.names() {
+    for n in names {
         head.push(',');
         head.push_str(&n.replace([',', '"', '\n'], "_"));
     }
     head.push('\n');
     let mut f = AtomicFile::create(path)?;
     f.write_all(head.as_bytes())?;
+    // The parts are hundreds of kB: they go to the file directly, not through a copy in the
+    // 1 MB write buffer.
+    f.writer().flush().map_err(|e| Error::io(path, e))?;
 
-    let wl = family.wavelengths().as_slice();
-    let (n, b) = (family.n_curves(), family.n_bands());
-    let values = family.values();
+    let wl = wavelengths.as_slice();
+    let (n, b) = (names.len(), wl.len());
     // Text buffers go back to the pool once written, so they stay allocated (and warm).
     let pool: Mutex<Vec<Vec<u8>>> = Mutex::new(Vec::new());
-    let format_rows = |block: &mut Vec<f64>, first: usize| {
-        let last = (first + ROWS_PER_TASK).min(b);
-        let rows = last - first;
-        // block[r * n + i] = curve i at band first + r.
-        block.resize(rows * n, 0.0);
-        for i in 0..n {
-            for (r, &v) in values[i * b + first..i * b + last].iter().enumerate() {
-                block[r * n + i] = v;
-            }
-        }
+    let format_rows = |(tile, buf): &mut (Vec<f64>, zmij::Buffer), first: usize| {
+        let bands = first..(first + ROWS_PER_TASK).min(b);
+        let rows = bands.len();
+        tile.resize(rows * n, 0.0);
+        fill(bands, &mut tile[..rows * n]);
         let mut out = pool
             .lock()
             .map(|mut p| p.pop())
@@ -231,13 +277,9 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
             .unwrap_or_default();
         out.clear();
         out.reserve(rows * (n + 1) * 11);
-        let mut buf = zmij::Buffer::new();
         for r in 0..rows {
-            push_number(&mut out, wl[first + r], &mut buf);
-            for &v in &block[r * n..(r + 1) * n] {
-                out.push(b',');
-                push_number(&mut out, v, &mut buf);
-            }
+            push_shortest(&mut out, wl[first + r], buf);
+            precision.push_row(&mut out, &tile[r * n..(r + 1) * n], buf);
             out.push(b'\n');
         }
         out
@@ -248,12 +290,15 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
         let starts: Vec<usize> = (batch..end).step_by(ROWS_PER_TASK).collect();
         starts
             .into_par_iter()
-            .map_init(Vec::new, format_rows)
+            .map_init(|| (Vec::new(), zmij::Buffer::new()), format_rows)
             .collect()
     };
     let write_parts = |f: &mut AtomicFile, parts: Vec<Vec<u8>>| -> Result<()> {
         for p in parts {
-            f.write_all(&p)?;
+            f.writer()
+                .get_mut()
+                .write_all(&p)
+                .map_err(|e| Error::io(path, e))?;
             if let Ok(mut pool) = pool.lock() {
                 pool.push(p);
             }
@@ -272,92 +317,8 @@ pub fn write_csv(path: &Path, family: &CurveFamily, description: Option<&str>) -
     f.commit()
 }
 
-/// Append `v` as the shortest decimal that reads back as the same `f64`, in plain (never
-/// exponent) notation — what `format!("{v}")` prints — several times faster than `fmt`:
-///
-/// - values with at most 7 decimals (measured spectra, and everything `mottle expand` writes by
-///   default) are printed from the integer v·10⁷ (see [`push_seven_decimals`]);
-/// - other values with 1e-5 ≤ |v| < 1e16 go through `zmij` (Schubfach), minus the `.0` it puts
-///   after whole numbers;
-/// - the rest (where zmij would use exponent notation) through `fmt`.
-///
-/// (When two shortest decimals are equally close — only for values with a short exact binary
-/// expansion, in practice above 10⁶ — zmij and `fmt` may pick different ones; both read back to
-/// the same `f64`.)
-fn push_number(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
-    if v != 0.0 && v.abs() < 1e8 {
-        // Truncating v·10⁷ ± 0.5 rounds to nearest (up to the last bit, which the check covers).
-        let k = (v * 1e7 + 0.5f64.copysign(v)) as i64;
-        if k as f64 / 1e7 == v {
-            push_seven_decimals(out, k);
-            return;
-        }
-    }
-    let s = buf.format_finite(v);
-    if !s.as_bytes().contains(&b'e') {
-        out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
-    } else {
-        use std::io::Write as _;
-        let _ = write!(out, "{v}");
-    }
-}
-
-/// Print k·10⁻⁷ with trailing zeros removed. When v = k/10⁷ exactly in floating point (the
-/// caller checks), v is the double nearest to that decimal, and that decimal is v's unique
-/// shortest representation: any other decimal with ≤ 7 decimals differs by ≥ 10⁻⁷, more than
-/// the spacing of doubles below 10⁸, so it reads back as another double. |k| < 10¹⁵.
-fn push_seven_decimals(out: &mut Vec<u8>, k: i64) {
-    // Room for the longest number is appended first (a fixed-size copy, inlined), the digits are
-    // written in place — pairs from a table, as in the `itoa` crate — and the rest is cut off.
-    // (Building the text in a stack array and copying it out would stall on store forwarding.)
-    let start = out.len();
-    out.extend_from_slice(&[b'0'; 24]);
-    let text = &mut out[start..start + 24];
-    let mut len = 0;
-    if k < 0 {
-        text[0] = b'-';
-        len = 1;
-    }
-    let k = k.unsigned_abs();
-    let (int, frac) = (k / 10_000_000, (k % 10_000_000) as u32);
-    if int < 10 {
-        text[len] = b'0' + int as u8;
-        len += 1;
-    } else {
-        let digits = int.ilog10() as usize + 1;
-        let mut x = int;
-        for j in (0..digits).rev() {
-            text[len + j] = b'0' + (x % 10) as u8;
-            x /= 10;
-        }
-        len += digits;
-    }
-    if frac != 0 {
-        text[len] = b'.';
-        let f = &mut text[len + 1..len + 8];
-        f[0] = b'0' + (frac / 1_000_000) as u8;
-        f[1..3].copy_from_slice(pair(frac / 10_000 % 100));
-        f[3..5].copy_from_slice(pair(frac / 100 % 100));
-        f[5..7].copy_from_slice(pair(frac % 100));
-        let mut digits = 7;
-        while f[digits - 1] == b'0' {
-            digits -= 1;
-        }
-        len += 1 + digits;
-    }
-    out.truncate(start + len);
-}
-
-/// The two decimal digits of `n` < 100.
-fn pair(n: u32) -> &'static [u8] {
-    const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
-        2021222324252627282930313233343536373839\
-        4041424344454647484950515253545556575859\
-        6061626364656667686970717273747576777879\
-        8081828384858687888990919293949596979899";
-    let i = 2 * n as usize;
-    &PAIRS[i..i + 2]
-}
+/// Bands per parallel task of [`write_csv_bands`]: `fill` gets tiles of at most this many rows.
+pub const ROWS_PER_TASK: usize = 8;
 
 #[cfg(test)]
 mod tests {
@@ -413,81 +374,5 @@ mod tests {
             e.starts_with("x.csv:3:") && e.contains("'x' is not a number"),
             "{e}"
         );
-    }
-
-    /// The fast number formatting reads back bit for bit, is as short as `{}` (both shortest),
-    /// never uses exponent notation, and equals `{}` outside exact ties: whole numbers, both
-    /// sides of the exponent-notation thresholds, signed zeros, random bit patterns.
-    #[test]
-    fn fast_numbers_round_trip_like_display() {
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
-        let mut cases = vec![
-            0.0,
-            -0.0,
-            1.0,
-            -3.0,
-            0.5,
-            1e-5,
-            9.999999e-6,
-            1.00000001e-5,
-            1e15,
-            9.999999999999998e15,
-            1e16,
-            1e22,
-            123456789012.0,
-            0.1 + 0.2,
-            f64::MAX,
-            f64::MIN_POSITIVE,
-            5e-324,
-            2.5e-7,
-            0.0427576,
-            2.151,
-        ];
-        for _ in 0..200_000 {
-            cases.push(f64::from_bits(rng.random::<u64>()));
-            cases.push(rng.random::<f64>());
-            cases.push((rng.random::<f64>() * 1e7).round() / 1e7);
-            cases.push(rng.random::<f64>() * 10f64.powi(rng.random_range(-8..18)));
-        }
-        let mut buf = zmij::Buffer::new();
-        let mut differ = 0;
-        for v in cases.iter().copied().filter(|v| v.is_finite()) {
-            let mut out = Vec::new();
-            push_number(&mut out, v, &mut buf);
-            let text = String::from_utf8(out).unwrap();
-            let display = format!("{v}");
-            assert_eq!(
-                text.parse::<f64>().unwrap().to_bits(),
-                v.to_bits(),
-                "{text}"
-            );
-            assert_eq!(text.len(), display.len(), "{text} vs {display}");
-            assert!(!text.contains('e'), "{text}");
-            if v.abs() < 1e6 {
-                differ += usize::from(text != display);
-            }
-        }
-        // Ties need a short exact binary expansion; among random doubles below 10⁶ (with 20 or
-        // more fractional bits) there are none. Above, e.g. 725395297810742.25 prints as …742.2
-        // (zmij) or …742.3 (fmt).
-        assert_eq!(differ, 0);
-        for v in [
-            0.0,
-            -0.0,
-            1.0,
-            0.0427576,
-            2.151,
-            1e15,
-            3e-7,
-            -0.25,
-            12.5,
-            99999999.9999999,
-            1e-7,
-        ] {
-            let mut out = Vec::new();
-            push_number(&mut out, v, &mut buf);
-            assert_eq!(String::from_utf8(out).unwrap(), format!("{v}"));
-        }
     }
 }

@@ -8,6 +8,7 @@ use crate::spectral::CurveFamily;
 
 pub mod csv;
 mod decimal;
+pub mod numerals;
 pub mod ems;
 mod set;
 pub mod usgs;

@@ -1,0 +1,479 @@
+//! How CSV curve files print numbers: the shortest decimal that reads back as the same `f64`
+//! ([`push_shortest`]), or a value rounded to a number of decimals ([`push_rounded`]), printed
+//! straight from the integer round(v·10ᵈ) — several times faster than `format!`, and the same
+//! bytes (tested against `{}`).
+//!
+//! Hand-written rather than `ryu`/`itoa` alone: the common case here (values with at most 7
+//! decimals) is cheaper to print from the scaled integer than through any shortest-float
+//! algorithm, and `zmij` covers the general case.
+
+/// How the values of a CSV table are printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// Every value as the shortest decimal that reads back as the same `f64`.
+    Shortest,
+    /// Every value rounded to this many decimals (1–15), to nearest with ties to even, and then
+    /// printed shortest: the text of [`round_to_decimals`]`(v, d)`.
+    Decimals(u32),
+}
+
+impl Precision {
+    /// Append `,v` for every value `v` of `row` (a CSV row after its first cell).
+    pub fn push_row(self, out: &mut Vec<u8>, row: &[f64], buf: &mut zmij::Buffer) {
+        match self {
+            Precision::Decimals(d) if d <= 7 => push_row_rounded(out, row, d, buf),
+            _ => {
+                out.reserve(row.len() * 11);
+                for &v in row {
+                    out.push(b',');
+                    self.push(out, v, buf);
+                }
+            }
+        }
+    }
+
+    /// Append `v` as this precision prints it.
+    #[inline]
+    pub fn push(self, out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
+        match self {
+            Precision::Shortest => push_shortest(out, v, buf),
+            Precision::Decimals(d) => push_rounded(out, v, d, buf),
+        }
+    }
+}
+
+/// 1.5·2⁵²: adding and subtracting it rounds a double of magnitude < 2⁵¹ to an integer, to
+/// nearest with ties to even (the current rounding mode), without a libm call.
+const MAGIC: f64 = 6_755_399_441_055_744.0;
+/// 2⁵¹: the largest magnitude the [`MAGIC`] rounding is exact for.
+const MAGIC_LIMIT: f64 = 2_251_799_813_685_248.0;
+
+/// 10ᵈ for d ≤ 15 (exactly what `10f64.powi(d)` gives: products of integers below 2⁵³), without
+/// a libm call per value.
+#[inline]
+fn pow10(d: u32) -> f64 {
+    const POW10: [f64; 16] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+    ];
+    match POW10.get(d as usize) {
+        Some(&p) => p,
+        None => 10f64.powi(d as i32),
+    }
+}
+
+/// `v` rounded to `d` decimals, to nearest with ties to even: round(v·10ᵈ)/10ᵈ, the double
+/// nearest to that decimal, which [`push_shortest`] then prints with at most `d` decimals.
+/// −0 becomes 0. Values with |v·10ᵈ| ≥ 2⁵¹ (far outside reflectance) are returned as they are.
+#[inline]
+pub fn round_to_decimals(v: f64, d: u32) -> f64 {
+    let scale = pow10(d);
+    let x = v * scale;
+    if x.abs() < MAGIC_LIMIT {
+        ((x + MAGIC) - MAGIC) / scale + 0.0
+    } else {
+        v
+    }
+}
+
+/// 10⁷⁻ᵈ: K·10⁷⁻ᵈ is a value with d decimals in units of 10⁻⁷.
+const TO_SEVEN: [i64; 8] = [
+    10_000_000, 1_000_000, 100_000, 10_000, 1_000, 100, 10, 1,
+];
+/// 10ᵈ: 0 < K < 10ᵈ is a value with d decimals strictly between 0 and 1.
+const ONE: [i64; 8] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000];
+
+/// K = round(v·10ᵈ) (d ≤ 7, `scale` = 10ᵈ), to nearest with ties to even as in
+/// [`round_to_decimals`], or `None` when |v·10ᵈ| ≥ 2⁵¹. v·10ᵈ + 1.5·2⁵² lies in [2⁵², 2⁵³],
+/// where the doubles are the integers: its bits are those of 1.5·2⁵² plus K (no conversion
+/// instruction, no range checks).
+#[inline(always)]
+fn scaled_integer(v: f64, scale: f64) -> Option<i64> {
+    let x = v * scale;
+    (x.abs() < MAGIC_LIMIT).then(|| (x + MAGIC).to_bits() as i64 - MAGIC.to_bits() as i64)
+}
+
+/// Append the text of [`round_to_decimals`]`(v, d)` as [`push_shortest`] prints it — the same
+/// bytes — but for d ≤ 7 straight from the integer K = round(v·10ᵈ): with k = K·10⁷⁻ᵈ and
+/// |k| < 10¹⁵, the rounded value is the double nearest to k/10⁷, whose shortest text is k/10⁷
+/// with trailing zeros removed (see [`push_seven_decimals`]), so no division and no second
+/// rounding are needed. Other cases go the long way.
+#[inline]
+pub fn push_rounded(out: &mut Vec<u8>, v: f64, d: u32, buf: &mut zmij::Buffer) {
+    if d <= 7
+        && let Some(big) = scaled_integer(v, pow10(d))
+        && (1..ONE[d as usize]).contains(&big)
+    {
+        // 0 < value < 1: reflectance, nearly every value of an expanded family.
+        push_fraction(out, (big * TO_SEVEN[d as usize]) as u32);
+    } else {
+        push_rounded_other(out, v, d, buf);
+    }
+}
+
+/// [`push_rounded`] for values outside 0 < v < 1 (zeros, values ≥ 1, negatives) and for more
+/// than 7 decimals.
+#[inline(never)]
+fn push_rounded_other(out: &mut Vec<u8>, v: f64, d: u32, buf: &mut zmij::Buffer) {
+    if d <= 7
+        && let Some(big) = scaled_integer(v, pow10(d))
+    {
+        let one = ONE[d as usize];
+        if big == 0 {
+            out.push(b'0');
+            return;
+        }
+        // |k| < 10¹⁵ ⇔ |K| < 10⁸·10ᵈ (checked before multiplying, so nothing overflows).
+        if big.unsigned_abs() < 100_000_000 * one as u64 {
+            push_seven_decimals(out, big * TO_SEVEN[d as usize]);
+            return;
+        }
+    }
+    push_shortest(out, round_to_decimals(v, d), buf);
+}
+
+/// [`Precision::push_row`] for d ≤ 7 decimals: the values strictly between 0 and 1 are
+/// written as `,0.ddddddd` straight into the row's bytes (two word stores, then the length is
+/// cut to drop the trailing zeros), with the position kept in a register; any other value goes
+/// through [`push_rounded_other`].
+fn push_row_rounded(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buffer) {
+    /// ",0." in the first three bytes of a little-endian word.
+    const COMMA_ZERO_POINT: u64 = 0x2E_30_2C;
+    let (scale, one, to_seven) = (pow10(d), ONE[d as usize], TO_SEVEN[d as usize]);
+    let fraction = |v: f64| match scaled_integer(v, scale) {
+        Some(big) if (1..one).contains(&big) => Some((big * to_seven) as u32),
+        _ => None,
+    };
+    // Room for every value at its longest fast text (10 bytes) and for the 6 bytes the last
+    // word store runs past it.
+    let mut pos = out.len();
+    out.resize(pos + row.len() * 10 + 6, 0);
+    let mut other = Vec::new();
+    let mut i = 0;
+    while i < row.len() {
+        let text = out.as_mut_slice();
+        while let Some(k) = row.get(i).and_then(|&v| fraction(v)) {
+            let (digits, trailing_zeros) = seven_digits(k);
+            text[pos..pos + 8].copy_from_slice(&(COMMA_ZERO_POINT | digits << 24).to_le_bytes());
+            text[pos + 8..pos + 16].copy_from_slice(&(digits >> 40).to_le_bytes());
+            pos += 10 - trailing_zeros;
+            i += 1;
+        }
+        if let Some(&v) = row.get(i) {
+            other.clear();
+            other.push(b',');
+            push_rounded_other(&mut other, v, d, buf);
+            let need = pos + other.len() + (row.len() - i - 1) * 10 + 6;
+            if out.len() < need {
+                out.resize(need, 0);
+            }
+            out[pos..pos + other.len()].copy_from_slice(&other);
+            pos += other.len();
+            i += 1;
+        }
+    }
+    out.truncate(pos);
+}
+
+/// Append `0.ddddddd` (k·10⁻⁷, 0 < k < 10⁷) with trailing zeros removed — the text
+/// [`push_seven_decimals`] gives — as two word stores cut to length.
+#[inline(always)]
+fn push_fraction(out: &mut Vec<u8>, k: u32) {
+    let (digits, trailing_zeros) = seven_digits(k);
+    let start = out.len();
+    out.extend_from_slice(&(0x2E30 | digits << 16).to_le_bytes());
+    out.extend_from_slice(&(digits >> 48).to_le_bytes());
+    out.truncate(start + 9 - trailing_zeros);
+}
+
+/// The seven decimal digits of k < 10⁷ as ASCII in bytes 0–6 of a little-endian word (most
+/// significant first; byte 7 is 0), and how many of them are trailing zeros (k > 0). Two
+/// lookups in a table of the 10⁴ four-digit groups (40 kB, like the `itoa` crate's digit-pair
+/// table but one level up): k = hi·10⁴ + lo with hi < 1000, whose group starts with a '0'.
+#[inline(always)]
+fn seven_digits(k: u32) -> (u64, usize) {
+    let (hi, lo) = (k / 10_000, k % 10_000);
+    let digits =
+        u64::from(FOUR_DIGITS[hi as usize] >> 8) | u64::from(FOUR_DIGITS[lo as usize]) << 24;
+    // Digit values in bytes 0–6, 0 in byte 7: the zero bytes at the top are byte 7 and the
+    // trailing zero digits (k > 0, so some digit is not zero).
+    let zero_bytes = (digits ^ 0x0030_3030_3030_3030).leading_zeros() / 8;
+    (digits, zero_bytes as usize - 1)
+}
+
+/// "0000" … "9999" as little-endian words (first digit in the low byte).
+static FOUR_DIGITS: [u32; 10_000] = four_digit_table();
+
+const fn four_digit_table() -> [u32; 10_000] {
+    let mut t = [0u32; 10_000];
+    let mut n = 0;
+    while n < 10_000 {
+        let d = [n / 1000, n / 100 % 10, n / 10 % 10, n % 10];
+        t[n] = (b'0' as u32 + d[0] as u32)
+            | (b'0' as u32 + d[1] as u32) << 8
+            | (b'0' as u32 + d[2] as u32) << 16
+            | (b'0' as u32 + d[3] as u32) << 24;
+        n += 1;
+    }
+    t
+}
+
+/// Append `v` as the shortest decimal that reads back as the same `f64`, in plain (never
+/// exponent) notation — what `format!("{v}")` prints — several times faster than `fmt`:
+///
+/// - values with at most 7 decimals (measured spectra, and everything `mottle expand` writes by
+///   default) are printed from the integer v·10⁷ (see [`push_seven_decimals`]);
+/// - other values with 1e-5 ≤ |v| < 1e16 go through `zmij` (Schubfach), minus the `.0` it puts
+///   after whole numbers;
+/// - the rest (where zmij would use exponent notation) through `fmt`.
+///
+/// (When two shortest decimals are equally close — only for values with a short exact binary
+/// expansion, in practice above 10⁶ — zmij and `fmt` may pick different ones; both read back to
+/// the same `f64`.)
+pub fn push_shortest(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
+    if v != 0.0 && v.abs() < 1e8 {
+        // Truncating v·10⁷ ± 0.5 rounds to nearest (up to the last bit, which the check covers).
+        let k = (v * 1e7 + 0.5f64.copysign(v)) as i64;
+        if k as f64 / 1e7 == v {
+            push_seven_decimals(out, k);
+            return;
+        }
+    }
+    let s = buf.format_finite(v);
+    if !s.as_bytes().contains(&b'e') {
+        out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
+    } else {
+        use std::io::Write as _;
+        let _ = write!(out, "{v}");
+    }
+}
+
+/// Print k·10⁻⁷ with trailing zeros removed. When v = k/10⁷ exactly in floating point (the
+/// caller checks), v is the double nearest to that decimal, and that decimal is v's unique
+/// shortest representation: any other decimal with ≤ 7 decimals differs by ≥ 10⁻⁷, more than
+/// the spacing of doubles below 10⁸, so it reads back as another double. |k| < 10¹⁵.
+fn push_seven_decimals(out: &mut Vec<u8>, k: i64) {
+    // Room for the longest number is appended first (a fixed-size copy, inlined), the digits are
+    // written in place — pairs from a table, as in the `itoa` crate — and the rest is cut off.
+    // (Building the text in a stack array and copying it out would stall on store forwarding.)
+    let start = out.len();
+    out.extend_from_slice(&[b'0'; 24]);
+    let text = &mut out[start..start + 24];
+    let mut len = 0;
+    if k < 0 {
+        text[0] = b'-';
+        len = 1;
+    }
+    let k = k.unsigned_abs();
+    let (int, frac) = (k / 10_000_000, (k % 10_000_000) as u32);
+    if int < 10 {
+        text[len] = b'0' + int as u8;
+        len += 1;
+    } else {
+        let digits = int.ilog10() as usize + 1;
+        let mut x = int;
+        for j in (0..digits).rev() {
+            text[len + j] = b'0' + (x % 10) as u8;
+            x /= 10;
+        }
+        len += digits;
+    }
+    if frac != 0 {
+        text[len] = b'.';
+        let f = &mut text[len + 1..len + 8];
+        f[0] = b'0' + (frac / 1_000_000) as u8;
+        f[1..3].copy_from_slice(pair(frac / 10_000 % 100));
+        f[3..5].copy_from_slice(pair(frac / 100 % 100));
+        f[5..7].copy_from_slice(pair(frac % 100));
+        let mut digits = 7;
+        while f[digits - 1] == b'0' {
+            digits -= 1;
+        }
+        len += 1 + digits;
+    }
+    out.truncate(start + len);
+}
+
+/// The two decimal digits of `n` < 100.
+fn pair(n: u32) -> &'static [u8] {
+    const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
+        2021222324252627282930313233343536373839\
+        4041424344454647484950515253545556575859\
+        6061626364656667686970717273747576777879\
+        8081828384858687888990919293949596979899";
+    let i = 2 * n as usize;
+    &PAIRS[i..i + 2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Printing from the integer gives the bytes of rounding first and printing the shortest
+    /// text: every decimal count, values around every digit position, ties, negatives, values
+    /// where the fast path gives up (≥ 10⁸, ≥ 2⁵¹/10ᵈ), random bit patterns.
+    #[test]
+    fn rounded_text_equals_rounding_then_shortest() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(2);
+        let mut cases = vec![
+            0.0, -0.0, 1.0, -1.0, 0.5, 0.25, 0.125, 0.00000005, -0.00000005, 0.00000015,
+            0.99999995, 99999999.99999995, 1e8, -1e8, 2.5e8, 1e15, 3e15, 1e300, 5e-324,
+            f64::MAX, 0.0427576, 2.151, 0.123456789, -0.000000049,
+        ];
+        for _ in 0..100_000 {
+            cases.push(rng.random::<f64>());
+            cases.push(rng.random::<f64>() * 2.0 - 1.0);
+            cases.push(rng.random::<f64>() * 10f64.powi(rng.random_range(-9..17)));
+            cases.push(f64::from_bits(rng.random::<u64>()));
+            // Exact ties at the rounding digit: k + 0.5 units of the last decimal.
+            let d = rng.random_range(1..=7);
+            cases.push((rng.random_range(0..10_000_000i64) as f64 + 0.5) / 10f64.powi(d));
+        }
+        let mut buf = zmij::Buffer::new();
+        cases.retain(|v| v.is_finite());
+        for d in 0..=15 {
+            let mut row = Vec::new();
+            for &v in &cases {
+                let (mut fast, mut slow) = (Vec::new(), Vec::new());
+                push_rounded(&mut fast, v, d, &mut buf);
+                push_shortest(&mut slow, round_to_decimals(v, d), &mut buf);
+                assert_eq!(fast, slow, "{v} to {d} decimals");
+                row.push(b',');
+                row.extend_from_slice(&slow);
+            }
+            // The same values as one row.
+            let mut fast_row = Vec::new();
+            Precision::Decimals(d).push_row(&mut fast_row, &cases, &mut buf);
+            assert!(fast_row == row, "row of {d} decimals");
+        }
+    }
+
+    /// A row is its values printed one by one, each after a comma — with values of every kind
+    /// mixed in (the row printer switches between its fast and general paths).
+    #[test]
+    fn rows_are_their_values_after_commas() {
+        let row = [
+            0.5, 0.0, 0.1234567, 1.5, -0.25, 0.99999999, 1e300, 0.00000004, 0.3, 250.0, 1e-9,
+        ];
+        let mut buf = zmij::Buffer::new();
+        for p in [
+            Precision::Decimals(7),
+            Precision::Decimals(3),
+            Precision::Decimals(12),
+            Precision::Shortest,
+        ] {
+            for n in [0, 1, 2, row.len()] {
+                let mut got = b"x".to_vec();
+                p.push_row(&mut got, &row[..n], &mut buf);
+                let mut expected = b"x".to_vec();
+                for &v in &row[..n] {
+                    expected.push(b',');
+                    p.push(&mut expected, v, &mut buf);
+                }
+                assert_eq!(got, expected, "{p:?}, {n} values");
+            }
+        }
+    }
+
+    #[test]
+    fn fractions_print_like_seven_decimals() {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for k in 1..10_000_000u32 {
+            a.clear();
+            b.clear();
+            push_fraction(&mut a, k);
+            push_seven_decimals(&mut b, i64::from(k));
+            assert_eq!(a, b, "{k}");
+        }
+    }
+
+    #[test]
+    fn rounding_is_to_nearest_with_ties_to_even() {
+        for d in 0..=20 {
+            assert_eq!(pow10(d), 10f64.powi(d as i32), "10^{d}");
+        }
+        assert_eq!(round_to_decimals(0.125, 2), 0.12);
+        assert_eq!(round_to_decimals(0.375, 2), 0.38);
+        assert_eq!(round_to_decimals(-0.0000000001, 7).to_bits(), 0.0f64.to_bits());
+        assert_eq!(round_to_decimals(1e300, 7), 1e300);
+        let mut out = Vec::new();
+        push_rounded(&mut out, 0.12345678, 7, &mut zmij::Buffer::new());
+        assert_eq!(out, b"0.1234568");
+    }
+
+    /// The fast number formatting reads back bit for bit, is as short as `{}` (both shortest),
+    /// never uses exponent notation, and equals `{}` outside exact ties: whole numbers, both
+    /// sides of the exponent-notation thresholds, signed zeros, random bit patterns.
+    #[test]
+    fn fast_numbers_round_trip_like_display() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            0.5,
+            1e-5,
+            9.999999e-6,
+            1.00000001e-5,
+            1e15,
+            9.999999999999998e15,
+            1e16,
+            1e22,
+            123456789012.0,
+            0.1 + 0.2,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            2.5e-7,
+            0.0427576,
+            2.151,
+        ];
+        for _ in 0..200_000 {
+            cases.push(f64::from_bits(rng.random::<u64>()));
+            cases.push(rng.random::<f64>());
+            cases.push((rng.random::<f64>() * 1e7).round() / 1e7);
+            cases.push(rng.random::<f64>() * 10f64.powi(rng.random_range(-8..18)));
+        }
+        let mut buf = zmij::Buffer::new();
+        let mut differ = 0;
+        for v in cases.iter().copied().filter(|v| v.is_finite()) {
+            let mut out = Vec::new();
+            push_shortest(&mut out, v, &mut buf);
+            let text = String::from_utf8(out).unwrap();
+            let display = format!("{v}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{text}"
+            );
+            assert_eq!(text.len(), display.len(), "{text} vs {display}");
+            assert!(!text.contains('e'), "{text}");
+            if v.abs() < 1e6 {
+                differ += usize::from(text != display);
+            }
+        }
+        // Ties need a short exact binary expansion; among random doubles below 10⁶ (with 20 or
+        // more fractional bits) there are none. Above, e.g. 725395297810742.25 prints as …742.2
+        // (zmij) or …742.3 (fmt).
+        assert_eq!(differ, 0);
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            0.0427576,
+            2.151,
+            1e15,
+            3e-7,
+            -0.25,
+            12.5,
+            99999999.9999999,
+            1e-7,
+        ] {
+            let mut out = Vec::new();
+            push_shortest(&mut out, v, &mut buf);
+            assert_eq!(String::from_utf8(out).unwrap(), format!("{v}"));
+        }
+    }
+}
