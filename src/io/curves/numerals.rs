@@ -131,47 +131,50 @@ fn push_rounded_other(out: &mut Vec<u8>, v: f64, d: u32, buf: &mut zmij::Buffer)
     push_shortest(out, round_to_decimals(v, d), buf);
 }
 
-/// [`Precision::push_row`] for d ≤ 7 decimals: the values strictly between 0 and 1 are
-/// written as `,0.ddddddd` straight into the row's bytes (two word stores, then the length is
-/// cut to drop the trailing zeros), with the position kept in a register; any other value goes
-/// through [`push_rounded_other`].
+/// [`Precision::push_row`] for d ≤ 7 decimals: values from 0 up to (not including) 10 are
+/// written as `,i.ddddddd` straight into the buffer's spare capacity (two word stores, then the
+/// position moves on by the length without the trailing zeros, and without the point when
+/// there is no fraction), the position kept in a register; any other value goes through
+/// [`push_rounded_other`].
 fn push_row_rounded(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buffer) {
-    /// ",0." in the first three bytes of a little-endian word.
-    const COMMA_ZERO_POINT: u64 = 0x2E_30_2C;
-    let (scale, one, to_seven) = (pow10(d), ONE[d as usize], TO_SEVEN[d as usize]);
-    let fraction = |v: f64| match scaled_integer(v, scale) {
-        Some(big) if (1..one).contains(&big) => Some((big * to_seven) as u32),
+    use std::mem::MaybeUninit;
+    let (scale, ten, to_seven) = (pow10(d), 10 * ONE[d as usize], TO_SEVEN[d as usize]);
+    // k = value in units of 10⁻⁷, for 0 ≤ value < 10.
+    let units = |v: f64| match scaled_integer(v, scale) {
+        Some(big) if (0..ten).contains(&big) => Some((big * to_seven) as u32),
         _ => None,
     };
-    // Room for every value at its longest fast text (10 bytes) and for the 6 bytes the last
-    // word store runs past it.
-    let mut pos = out.len();
-    out.resize(pos + row.len() * 10 + 6, 0);
-    let mut other = Vec::new();
     let mut i = 0;
     while i < row.len() {
-        let text = out.as_mut_slice();
-        while let Some(k) = row.get(i).and_then(|&v| fraction(v)) {
-            let (digits, trailing_zeros) = seven_digits(k);
-            text[pos..pos + 8].copy_from_slice(&(COMMA_ZERO_POINT | digits << 24).to_le_bytes());
-            text[pos + 8..pos + 16].copy_from_slice(&(digits >> 40).to_le_bytes());
-            pos += 10 - trailing_zeros;
+        // Room for every remaining value at its longest fast text (10 bytes) and for the 6
+        // bytes the last word store runs past it — reserved, not zero-filled (a memset of the
+        // whole row cost 8 % of `mottle expand`).
+        out.reserve((row.len() - i) * 10 + 6);
+        let start = out.len();
+        let spare = out.spare_capacity_mut();
+        let mut used = 0;
+        while let Some(k) = row.get(i).and_then(|&v| units(v)) {
+            let (whole, frac) = (k / 10_000_000, k % 10_000_000);
+            let (digits, trailing_zeros) = seven_digits(frac);
+            // ",i." then the seven digits.
+            let head = 0x2E_00_2C | u64::from(b'0' + whole as u8) << 8;
+            let words = [head | digits << 24, digits >> 40];
+            for (w, word) in words.iter().enumerate() {
+                let bytes = word.to_le_bytes().map(MaybeUninit::new);
+                spare[used + 8 * w..used + 8 * w + 8].copy_from_slice(&bytes);
+            }
+            // A whole number keeps only ",i" (its seven zero digits and the point go).
+            used += 10 - trailing_zeros - usize::from(frac == 0);
             i += 1;
         }
+        // SAFETY: the first `used` bytes of the spare capacity were written just above.
+        unsafe { out.set_len(start + used) };
         if let Some(&v) = row.get(i) {
-            other.clear();
-            other.push(b',');
-            push_rounded_other(&mut other, v, d, buf);
-            let need = pos + other.len() + (row.len() - i - 1) * 10 + 6;
-            if out.len() < need {
-                out.resize(need, 0);
-            }
-            out[pos..pos + other.len()].copy_from_slice(&other);
-            pos += other.len();
+            out.push(b',');
+            push_rounded_other(out, v, d, buf);
             i += 1;
         }
     }
-    out.truncate(pos);
 }
 
 /// Append `0.ddddddd` (k·10⁻⁷, 0 < k < 10⁷) with trailing zeros removed — the text
@@ -186,7 +189,7 @@ fn push_fraction(out: &mut Vec<u8>, k: u32) {
 }
 
 /// The seven decimal digits of k < 10⁷ as ASCII in bytes 0–6 of a little-endian word (most
-/// significant first; byte 7 is 0), and how many of them are trailing zeros (k > 0). Two
+/// significant first; byte 7 is 0), and how many of them are trailing zeros (7 for k = 0). Two
 /// lookups in a table of the 10⁴ four-digit groups (40 kB, like the `itoa` crate's digit-pair
 /// table but one level up): k = hi·10⁴ + lo with hi < 1000, whose group starts with a '0'.
 #[inline(always)]
@@ -195,7 +198,8 @@ fn seven_digits(k: u32) -> (u64, usize) {
     let digits =
         u64::from(FOUR_DIGITS[hi as usize] >> 8) | u64::from(FOUR_DIGITS[lo as usize]) << 24;
     // Digit values in bytes 0–6, 0 in byte 7: the zero bytes at the top are byte 7 and the
-    // trailing zero digits (k > 0, so some digit is not zero).
+    // trailing zero digits (all 7, a word of zeros, for k = 0). (A 200-byte table of digit
+    // pairs, four lookups, measured 35 % slower than two lookups here.)
     let zero_bytes = (digits ^ 0x0030_3030_3030_3030).leading_zeros() / 8;
     (digits, zero_bytes as usize - 1)
 }
