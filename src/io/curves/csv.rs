@@ -343,6 +343,38 @@ mod tests {
         assert_eq!(f.family.curve(1), &[0.2, 0.4]);
     }
 
+    /// Plain lines are split at their commas and trimmed; a quoted cell (which may hold commas)
+    /// goes through the csv crate — both as the crate alone would split them.
+    #[test]
+    fn plain_and_quoted_lines_split_like_the_csv_crate() {
+        let t = "wavelength_um,\"a, 1\" ,\tb \n 0.4 , 0.1,0.2\n0.5,0.3 ,\t0.4\n";
+        let f = parse_csv(t, Path::new("x.csv")).unwrap();
+        assert_eq!(f.family.names(), &["a, 1", "b"]);
+        assert_eq!(f.family.curve(0), &[0.1, 0.3]);
+        assert_eq!(f.family.curve(1), &[0.2, 0.4]);
+        for line in ["a, b ,c", " x ,,\t", "1,2", ",", "\"q\"\"x\",y", "a\rb,c"] {
+            let mut reader = ::csv::ReaderBuilder::new()
+                .has_headers(false)
+                .flexible(true)
+                .trim(::csv::Trim::All)
+                .from_reader(line.as_bytes());
+            let expected: Vec<String> = reader
+                .records()
+                .next()
+                .unwrap()
+                .unwrap()
+                .iter()
+                .map(str::to_string)
+                .collect();
+            let got: Vec<String> = split_record(line)
+                .unwrap()
+                .iter()
+                .map(|c| c.to_string())
+                .collect();
+            assert_eq!(got, expected, "{line:?}");
+        }
+    }
+
     #[test]
     fn errors_name_the_line() {
         let e = parse_csv("wavelength_um,a\n0.4,0.1\n0.4,0.2\n", Path::new("x.csv")).unwrap_err();
