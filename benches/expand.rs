@@ -9,10 +9,12 @@
 //!   10 000 curves.
 //!
 //! - `expand_5x1856`: 5 conifer-needle curves × 1856 bands → 100 curves (compute only);
-//! - `synthesis_19x2151x32`: the back-transform kernel alone, AVX2-dispatched and baseline.
+//! - `synthesis_19x2151x32`: the back-transform kernel alone, AVX2-dispatched and baseline;
+//! - `csv_row_10000`: printing one CSV row of 10 000 values (7 decimals, and shortest).
 //!
-//! The two large jobs have `compute` (build the expansion and draw, in memory) and `end_to_end` (read the input
-//! CSV, expand, round to 7 decimals, write the CSV — what `mottle expand` does). Outputs go to
+//! The two large jobs have `compute` (build the expansion and draw the family, in memory) and
+//! `end_to_end` (read the input CSV, expand, draw band by band and write the CSV at 7 decimals —
+//! what `mottle expand` does). Outputs go to
 //! /dev/shm when it exists, so the disk is not timed. `bench/run_expand_bench.sh` runs the same
 //! jobs through the CLI and numpy.
 
@@ -23,6 +25,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 
+use mottle::io::curves::csv::write_csv_bands;
+use mottle::io::curves::numerals::Precision;
 use mottle::io::curves::{ReadOptions, WriteOptions, read_curves, write_curves};
 use mottle::spectral::{CurveFamily, Wavelengths};
 use mottle::stats::{Clip, Expansion};
@@ -88,28 +92,20 @@ fn full_rank_input() -> CurveFamily {
     CurveFamily::new(grid, drawn.names().to_vec(), noisy).unwrap()
 }
 
-/// What `mottle expand IN -o OUT --count 10000` does (rounding to 7 decimals as the CLI does).
+/// What `mottle expand IN -o OUT --count 10000` does: read, decompose, draw band by band and
+/// write the CSV at 7 decimals (no family is built).
 fn end_to_end(input: &Path, output: &Path) {
     let measured = read_curves(input, &ReadOptions::default()).unwrap().family;
     let e = Expansion::from_family(&measured).unwrap();
-    let mut values = e.allocate(10_000).unwrap();
-    e.draw_into(0, 1995, Clip::Zero, &mut values, &|block| {
-        for v in block.iter_mut() {
-            *v = (*v * 1e7).round() / 1e7 + 0.0;
-        }
-    })
-    .unwrap();
-    let family = CurveFamily::new(
-        e.wavelengths().clone(),
-        Expansion::curve_names(10_000),
-        values,
-    )
-    .unwrap();
-    write_curves(
+    let draw = e.band_major(10_000, 1995, Clip::Zero).unwrap();
+    write_csv_bands(
         output,
-        &family,
-        &WriteOptions {
-            description: Some("bench".into()),
+        Some("bench"),
+        e.wavelengths(),
+        &Expansion::curve_names(10_000),
+        Precision::Decimals(7),
+        &|bands, tile| {
+            draw.fill_bands(bands, tile);
         },
     )
     .unwrap();
@@ -177,7 +173,6 @@ fn bench_kernel(c: &mut Criterion) {
 /// Printing one CSV row of 10 000 reflectances (uniform in 0..1, as drawn) at the default 7
 /// decimals and at full precision.
 fn bench_row_text(c: &mut Criterion) {
-    use mottle::io::curves::numerals::Precision;
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
     let row: Vec<f64> = (0..10_000).map(|_| rng.random::<f64>()).collect();
     let mut out = Vec::new();

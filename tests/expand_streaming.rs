@@ -52,7 +52,12 @@ fn streamed_csv_is_the_family_written_by_write_curves() {
             Clip::None,
             None,
         ),
-        (&["--model", "lognormal"], Model::LogNormal, Clip::Zero, Some(7)),
+        (
+            &["--model", "lognormal"],
+            Model::LogNormal,
+            Clip::Zero,
+            Some(7),
+        ),
     ];
     let mut saw_negative = false;
     for (k, &(extra, model, clip, decimals)) in cases.iter().enumerate() {

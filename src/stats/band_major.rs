@@ -2,8 +2,9 @@
 //! wavelength, one column per curve), without ever holding the C × B family.
 //!
 //! The r standard normals of each of the C curves are drawn once, from the same per-curve
-//! streams as [`Expansion::draw`] ([`super::streams`]), and kept transposed: z_t is r × C, so
-//! row j holds draw j of every curve. Band b of curve i is then
+//! streams as [`Expansion::draw`] ([`super::streams`]), and kept by groups of [`LANES`] curves:
+//! group g holds draw j of its curves 8g … 8g + 7 side by side, for j = 0 … r − 1, so the sums
+//! below read each group's draws as one contiguous run. Band b of curve i is then
 //!
 //! ```text
 //! value(b, i) = location_b + Σⱼ z_ij·L_jb        (SPEC 6-9, j = 0, 1, … in that order)
@@ -13,9 +14,9 @@
 //! location, add each product in turn; no fused multiply-add) — then exp for the log-normal
 //! model and the clipping rule, exactly as [`Expansion::curve_into`] does. Every value is
 //! therefore bit-identical to `expansion.curve(seed, i, clip)[b]` (tested), here computed across
-//! curves: the vectors run over i, with L_jb broadcast.
+//! curves: the vectors run over the curves of a group, with L_jb broadcast.
 //!
-//! Memory: z_t is C·r values (1.5 MB for 10 000 curves of rank 19), plus the caller's tiles.
+//! Memory: C·r values (1.5 MB for 10 000 curves of rank 19), plus the caller's tiles.
 
 use std::ops::Range;
 
@@ -26,13 +27,14 @@ use super::expansion::{Expansion, Model};
 use super::streams::CurveStreams;
 use crate::error::{Error, Result};
 
-/// Curves per cache block of [`BandMajorDraw::fill_bands`]: r rows of 512 draws (78 kB at rank
-/// 19) stay in cache while every band of a tile is computed from them.
-const CURVE_BLOCK: usize = 512;
-
-/// Curves whose draws one parallel task makes (they have their own streams, so the split does
-/// not change any value).
-const DRAW_CHUNK: usize = 256;
+/// Curves per group (two AVX2 vectors): [`BAND_TILE`] × LANES sums stay in registers while the
+/// r terms are added.
+const LANES: usize = 8;
+/// Bands computed together: each draw loaded once serves this many bands.
+const BAND_TILE: usize = 4;
+/// Groups whose draws one parallel task makes (every curve has its own stream, so the split
+/// does not change any value).
+const GROUPS_PER_TASK: usize = 32;
 
 /// A family of `count` curves (indices 0 … count − 1) drawn with one seed and clipping rule,
 /// produced band by band. Made by [`Expansion::band_major`].
@@ -41,8 +43,9 @@ pub struct BandMajorDraw<'a> {
     expansion: &'a Expansion,
     clip: Clip,
     count: usize,
-    /// r × count, row-major: z_t[j·count + i] = standard normal j of curve i.
-    z_t: Vec<f64>,
+    /// ⌈count / LANES⌉ groups of r × LANES draws: z[(g·r + j)·LANES + k] = standard normal j
+    /// of curve g·LANES + k (0 for the missing curves of a last, partial group).
+    z: Vec<f64>,
 }
 
 impl Expansion {
@@ -57,35 +60,35 @@ impl Expansion {
         }
         let r = self.rank();
         let len = count
-            .checked_mul(r)
+            .div_ceil(LANES)
+            .checked_mul(r * LANES)
             .filter(|&l| l <= isize::MAX as usize / 8)
             .ok_or_else(|| {
                 Error::usage(format!(
-                    "--count {count}: the {r} normal draws of each of {count} curves do not fit \
-                     in memory"
+                    "--count {count}: the {r} normal draws of each of {count} curves do not fit                      in memory"
                 ))
             })?;
         let streams = CurveStreams::new(seed);
-        // Curve-major first (each curve's stream fills its r draws), then transposed.
         let mut z = vec![0.0; len];
-        z.par_chunks_mut(DRAW_CHUNK * r)
+        z.par_chunks_mut(GROUPS_PER_TASK * r * LANES)
             .enumerate()
-            .for_each(|(k, chunk)| {
-                for (c, zc) in chunk.chunks_exact_mut(r).enumerate() {
-                    streams.standard_normals((k * DRAW_CHUNK + c) as u64, zc);
+            .for_each(|(task, chunk)| {
+                let mut draws = vec![0.0; r];
+                for (g, group) in chunk.chunks_exact_mut(r * LANES).enumerate() {
+                    let first = (task * GROUPS_PER_TASK + g) * LANES;
+                    for k in 0..LANES.min(count - first) {
+                        streams.standard_normals((first + k) as u64, &mut draws);
+                        for (j, &d) in draws.iter().enumerate() {
+                            group[j * LANES + k] = d;
+                        }
+                    }
                 }
             });
-        let mut z_t = vec![0.0; len];
-        z_t.par_chunks_mut(count).enumerate().for_each(|(j, row)| {
-            for (i, v) in row.iter_mut().enumerate() {
-                *v = z[i * r + j];
-            }
-        });
         Ok(BandMajorDraw {
             expansion: self,
             clip,
             count,
-            z_t,
+            z,
         })
     }
 }
@@ -104,14 +107,7 @@ impl BandMajorDraw<'_> {
             bands.end <= e.n_bands() && tile.len() == bands.len() * self.count,
             "fill_bands needs bands inside the grid and a tile of bands × curves values"
         );
-        synthesise_bands(
-            e.location(),
-            e.loadings(),
-            &self.z_t,
-            self.count,
-            bands,
-            tile,
-        );
+        synthesise_bands(e.location(), e.loadings(), &self.z, bands, tile);
         if e.model() == Model::LogNormal {
             tile.iter_mut().for_each(|v| *v = v.exp());
         }
@@ -119,23 +115,22 @@ impl BandMajorDraw<'_> {
     }
 }
 
-/// tile[t·C + i] = location[b] + Σⱼ z_t[j·C + i]·loadings[j·B + b], b = bands.start + t, j
-/// ascending. Compiled for AVX2 where the CPU has it (the same bits: no fused multiply-add).
+/// tile[t·C + i] = location[b] + Σⱼ z_ij·loadings[j·B + b], b = bands.start + t, j ascending.
+/// Compiled for AVX2 where the CPU has it (the same bits: no fused multiply-add).
 fn synthesise_bands(
     location: &[f64],
     loadings: &[f64],
-    z_t: &[f64],
-    count: usize,
+    z: &[f64],
     bands: Range<usize>,
     tile: &mut [f64],
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { synthesise_bands_avx2(location, loadings, z_t, count, bands, tile) };
+        unsafe { synthesise_bands_avx2(location, loadings, z, bands, tile) };
         return;
     }
-    synthesise_bands_body(location, loadings, z_t, count, bands, tile);
+    synthesise_bands_body(location, loadings, z, bands, tile);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -143,83 +138,72 @@ fn synthesise_bands(
 unsafe fn synthesise_bands_avx2(
     location: &[f64],
     loadings: &[f64],
-    z_t: &[f64],
-    count: usize,
+    z: &[f64],
     bands: Range<usize>,
     tile: &mut [f64],
 ) {
-    synthesise_bands_body(location, loadings, z_t, count, bands, tile);
+    synthesise_bands_body(location, loadings, z, bands, tile);
 }
 
 #[inline(always)]
 fn synthesise_bands_body(
     location: &[f64],
     loadings: &[f64],
-    z_t: &[f64],
-    count: usize,
+    z: &[f64],
     bands: Range<usize>,
     tile: &mut [f64],
 ) {
-    let mut t = 0;
-    while t + BAND_TILE <= bands.len() {
-        tile_rows::<BAND_TILE>(location, loadings, z_t, count, bands.start + t, &mut tile[t * count..]);
-        t += BAND_TILE;
+    if bands.is_empty() {
+        return;
     }
-    while t < bands.len() {
-        tile_rows::<1>(location, loadings, z_t, count, bands.start + t, &mut tile[t * count..]);
-        t += 1;
+    let b = location.len();
+    let r = loadings.len() / b;
+    let count = tile.len() / bands.len();
+    // Group after group (its r × 8 draws stay in the L1 cache), all bands of the tile.
+    for (g, zg) in z.chunks_exact(r * LANES).enumerate() {
+        let first_curve = g * LANES;
+        let curves = LANES.min(count - first_curve);
+        let mut t = 0;
+        while t + BAND_TILE <= bands.len() {
+            let sums = group_sums::<BAND_TILE>(location, loadings, zg, bands.start + t);
+            for (u, s) in sums.iter().enumerate() {
+                let row = (t + u) * count + first_curve;
+                tile[row..row + curves].copy_from_slice(&s[..curves]);
+            }
+            t += BAND_TILE;
+        }
+        while t < bands.len() {
+            let [s] = group_sums::<1>(location, loadings, zg, bands.start + t);
+            let row = t * count + first_curve;
+            tile[row..row + curves].copy_from_slice(&s[..curves]);
+            t += 1;
+        }
     }
 }
 
-/// Bands computed together: each draw z_ij loaded once serves this many bands.
-const BAND_TILE: usize = 4;
-/// Curves per register tile (two AVX2 vectors): BAND_TILE × LANES sums stay in registers while
-/// the r terms are added.
-const LANES: usize = 8;
-
-/// Rows `first … first + NB − 1` of the tile (`rows` starts at row `first`), for every curve.
+/// The values of bands `first … first + NB − 1` for the LANES curves of one group (`zg`: its
+/// r × LANES draws): location, then each term z_j·L_jb added in turn, j ascending.
 #[inline(always)]
-fn tile_rows<const NB: usize>(
+fn group_sums<const NB: usize>(
     location: &[f64],
     loadings: &[f64],
-    z_t: &[f64],
-    count: usize,
+    zg: &[f64],
     first: usize,
-    rows: &mut [f64],
-) {
+) -> [[f64; LANES]; NB] {
     let b = location.len();
-    let r = loadings.len() / b;
-    let full = count - count % LANES;
-    for c0 in (0..full).step_by(CURVE_BLOCK) {
-        let c1 = (c0 + CURVE_BLOCK).min(full);
-        for i in (c0..c1).step_by(LANES) {
-            let mut acc = [[0.0f64; LANES]; NB];
-            for (t, a) in acc.iter_mut().enumerate() {
-                *a = [location[first + t]; LANES];
-            }
-            for j in 0..r {
-                let z = &z_t[j * count + i..j * count + i + LANES];
-                let l = &loadings[j * b + first..j * b + first + NB];
-                for t in 0..NB {
-                    for k in 0..LANES {
-                        acc[t][k] += z[k] * l[t];
-                    }
-                }
-            }
-            for (t, a) in acc.iter().enumerate() {
-                rows[t * count + i..t * count + i + LANES].copy_from_slice(a);
-            }
-        }
+    let mut acc = [[0.0f64; LANES]; NB];
+    for (t, a) in acc.iter_mut().enumerate() {
+        *a = [location[first + t]; LANES];
     }
-    for i in full..count {
+    for (j, z) in zg.chunks_exact(LANES).enumerate() {
+        let l = &loadings[j * b + first..j * b + first + NB];
         for t in 0..NB {
-            let mut acc = location[first + t];
-            for j in 0..r {
-                acc += z_t[j * count + i] * loadings[j * b + first + t];
+            for k in 0..LANES {
+                acc[t][k] += z[k] * l[t];
             }
-            rows[t * count + i] = acc;
         }
     }
+    acc
 }
 
 #[cfg(test)]
@@ -249,7 +233,7 @@ mod tests {
             )
             .unwrap();
             for clip in [Clip::Zero, Clip::None, Clip::Unit] {
-                let count = CURVE_BLOCK + DRAW_CHUNK + 3;
+                let count = GROUPS_PER_TASK * LANES + 2 * LANES + 3;
                 let draw = e.band_major(count, 11, clip).unwrap();
                 let bands = 5..16;
                 let mut tile = vec![0.0; bands.len() * count];

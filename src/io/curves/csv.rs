@@ -9,9 +9,9 @@ use std::ops::Range;
 use std::path::Path;
 
 use super::CurveFile;
+use super::numerals::{Precision, push_shortest};
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
-use super::numerals::{Precision, push_shortest};
 use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
 /// Read a CSV curve file.

@@ -8,8 +8,8 @@ use crate::spectral::CurveFamily;
 
 pub mod csv;
 mod decimal;
-pub mod numerals;
 pub mod ems;
+pub mod numerals;
 mod set;
 pub mod usgs;
 

@@ -76,9 +76,7 @@ pub fn round_to_decimals(v: f64, d: u32) -> f64 {
 }
 
 /// 10⁷⁻ᵈ: K·10⁷⁻ᵈ is a value with d decimals in units of 10⁻⁷.
-const TO_SEVEN: [i64; 8] = [
-    10_000_000, 1_000_000, 100_000, 10_000, 1_000, 100, 10, 1,
-];
+const TO_SEVEN: [i64; 8] = [10_000_000, 1_000_000, 100_000, 10_000, 1_000, 100, 10, 1];
 /// 10ᵈ: 0 < K < 10ᵈ is a value with d decimals strictly between 0 and 1.
 const ONE: [i64; 8] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000];
 
@@ -320,9 +318,30 @@ mod tests {
         use rand::{RngExt, SeedableRng};
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(2);
         let mut cases = vec![
-            0.0, -0.0, 1.0, -1.0, 0.5, 0.25, 0.125, 0.00000005, -0.00000005, 0.00000015,
-            0.99999995, 99999999.99999995, 1e8, -1e8, 2.5e8, 1e15, 3e15, 1e300, 5e-324,
-            f64::MAX, 0.0427576, 2.151, 0.123456789, -0.000000049,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            0.25,
+            0.125,
+            0.00000005,
+            -0.00000005,
+            0.00000015,
+            0.99999995,
+            99999999.99999995,
+            1e8,
+            -1e8,
+            2.5e8,
+            1e15,
+            3e15,
+            1e300,
+            5e-324,
+            f64::MAX,
+            0.0427576,
+            2.151,
+            0.123456789,
+            -0.000000049,
         ];
         for _ in 0..100_000 {
             cases.push(rng.random::<f64>());
@@ -398,7 +417,10 @@ mod tests {
         }
         assert_eq!(round_to_decimals(0.125, 2), 0.12);
         assert_eq!(round_to_decimals(0.375, 2), 0.38);
-        assert_eq!(round_to_decimals(-0.0000000001, 7).to_bits(), 0.0f64.to_bits());
+        assert_eq!(
+            round_to_decimals(-0.0000000001, 7).to_bits(),
+            0.0f64.to_bits()
+        );
         assert_eq!(round_to_decimals(1e300, 7), 1e300);
         let mut out = Vec::new();
         push_rounded(&mut out, 0.12345678, 7, &mut zmij::Buffer::new());
