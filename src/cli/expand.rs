@@ -140,7 +140,25 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     let format = CurveFormat::from_path(&args.output)?;
     let description = provenance(&args, &measured, &expansion, decimals);
     let names = Expansion::curve_names(args.count);
-    let mut clipped = ClipCounts::default();
+    // The family of the written values, curve after curve: what the .sli and .ems writers take,
+    // and what --json reports on (for a CSV the same values as the rows streamed below). Drawn
+    // first, so a count too large for memory fails before any output exists.
+    let (family, mut clipped) = if format != CurveFormat::Csv || args.json {
+        let bar = progress(g, args.count as u64, "drawing curves");
+        let mut values = expansion.allocate(args.count)?;
+        let b = measured.n_bands();
+        let clipped = expansion.draw_into(0, args.seed, args.clip, &mut values, &|block| {
+            if let Some(d) = decimals {
+                block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+            }
+            bar.inc((block.len() / b) as u64);
+        })?;
+        bar.finish_and_clear();
+        let family = CurveFamily::new(expansion.wavelengths().clone(), names.clone(), values)?;
+        (Some(family), clipped)
+    } else {
+        (None, ClipCounts::default())
+    };
     if format == CurveFormat::Csv {
         // One row per band: drawn band by band and written as it is formatted (no family).
         let draw = expansion.band_major(args.count, args.seed, args.clip)?;
@@ -166,29 +184,7 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         )?;
         bar.finish_and_clear();
         clipped = counts.into_inner().unwrap_or_default();
-    }
-    // The family of the written values, curve after curve: what the .sli and .ems writers take,
-    // and what --json reports on (for a CSV the same values as the rows just written).
-    let family = if format != CurveFormat::Csv || args.json {
-        let bar = progress(g, args.count as u64, "drawing curves");
-        let mut values = expansion.allocate(args.count)?;
-        let b = measured.n_bands();
-        clipped = expansion.draw_into(0, args.seed, args.clip, &mut values, &|block| {
-            if let Some(d) = decimals {
-                block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
-            }
-            bar.inc((block.len() / b) as u64);
-        })?;
-        bar.finish_and_clear();
-        Some(CurveFamily::new(
-            expansion.wavelengths().clone(),
-            names,
-            values,
-        )?)
-    } else {
-        None
-    };
-    if let (Some(family), false) = (&family, format == CurveFormat::Csv) {
+    } else if let Some(family) = &family {
         let bar = spinner(g, "writing");
         write_curves(
             &args.output,
