@@ -9,6 +9,7 @@ use crate::spectral::CurveFamily;
 pub mod csv;
 mod decimal;
 pub mod ems;
+pub mod numerals;
 mod set;
 pub mod usgs;
 
