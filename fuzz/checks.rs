@@ -21,6 +21,10 @@ use mottle::io::curves::ems::{format_ems, parse_ems};
 use mottle::io::curves::usgs::parse_usgs;
 use mottle::io::envi::{EnviHeader, read_envi_image, read_envi_raster, read_sli};
 use mottle::io::raster::{pgm, png, tiff};
+use mottle::render::{PixelLayout, PixelScratch, PixelShader, ShadingMaterials, Surfaces};
+use mottle::scene::{Geometry, ObjectKind, Scene, Transform, parse_obj};
+use mottle::trace::{Ray, ShearedRay, Tracer, intersect, local_triangle};
+use glam::{DVec3, Vec3A};
 
 fn message<T>(r: mottle::Result<T>) -> Option<String> {
     r.err().map(|e| e.to_string())
@@ -174,4 +178,225 @@ pub fn raster_png(data: &[u8]) -> Option<String> {
 /// TIFF rasters.
 pub fn raster_tiff(data: &[u8]) -> Option<String> {
     message(tiff::parse_tiff(data, Path::new("fuzz.tif")))
+}
+
+
+/// The folder `scene_toml` loads every scene from (`fuzz/scene_assets/`, made by
+/// `make_scene_assets.py`), found from the fuzz crate and from the main crate's tests alike.
+pub fn scene_assets() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        [root.join("scene_assets"), root.join("fuzz/scene_assets")]
+            .into_iter()
+            .find(|d| d.is_dir())
+            .expect("fuzz/scene_assets")
+    })
+}
+
+/// Render-time work the `scene_toml` target skips: a scene may legitimately ask for hours of
+/// rendering, which is not a fuzzing finding. Loading is always done, whatever the file claims.
+const MAX_FUZZ_EXPANDED_VALUES: u64 = 1 << 20;
+const MAX_FUZZ_RAY_BANDS: u64 = 1 << 20;
+
+/// An error of the scene target must name the scene file or the file it refers to.
+fn names_a_file(msg: &str) -> bool {
+    msg.contains("fuzz.toml") || msg.contains("scene_assets")
+}
+
+/// Scene files, loaded as `scene_assets/fuzz.toml` through the whole loader
+/// (`Scene::from_text`: TOML, every section, every referenced file, the BVH, the view check),
+/// then the render's preparation (expansions, map loading, UV checks) and 4 × 4 traced pixels.
+///
+/// Checked: every refusal names a file (the scene or the file it refers to); a loaded scene's
+/// pixels are finite (or the nodata value), carry a material label that exists and no more hits
+/// than rays. Inputs with `/` or `\` are skipped, so that every path stays inside the asset
+/// folder (no `/dev/zero`, no escapes spelling one).
+pub fn scene_toml(data: &[u8]) -> Option<String> {
+    let text = std::str::from_utf8(data).ok()?;
+    if text.contains(['/', '\\']) {
+        return None;
+    }
+    let path = scene_assets().join("fuzz.toml");
+    let refused = |e: mottle::Error| {
+        let msg = e.to_string();
+        assert!(names_a_file(&msg), "the message names no file: {msg}");
+        Some(msg)
+    };
+    let scene = match Scene::from_text(text, &path) {
+        Ok(s) => s,
+        Err(e) => return refused(e),
+    };
+    let n_bands = scene.sensor.n_bands();
+    let expanded: u64 = scene
+        .materials
+        .iter()
+        .map(|m| m.expand.map_or(0, |e| e.count as u64) * n_bands as u64)
+        .sum();
+    if expanded > MAX_FUZZ_EXPANDED_VALUES {
+        return None;
+    }
+    let shading = match ShadingMaterials::prepare(&scene) {
+        Ok(s) => s,
+        Err(e) => return refused(e),
+    };
+    let camera = &scene.camera;
+    if camera.rays_per_pixel() as u64 * n_bands as u64 > MAX_FUZZ_RAY_BANDS {
+        return None;
+    }
+    let layout = PixelLayout {
+        n_bands,
+        shaded: scene.illumination.is_some(),
+    };
+    let shader = PixelShader {
+        surfaces: Surfaces {
+            tracer: &scene.tracer,
+            shading: &shading,
+        },
+        camera,
+        illumination: scene.illumination,
+        layout,
+        nodata: scene.render.nodata as f32,
+    };
+    let mut scratch = PixelScratch::default();
+    let mut out = vec![0f32; layout.values_per_pixel()];
+    let (w, h) = (camera.width(), camera.height());
+    let nodata = scene.render.nodata as f32;
+    for j in 0..4u32 {
+        for i in 0..4u32 {
+            let (col, row) = (i * (w - 1) / 3, j * (h - 1) / 3);
+            shader.shade(&mut scratch, col, row, &mut out);
+            let bands = n_bands * (1 + layout.shaded as usize);
+            for (k, v) in out[..bands].iter().enumerate() {
+                assert!(
+                    v.is_finite() || v.to_bits() == nodata.to_bits(),
+                    "pixel ({col}, {row}) band {k} is {v}"
+                );
+            }
+            let material = out[layout.material_at()];
+            assert!(material >= 0.0 && material as usize <= scene.materials.len());
+            let hits = out[layout.hits_at()];
+            assert!(hits >= 0.0 && hits as u32 <= camera.rays_per_pixel());
+        }
+    }
+    None
+}
+
+/// OBJ meshes as the scene loader uses them (text decoded lossily, as a reader of arbitrary
+/// bytes would see them): `parse_obj`, the mesh placed as one object (every `usemtl` group and
+/// the faces without one on material 0), the BVH built, then rays whose closest hit by the BVH
+/// must be the one a brute-force loop over every triangle finds (the same triangle, or one at
+/// the same distance). The loop uses the tracer's own `f32` triangle test in the tracer's own
+/// frame, so any difference is the BVH's: a box culled wrongly, a triangle left out.
+pub fn obj_mesh(data: &[u8]) -> Option<String> {
+    let text = String::from_utf8_lossy(data);
+    let mesh = match parse_obj(&text, Path::new("fuzz.obj")) {
+        Ok(m) => m,
+        Err(e) => return Some(e.to_string()),
+    };
+    let groups = vec![0; mesh.groups.len()];
+    let mut geometry = Geometry::new();
+    if let Err(e) = geometry.add_object(
+        "fuzz",
+        ObjectKind::Mesh,
+        &mesh,
+        &Transform::new([0.0; 3], [0.0; 3], [1.0; 3]).expect("the identity"),
+        &groups,
+        Some(0),
+    ) {
+        return Some(e.to_string());
+    }
+    let tracer = match Tracer::new(geometry) {
+        Ok(t) => t,
+        Err(e) => return Some(e.to_string()),
+    };
+    for ray in probe_rays(&tracer) {
+        let bvh = tracer.closest_hit(&ray).map(|h| h.triangle);
+        let brute = brute_force_closest(&tracer, &ray);
+        match (bvh, brute) {
+            (None, None) => {}
+            (Some(a), Some((b, tb))) if a == b || brute_t(&tracer, &ray, a) == Some(tb) => {}
+            (a, b) => panic!("ray {ray:?}: the BVH finds {a:?}, every triangle tested finds {b:?}"),
+        }
+    }
+    None
+}
+
+/// Rays from outside the bounds towards the centroid of a few triangles (each ray hits
+/// something) and towards the bounds' centre, from six axis directions and two diagonals.
+fn probe_rays(tracer: &Tracer) -> Vec<Ray> {
+    let g = tracer.geometry();
+    let b = tracer.bounds();
+    let reach = 2.0 * b.extent().max(1.0);
+    let n = g.n_triangles() as u32;
+    let mut targets = vec![b.centre()];
+    for t in [0, n / 3, n / 2, n - 1] {
+        let [p, q, r] = g.vertices(t);
+        targets.push((p + q + r) / 3.0);
+    }
+    let dirs = [
+        DVec3::X,
+        -DVec3::X,
+        DVec3::Y,
+        -DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+        DVec3::new(1.0, 2.0, 3.0).normalize(),
+        DVec3::new(-0.3, 0.1, -1.0).normalize(),
+    ];
+    let mut rays = Vec::new();
+    for target in targets {
+        for d in dirs {
+            let origin = target + d * reach;
+            let dir = target - origin;
+            if origin.is_finite() && dir.is_finite() && dir.length_squared() > 0.0 {
+                rays.push(Ray::new(origin, dir));
+            }
+        }
+    }
+    rays
+}
+
+/// The ray as the tracer tests it: origin in its `f32` frame, near-zero direction components
+/// set to ±`f32::EPSILON` (as `Tracer` does before its traversal).
+fn sheared(tracer: &Tracer, ray: &Ray) -> (ShearedRay, f32) {
+    let origin = Vec3A::from((ray.origin - tracer.frame()).as_vec3());
+    let direction = Vec3A::from(ray.direction.as_vec3().to_array().map(|c| {
+        if c.abs() <= f32::EPSILON {
+            f32::EPSILON.copysign(c)
+        } else {
+            c
+        }
+    }));
+    (
+        ShearedRay::new(origin, direction, ray.t_min as f32),
+        ray.t_max as f32,
+    )
+}
+
+/// The `f32` distance at which `ray` hits triangle `t`, by the tracer's test.
+fn brute_t(tracer: &Tracer, ray: &Ray, t: u32) -> Option<f32> {
+    let (s, t_max) = sheared(tracer, ray);
+    let v = tracer
+        .geometry()
+        .vertices(t)
+        .map(|p| Vec3A::from((p - tracer.frame()).as_vec3()));
+    if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() == 0.0 {
+        return None; // left out of the BVH: zero area
+    }
+    let d = intersect(&s, &local_triangle(v), t_max);
+    (d != f32::INFINITY).then_some(d)
+}
+
+/// The closest hit over every triangle (ties: the lowest index, the tracer's rule).
+fn brute_force_closest(tracer: &Tracer, ray: &Ray) -> Option<(u32, f32)> {
+    let mut best: Option<(u32, f32)> = None;
+    for t in 0..tracer.geometry().n_triangles() as u32 {
+        if let Some(d) = brute_t(tracer, ray, t)
+            && best.is_none_or(|(_, bd)| d < bd)
+        {
+            best = Some((t, d));
+        }
+    }
+    best
 }

@@ -16,10 +16,17 @@ down to a few kilobytes while keeping their structure (the fuzzer's inputs stay 
                 earthlib asphalt spectra;
 - raster_png, raster_pgm, raster_tiff: 16×16 crops of the real textures in the variants mottle
                 reads (8/16-bit, gray/RGB/alpha/palette, P2/P5, strips/tiles, planar, deflate,
-                big endian).
+                big endian);
+- scene_toml:   the demo scene, the docs/scene-format.md example and the scenes of
+                tests/scene_file.rs, their paths pointed at fuzz/scene_assets/ (make_scene_assets.py)
+                and their images made small (16×16 pixels), plus a few written for the other keys;
+- obj_mesh:     the demo pole, the cut UV sphere of scene_assets and hand-written meshes (negative
+                indices, i/t, i/t/n and i//n references, quads and n-gons, usemtl, g and o,
+                degenerate and shared-edge faces, far-off coordinates).
 """
 
 import os
+import re
 import struct
 import sys
 import zlib
@@ -336,6 +343,148 @@ def envi_seeds(tex):
         put("envi_header", f"asphalt_type{dt}.hdr", hdr)
 
 
+# ---------------------------------------------------------------- scenes and meshes
+
+SCENE_ASSETS = {
+    ".csv": ["sand.csv", "marsh.csv"],
+    ".ems": ["water.ems"],
+    ".sli": ["sand.csv"],
+    ".txt": ["marsh.csv"],
+    ".png": ["classes.png", "grass.png", "gravel.png", "net.png", "dem.png", "mix.png", "index.png"],
+    ".pgm": ["dem.png"],
+    ".tif": ["dem.png"],
+    ".obj": ["globe.obj", "pole.obj"],
+}
+
+
+# Real files the seed scenes name, and their cut-down stand-ins in scene_assets.
+RENAME = {
+    "demo_net.png": "net.png",
+    "bahamas_classes.png": "classes.png",
+    "demo_dem.png": "dem.png",
+    "aerial_landsat7_bahamas_gray.png": "dem.png",
+    "brick.png": "grass.png",
+    "globe_uv_sphere.obj": "globe.obj",
+    "muddy_water.ems": "water.ems",
+}
+
+
+def to_assets(text):
+    """Point every quoted file path of a scene at a scene_assets file of the same kind, and make
+    images 16 pixels a side (the target traces 16 pixels whatever the size; loading is cheaper)."""
+    counter = {}
+
+    def swap(m):
+        ext = os.path.splitext(m.group(1))[1].lower()
+        names = SCENE_ASSETS.get(ext)
+        if not names:
+            return m.group(0)
+        k = counter.get(ext, 0)
+        counter[ext] = k + 1
+        base = os.path.basename(m.group(1))
+        name = RENAME.get(base) or (base if base in names else names[k % len(names)])
+        return '"' + name + '"'
+
+    text = re.sub(r'"([^"\n]*\.[A-Za-z]{3})"', swap, text)
+    text = re.sub(r"(?m)^(width|height)\s*=\s*\d+", r"\1 = 16", text)
+    # The target skips inputs with '/' or '\\' (paths stay in the asset folder): comments lose theirs.
+    return text.replace("/", " ").replace("\\", " ")
+
+
+def scene_seeds():
+    with open(os.path.join(ROOT, "demo", "demo.toml")) as f:
+        demo = f.read()
+    # The 8×8 DEM crop spans the demo's 512 m with 64 m cells.
+    demo = to_assets(demo).replace('dem = "dem.png"', 'dem = "dem.png"').replace(
+        "cell_size = 4.0", "cell_size = 64.0"
+    )
+    # 40 bands instead of 199: under the sanitizers a load must stay well below the 1 s timeout.
+    demo = demo.replace("step = 0.01", "step = 0.05")
+    put("scene_toml", "demo", demo)
+    with open(os.path.join(ROOT, "docs", "scene-format.md")) as f:
+        doc = f.read()
+    for k, block in enumerate(re.findall(r"```toml\n(.*?)```", doc, re.S)):
+        put("scene_toml", f"docs_{k}", to_assets(block))
+    with open(os.path.join(ROOT, "tests", "scene_file.rs")) as f:
+        tests = f.read()
+    consts = dict(re.findall(r'const ([A-Z]+): &str =\s*"((?:[^"\\]|\\.)*)";', tests))
+    for k, block in enumerate(re.findall(r'r#"(.*?)"#', tests, re.S)):
+        if "[sensor]" in block or "[camera]" in block:
+            put("scene_toml", f"test_{k}", to_assets(block))
+    parts = {n: v.encode().decode("unicode_escape") for n, v in consts.items()}
+    if {"SENSOR", "CAMERA", "GRASS", "PLANE"} <= parts.keys():
+        base = [parts["SENSOR"], parts["CAMERA"], parts["GRASS"], parts["PLANE"]]
+        put("scene_toml", "test_parts", to_assets("\n".join(base)))
+    sensor_cam = (
+        '[sensor]\nbands = "bands.csv"\n\n[camera]\nkind = "orthographic"\ncentre = [0.0, 0.0]\n'
+        "gsd = 1.0\nwidth = 4\nheight = 4\naltitude = 100\n\n"
+    )
+    put(
+        "scene_toml",
+        "uv_globe_material_map",
+        sensor_cam
+        + '[[material]]\nname = "globe"\ncurves = "marsh.csv"\nmaps = ["skin"]\n\n'
+        '[[material]]\nname = "water"\ncurves = "water.ems"\n\n'
+        '[[map]]\nname = "skin"\ntype = "material"\nimage = "classes.png"\n'
+        'projector = { type = "uv" }\nlut = [{ dc = 0, material = "water" }, '
+        '{ dc = 85, material = "globe" }, { dc = 170, material = "null" }]\n\n'
+        '[[object]]\nkind = "mesh"\nfile = "globe.obj"\nscale = 1e-9\nmaterial = "globe"\n',
+    )
+    put(
+        "scene_toml",
+        "mixture_on_plane",
+        sensor_cam
+        + '[[material]]\nname = "a"\ncurves = "sand.csv"\nexpand = 5\nexpand_seed = 3\n'
+        'maps = ["mix"]\n\n[[material]]\nname = "b"\ncurves = ["marsh.csv", "sand.csv"]\n\n'
+        '[[map]]\nname = "mix"\ntype = "mixture"\nimage = "mix.png"\nsampling = "bilinear"\n'
+        'materials = ["a", "b", "a"]\nprojector = { type = "drape", insert = [-8.0, 8.0], gsd = 1.0 }\n\n'
+        '[[map]]\nname = "pick"\ntype = "curve"\nimage = "index.png"\nattach_to = ["b"]\n'
+        'projector = { type = "drape", insert = [-8.0, 8.0], gsd = 2.0, extend = "repeat" }\n\n'
+        '[[object]]\nkind = "plane"\nsize = 20.0\nmaterial = "a"\n\n'
+        "[render]\nrays_per_pixel = 2\nseed = 9\nthreads = 1\n\n"
+        "[illumination]\nsun_zenith = 30\nsun_azimuth = 200\n",
+    )
+    put(
+        "scene_toml",
+        "pinhole_heightfield",
+        '[sensor]\nwavelengths = [0.45, "550nm", 0.65, 1.6]\nfwhm = ["20nm", 0.02, 0.02, 0.05]\n\n'
+        '[camera]\nkind = "pinhole"\nposition = [16.0, -40.0, 60.0]\nlook_at = [16.0, 16.0, 0.0]\n'
+        "up = [0.0, 0.0, 1.0]\nfov = 40\nwidth = 6\nheight = 4\n\n"
+        '[[material]]\nname = "soil"\ncurves = "sand.csv"\nscale = 1.0\n\n'
+        '[[object]]\nkind = "heightfield"\ndem = "dem.png"\nband = 1\ncell_size = [4.0, 4.0]\n'
+        "height_scale = 0.05\nheight_offset = -1\nnodata = 0\nmaterial = \"soil\"\n"
+        "rotate = [0, 0, 15]\ntranslate = [1, 2, 3]\n",
+    )
+
+
+OBJ_SEEDS = {
+    "triangle": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    "quad_uv_normals": "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+    "vn 0 0 1\nf 1/1/1 2/2/1 3/3/1 4/4/1\n",
+    "normals_only": "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    "negative_indices": "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 1\nvt 0 0\nvt 1 1 0\nf -4/-2 -3/-1 -2/-1\nf -4 -2 -1\n",
+    "ngon_groups": "o thing\ng side\nv 1 0 0\nv 0.5 0.87 0\nv -0.5 0.87 0\nv -1 0 0\nv -0.5 -0.87 0\n"
+    "v 0.5 -0.87 0\nv 0 0 2 1.0 0.5 0.5\nusemtl roof\nf 1 2 3 4 5 6\nusemtl wall # a comment\n"
+    "s off\nf 1 2 7\nf 2 3 7\nusemtl roof\nf 3 4 7\nmtllib none.mtl\n",
+    "degenerate_and_shared": "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 1 2 5\n"
+    "f 2 5 4\nf 1 5 4\nf 1 1 2\n",
+    "far_off": "v 500000.25 4100000.5 12\nv 500010.25 4100000.5 12\nv 500000.25 4100010.5 13\n"
+    "v 500010.25 4100010.5 14\nf 1 2 3\nf 2 4 3\n",
+    "tiny_and_huge": "v 0 0 0\nv 1e-30 0 0\nv 0 1e-30 0\nv 1e30 0 0\nv 0 1e30 0\nv 0 0 1e30\n"
+    "f 1 2 3\nf 4 5 6\nf 1 4 5\n",
+    "stacked": "".join(f"v 0 0 {z}\nv 1 0 {z}\nv 0 1 {z}\n" for z in range(6))
+    + "".join(f"f {3*k+1} {3*k+2} {3*k+3}\n" for k in range(6)),
+}
+
+
+def obj_seeds():
+    for name in ("globe.obj", "pole.obj"):
+        with open(os.path.join(ROOT, "fuzz", "scene_assets", name)) as f:
+            put("obj_mesh", name[:-4], f.read())
+    for name, text in OBJ_SEEDS.items():
+        put("obj_mesh", name, text)
+
+
 def main():
     csv_seeds()
     ems_seeds()
@@ -345,6 +494,8 @@ def main():
     pgm_seeds(tex)
     tiff_seeds(tex)
     envi_seeds(tex)
+    scene_seeds()
+    obj_seeds()
     for t in sorted(os.listdir(OUT)):
         files = os.listdir(os.path.join(OUT, t))
         print(f"{t}: {len(files)} seeds", file=sys.stderr)

@@ -2,7 +2,7 @@
 # Run every fuzz target in turn, one at a time (the machine has 2 shared cores), for SECONDS each
 # (default 600), on its corpus in fuzz/corpus/<target> seeded by make_seeds.py. Logs go to
 # fuzz/logs/<target>.log; a crash, leak, timeout or OOM stops that target and leaves its input in
-# fuzz/artifacts/<target>/.
+# fuzz/artifacts/<target>/. A target with a dictionary fuzz/<target>.dict gets it (-dict=).
 #
 #   bash fuzz/run_all.sh            # 10 minutes a target
 #   bash fuzz/run_all.sh 20         # smoke run: 20 s a target
@@ -22,8 +22,10 @@ cargo fuzz build -O >/dev/null 2>&1 || { echo "cargo fuzz build failed" >&2; exi
 status=0
 for t in "${targets[@]}"; do
     mkdir -p "corpus/$t"
+    dict=()
+    [ -f "$t.dict" ] && dict=(-dict="$t.dict")
     if cargo fuzz run -O "$t" "corpus/$t" -- -max_total_time="$secs" -rss_limit_mb=2048 \
-        -timeout=1 -print_final_stats=1 >"logs/$t.log" 2>&1; then
+        -timeout=1 -print_final_stats=1 "${dict[@]}" >"logs/$t.log" 2>&1; then
         result=ok
     else
         result=FAILED

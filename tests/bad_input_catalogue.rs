@@ -53,6 +53,8 @@ const fn case(
 
 /// `mottle convert FILE -o OUT.csv`: the everyday call.
 const CONVERT: &[&str] = &["convert", "{}", "-o", "%out.csv"];
+/// `mottle render SCENE -o OUT`: the render folder `out` must not be created.
+const RENDER: &[&str] = &["render", "{}", "-o", "%out"];
 
 #[rustfmt::skip]
 const CLI_CASES: &[Case] = &[
@@ -72,7 +74,8 @@ const CLI_CASES: &[Case] = &[
     case("csv/percent.csv", CONVERT, 1, &["reflectance reaches 20.1", "looks like percent", "--scale 0.01"]),
     case("csv/ambiguous_units.csv", CONVERT, 1, &["wavelengths from 50 to 150", "declare the unit"]),
     case("csv/negative_wavelength.csv", CONVERT, 1, &["wavelength #1 is -0.4: expected a finite positive number"]),
-    case("csv/latin1_header.csv", CONVERT, 1, &["valid UTF-8"]),
+    case("csv/latin1_header.csv", CONVERT, 1, &["latin1_header.csv:1:", "byte 0xE9 at byte offset 19 is not valid UTF-8"]),
+    case("csv/latin1_row.csv", CONVERT, 1, &["latin1_row.csv:3:", "byte 0xE9 at byte offset 38 is not valid UTF-8", "expected a UTF-8 text file"]),
     case("csv/missing.csv", CONVERT, 1, &["No such file or directory"]),
     Case { file: "csv/visible.csv", args: &["convert", "{}", "@csv/thermal.csv", "-o", "%out.csv"], code: 1,
         expect: &["no wavelength range in common", "0.4–0.6 µm", "8–9 µm"], names: Some("thermal.csv") },
@@ -101,6 +104,7 @@ const CLI_CASES: &[Case] = &[
     case("sli/truncated_data.sli", CONVERT, 1, &["truncated_data.hdr", "= 24 bytes, but the data file", "truncated_data.sli has 20 bytes"]),
     case("sli/huge_claim.sli", CONVERT, 1, &["huge_claim.hdr", "3 samples × 1000000000000000 lines", "= 12000000000000000 bytes", "has 24 bytes"]),
     case("sli/unclosed_brace.sli", CONVERT, 1, &["unclosed_brace.hdr:12:", "the value of 'wavelength' opens '{' but never closes it"]),
+    case("sli/brace_swallows_keys.sli", CONVERT, 1, &["brace_swallows_keys.hdr:9:", "the value of 'description' opens '{' on line 9 but line 10 sets 'byte order' before any '}'"]),
     case("sli/nan_value.sli", CONVERT, 1, &["nan_value.sli", "curve 'soil' has a non-finite value (NaN) at 0.6 µm"]),
     case("sli/decreasing_wavelengths.sli", CONVERT, 1, &["decreasing_wavelengths.hdr", "wavelength #3 (0.5) is not greater than wavelength #2 (0.6)"]),
     case("sli/bad_units.sli", CONVERT, 1, &["bad_units.hdr:10:", "'wavelength units = Furlongs': expected Micrometers or Nanometers"]),
@@ -126,6 +130,7 @@ const CLI_CASES: &[Case] = &[
     case("ems/three_values.ems", CONVERT, 1, &["three_values.ems:94:", "'0.4 0.9 0.1' has more than two values"]),
     case("ems/empty_curve.ems", CONVERT, 1, &["empty_curve.ems:93:", "curve 0 has no data rows before line 94"]),
     case("ems/mixed_layouts.ems", CONVERT, 1, &["mixed_layouts.ems:95:", "unexpected line '1'", "expected CURVE_BEGIN, CURVE_END"]),
+    case("ems/emissivity_above_one.ems", CONVERT, 1, &["emissivity_above_one.ems:95:", "emissivity 1.2 > 1 on line 95: expected 0 ≤ ε ≤ 1"]),
     case("ems/negative_wavelength.ems", CONVERT, 1, &["negative_wavelength.ems:94:", "'-0.4' is not a wavelength in µm: expected a positive number"]),
     // ---- USGS splib07 ASCII (usgs/ holds wavelength files of 5 and 4 channels)
     case("usgs/no_title.txt", CONVERT, 1, &["no_title.txt:1:", "'0.1' is not a USGS title line"]),
@@ -140,6 +145,31 @@ const CLI_CASES: &[Case] = &[
         &["good_five.txt has 5 values, but the wavelength file", "has 4"]),
     case("usgs/splib07a_Wavelengths_TEST_0.4-0.8_microns_5_ch.txt", CONVERT, 2, &["is a USGS wavelength file, not a spectrum", "--wavelengths"]),
     case("usgs_lonely/record_without_wavelengths.txt", CONVERT, 1, &["no wavelength file with 2 values was found", "no file there has 'Wavelengths' in its name"]),
+    // usgs_broken/ also holds a good 5-channel wavelength file: a malformed one no longer stops
+    // the search for others, but here it is the one named for the record's 3 channels.
+    case("usgs_broken/three_channels.txt", CONVERT, 1, &["has 3 values; the wavelength file", "splib07a_Wavelengths_TEST_broken_3_ch.txt (named for 3 channels) cannot be read", ":3: 'zero point five' is not a finite number"]),
+    // ---- scene files (`mottle render`; scene_assets/ holds the files they refer to)
+    case("scene/syntax_error.toml", RENDER, 1, &["syntax_error.toml:10:", "extra `=`"]),
+    case("scene/unknown_key.toml", RENDER, 1, &["unknown_key.toml:10:", "unknown field `widht`", "expected one of `kind`, `width`"]),
+    case("scene/wrong_type.toml", RENDER, 1, &["wrong_type.toml:10:", "invalid type: string \"four\", expected u32"]),
+    case("scene/missing_width.toml", RENDER, 1, &["missing_width.toml:6:", "missing field `width`"]),
+    case("scene/missing_curve_file.toml", RENDER, 1, &["missing_curve_file.toml:15:", "curve file of material 'soil' '../scene_assets/no_such_soil.csv' not found", "paths are relative to the scene file"]),
+    case("scene/undefined_material.toml", RENDER, 1, &["undefined_material.toml:20:", "refers to material 'sand', which no [[material]] defines (defined: 'soil')"]),
+    case("scene/map_band_count.toml", RENDER, 1, &["material map 'classes'", "mix.png has 3 bands: this map reads one, so set band = k"]),
+    case("scene/dc_outside_bit_depth.toml", RENDER, 1, &["material map 'classes'", "LUT entry dc = 300 is outside the 8-bit range 0–255"]),
+    case("scene/gsd_zero.toml", RENDER, 1, &["gsd_zero.toml:6:", "[camera]: camera gsd 0 × 0: expected finite positive lengths"]),
+    case("scene/uv_map_without_vt.toml", RENDER, 1, &["object 'pole' has no texture coordinates (OBJ vt)", "uses the UV-projected map 'skin'"]),
+    case("scene/map_cycle.toml", RENDER, 1, &["maps form a cycle: 'soil' (map 'forth') → 'grass' (map 'back') → 'soil' again"]),
+    case("scene/band_outside_curves.toml", RENDER, 1, &["band_outside_curves.toml:15:", "sand.csv: cannot resample curves defined on 0.4–2.45 µm", "onto 0.25–0.85 µm", "extrapolate"]),
+    case("scene/absurd_size.toml", RENDER, 1, &["absurd_size.toml:6:", "camera size 1000000×1000000 = 1000000000000 pixels: expected at most 268435456"]),
+    case("scene/expand_too_many.toml", RENDER, 1, &["expand_too_many.toml:13:", "expand = 4000000000: expected at most 65535 curves"]),
+    case("scene/too_many_threads.toml", RENDER, 1, &["too_many_threads.toml:22:", "[render] threads = 100000: expected 0 (one per core) to 1024"]),
+    case("scene/no_objects.toml", RENDER, 1, &["no_objects.toml: the scene has no triangles: add an [[object]]"]),
+    case("scene/latin1_comment.toml", RENDER, 1, &["latin1_comment.toml:13:", "byte 0xE9 at byte offset 138 is not valid UTF-8"]),
+    Case { file: "scene/obj_face_out_of_range.toml", args: RENDER, code: 1,
+        expect: &[":5: face references vertex 4, but 3 vertex(s) are defined so far"], names: Some("face_out_of_range.obj") },
+    Case { file: "scene/obj_bad_vertex.toml", args: RENDER, code: 1,
+        expect: &[":4: 'one' in a 'v' statement is not a finite number"], names: Some("bad_vertex.obj") },
 ];
 
 /// A map raster read through `read_raster` (no CLI consumer yet: `mottle select`/`render` will
@@ -160,6 +190,7 @@ const RASTER_CASES: &[RasterCase] = &[
     RasterCase { file: "rasters/huge_claim.pgm", expect: &["truncated", "1000000000000 bytes of pixel data are needed"] },
     RasterCase { file: "rasters/not_tiff.tif", expect: &["not a readable TIFF"] },
     RasterCase { file: "rasters/truncated.tif", expect: &["truncated"] },
+    RasterCase { file: "rasters/huge_tag_count.tif", expect: &["TIFF tag 273 claims 4194304 values of 4 bytes at byte 8", "but the file has 138 bytes"] },
     RasterCase { file: "rasters/int32.tif", expect: &["signed integer samples of 32 bits", "are not supported"] },
     RasterCase { file: "rasters/nan_float.tif", expect: &["pixel (col 1, row 1) of band 1 is NaN: expected a finite value"] },
     RasterCase { file: "rasters/cube_short.hdr", expect: &["= 96 bytes, but the data file", "cube_short.img has 92 bytes"] },
@@ -358,6 +389,7 @@ fn every_catalogue_file_is_used_and_documented() {
         .iter()
         .filter(|f| !used.contains(*f) && !partner(f).iter().any(|p| used.contains(p)))
         .filter(|f| !f.contains("Wavelengths")) // found by the USGS reader itself
+        .filter(|f| !f.starts_with("scene_assets/")) // named by the scene files
         .collect();
     assert!(
         unused.is_empty(),

@@ -31,6 +31,8 @@ const TARGETS: &[(&str, Check)] = &[
     ("raster_pgm", checks::raster_pgm),
     ("raster_png", checks::raster_png),
     ("raster_tiff", checks::raster_tiff),
+    ("scene_toml", checks::scene_toml),
+    ("obj_mesh", checks::obj_mesh),
 ];
 
 /// (target, regression file, piece of the message it must give; `None` = must be accepted).

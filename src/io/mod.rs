@@ -5,3 +5,4 @@ pub mod atomic;
 pub mod curves;
 pub mod envi;
 pub mod raster;
+pub mod text;

@@ -224,11 +224,23 @@ impl Camera {
     }
 }
 
+/// The most pixels an image may have. The render streams the cubes to disk but keeps the
+/// material label and preview colour of every pixel in memory (15 bytes a pixel, 4 GB at this
+/// bound), so a size a file merely claims is refused here, before anything is allocated by it.
+pub const MAX_PIXELS: u64 = 1 << 28;
+
 fn check_size(width: u32, height: u32) -> Result<()> {
     const MAX: u32 = 1 << 20;
     if width == 0 || height == 0 || width > MAX || height > MAX {
         return Err(Error::invalid(format!(
             "camera size {width}×{height}: expected 1 to {MAX} pixels on each side"
+        )));
+    }
+    let pixels = width as u64 * height as u64;
+    if pixels > MAX_PIXELS {
+        return Err(Error::invalid(format!(
+            "camera size {width}×{height} = {pixels} pixels: expected at most {MAX_PIXELS} \
+             (16384 × 16384; the render keeps 15 bytes a pixel in memory)"
         )));
     }
     Ok(())

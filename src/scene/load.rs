@@ -26,11 +26,19 @@ use super::transform::Transform;
 use crate::error::{Error, Result};
 use crate::io::curves::{ReadOptions, read_curves};
 use crate::io::raster::{BandSelection, read_raster};
+use crate::render::MAX_CURVES;
 use crate::spectral::Wavelengths;
 use crate::trace::{Tracer, thread_pool};
 
 /// The most bands a `start`/`stop`/`step` range may produce.
 const MAX_RANGE_BANDS: usize = 100_000;
+/// The most worker threads `[render] threads` may ask for (the loader starts them to build the
+/// BVH, so a claim of millions would exhaust the process before any render).
+const MAX_THREADS: usize = 1024;
+/// The most values (curves × sensor bands) an expanded family may have: the renderer draws
+/// `expand` curves on the sensor bands (8 bytes a value, plus a 4-byte copy), so this bounds
+/// what `expand` alone makes it allocate.
+const MAX_EXPANDED_VALUES: u64 = 1 << 27;
 /// Side of the grid of test rays that checks the camera sees something.
 const VIEW_CHECK_GRID: u32 = 32;
 
@@ -68,7 +76,7 @@ impl Scene {
     /// Read and load a scene file.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::text::read_text(path)?;
         Scene::from_text(&text, path)
     }
 
@@ -134,8 +142,11 @@ impl Loader<'_> {
             }
         }
         let geometry = self.geometry(&file.objects, &materials)?;
-        let pool = thread_pool(render.threads)?;
-        let tracer = pool.install(|| Tracer::new(geometry))?;
+        let scene_file = self.src.path.display();
+        let pool = thread_pool(render.threads).map_err(|e| e.context(&scene_file))?;
+        let tracer = pool
+            .install(|| Tracer::new(geometry))
+            .map_err(|e| e.context(&scene_file))?;
         let mut per_object: Vec<(u32, usize)> = Vec::new();
         for &t in tracer.degenerate_triangles() {
             let o = tracer.geometry().triangles()[t as usize].object;
@@ -208,6 +219,15 @@ impl Loader<'_> {
             .as_ref()
             .map(|r| r.get_ref().clone())
             .unwrap_or_default();
+        if c.threads > MAX_THREADS {
+            return Err(self.src.error_at(
+                file.render.as_ref().map_or(0..0, |r| r.span()),
+                format!(
+                    "[render] threads = {}: expected 0 (one per core) to {MAX_THREADS}",
+                    c.threads
+                ),
+            ));
+        }
         Ok(RenderSettings {
             rays_per_pixel: c.rays_per_pixel,
             seed: c.seed,
@@ -401,6 +421,25 @@ impl Loader<'_> {
                         format!(
                             "material '{name}': expand = {n} needs at least 2 measured curves, the files give {}",
                             curves.n_curves()
+                        ),
+                    ));
+                }
+                // Checked before the renderer draws them: `expand` alone sizes that family.
+                Some(n) if n as usize > MAX_CURVES => {
+                    return Err(self.src.error_at(
+                        entry.span(),
+                        format!(
+                            "material '{name}': expand = {n}: expected at most {MAX_CURVES} curves (the curve-index output is 16-bit)"
+                        ),
+                    ));
+                }
+                Some(n) if n as u64 * sensor.n_bands() as u64 > MAX_EXPANDED_VALUES => {
+                    return Err(self.src.error_at(
+                        entry.span(),
+                        format!(
+                            "material '{name}': expand = {n} curves × {} sensor bands = {} values: expected at most {MAX_EXPANDED_VALUES} (1 GiB); lower `expand` or the band count",
+                            sensor.n_bands(),
+                            n as u64 * sensor.n_bands() as u64
                         ),
                     ));
                 }

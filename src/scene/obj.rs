@@ -57,7 +57,7 @@ const IGNORED: &[&str] = &[
 
 /// Read an OBJ file.
 pub fn read_obj(path: &Path) -> Result<Mesh> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     parse_obj(&text, path)
 }
 

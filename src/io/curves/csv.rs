@@ -13,7 +13,7 @@ use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
 /// Read a CSV curve file.
 pub fn read_csv(path: &Path) -> Result<CurveFile> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     parse_csv(&text, path)
 }
 

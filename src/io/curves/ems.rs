@@ -37,7 +37,7 @@ pub const ANGULAR_WEIGHTS: usize = 91;
 
 /// Read a `.ems` file (either format) as reflectance = 1 − emissivity on an increasing µm grid.
 pub fn read_ems(path: &Path) -> Result<CurveFile> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     parse_ems(&text, path)
 }
 
@@ -157,6 +157,15 @@ pub fn parse_ems(text: &str, path: &Path) -> Result<CurveFile> {
                         format!("emissivity '{e}' is not a number: expected a finite decimal"),
                     )
                 })?;
+                // ρ = 1 − ε is a reflectance (SPEC §1) only for 0 ≤ ε ≤ 1; outside, the curve
+                // would go negative (or above 1) without any later check noticing.
+                if !(0.0..=1.0).contains(&rho) {
+                    let side = if rho < 0.0 { "> 1" } else { "< 0" };
+                    return Err(err(
+                        n,
+                        format!("emissivity {e} {side} on line {n}: expected 0 ≤ ε ≤ 1"),
+                    ));
+                }
                 let curve = curves.last_mut().expect("open implies a curve");
                 if let Some(&(prev, _)) = curve.grid.last() {
                     let ordered = match lay {

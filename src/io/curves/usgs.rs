@@ -44,7 +44,7 @@ pub struct UsgsColumn {
 impl UsgsColumn {
     /// Read a title line and one number a line. Errors name the file and line.
     pub fn read(path: &Path) -> Result<UsgsColumn> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::text::read_text(path)?;
         Self::parse(&text, path)
     }
 
@@ -367,8 +367,24 @@ fn describe_runs(indices: &[usize], um: &dyn Fn(usize) -> f64) -> String {
 /// Finds (and caches) the wavelength files next to records.
 #[derive(Default)]
 struct WavelengthFinder {
-    /// Per folder: the `*Wavelengths*` files in it, read (or the error reading one gave).
-    folders: HashMap<PathBuf, Vec<UsgsColumn>>,
+    /// Per folder: the `*Wavelengths*` files in it.
+    folders: HashMap<PathBuf, Candidates>,
+}
+
+/// The `*Wavelengths*` files of one folder: those that read as a USGS column, and the others
+/// with the error reading them gave. A malformed file matters only if it is the one that would
+/// be used, so it is set aside rather than failing every record of the folder.
+#[derive(Default)]
+struct Candidates {
+    read: Vec<UsgsColumn>,
+    unreadable: Vec<(PathBuf, String)>,
+}
+
+/// The channel count a splib07 wavelength file's name declares (`…_2151_ch.txt` → 2151).
+fn declared_channels(path: &Path) -> Option<usize> {
+    let stem = path.file_stem()?.to_str()?;
+    let before = stem.strip_suffix("_ch")?;
+    before.rsplit('_').next()?.parse().ok()
 }
 
 impl WavelengthFinder {
@@ -383,7 +399,22 @@ impl WavelengthFinder {
         let parent = folder.parent().filter(|p| !p.as_os_str().is_empty());
         for dir in std::iter::once(folder.as_path()).chain(parent) {
             let cands = self.candidates(dir)?;
-            let matching: Vec<&UsgsColumn> = cands.iter().filter(|c| c.values.len() == n).collect();
+            let matching: Vec<&UsgsColumn> =
+                cands.read.iter().filter(|c| c.values.len() == n).collect();
+            // An unreadable file whose name declares this record's channel count would have
+            // been chosen (or competed): its error is the one to report.
+            if let Some((p, e)) = cands
+                .unreadable
+                .iter()
+                .find(|(p, _)| declared_channels(p) == Some(n))
+            {
+                return Err(Error::invalid(format!(
+                    "{} has {n} values; the wavelength file {} (named for {n} channels) cannot be \
+                     read: {e}",
+                    rec.path.display(),
+                    p.display()
+                )));
+            }
             match matching.len() {
                 1 => return Ok(matching[0].clone()),
                 0 => {}
@@ -401,11 +432,18 @@ impl WavelengthFinder {
                     )));
                 }
             }
-            let had_candidates = !cands.is_empty();
+            let had_candidates = !cands.read.is_empty() || !cands.unreadable.is_empty();
             seen.extend(
                 cands
+                    .read
                     .iter()
                     .map(|c| format!("{} ({} values)", c.path.display(), c.values.len())),
+            );
+            seen.extend(
+                cands
+                    .unreadable
+                    .iter()
+                    .map(|(p, e)| format!("{} (skipped, unreadable: {e})", p.display())),
             );
             searched.push(dir.display().to_string());
             if had_candidates {
@@ -425,9 +463,9 @@ impl WavelengthFinder {
         )))
     }
 
-    fn candidates(&mut self, dir: &Path) -> Result<&Vec<UsgsColumn>> {
+    fn candidates(&mut self, dir: &Path) -> Result<&Candidates> {
         if !self.folders.contains_key(dir) {
-            let mut found = Vec::new();
+            let mut found = Candidates::default();
             let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
             let mut paths: Vec<PathBuf> = entries
                 .filter_map(|e| e.ok().map(|e| e.path()))
@@ -439,7 +477,10 @@ impl WavelengthFinder {
                 .collect();
             paths.sort();
             for p in paths {
-                found.push(UsgsColumn::read(&p)?);
+                match UsgsColumn::read(&p) {
+                    Ok(c) => found.read.push(c),
+                    Err(e) => found.unreadable.push((p, e.to_string())),
+                }
             }
             self.folders.insert(dir.to_path_buf(), found);
         }

@@ -198,7 +198,19 @@ impl EnviHeader {
                 let start = i + 1;
                 while !value.contains('}') {
                     match lines.next() {
-                        Some((_, more)) => {
+                        Some((j, more)) => {
+                            // A header key on a continuation line means the brace was never
+                            // closed: joining on would swallow that key (and all after it).
+                            if let Some(next_key) = starts_with_header_key(more) {
+                                return Err(err(
+                                    start,
+                                    format!(
+                                        "the value of '{key}' opens '{{' on line {start} but line {} \
+                                         sets '{next_key}' before any '}}': close the brace",
+                                        j + 1
+                                    ),
+                                ));
+                            }
                             value.push('\n');
                             value.push_str(more.trim());
                         }
@@ -450,6 +462,26 @@ impl EnviHeader {
         }
         s
     }
+}
+
+/// The keys of ENVI's header format (its documentation's list, lower case).
+const HEADER_KEYS: &[&str] = &[
+    "acquisition time", "band names", "bands", "bbl", "byte order", "class lookup",
+    "class names", "classes", "cloud cover", "complex function", "coordinate system string",
+    "data gain values", "data ignore value", "data offset values", "data reflectance gain values",
+    "data reflectance offset values", "data type", "default bands", "default stretch", "dem band",
+    "dem file", "description", "file type", "fwhm", "geo points", "header offset", "interleave",
+    "lines", "map info", "pixel size", "projection info", "read procedures",
+    "reflectance scale factor", "rpc info", "samples", "security tag", "sensor type",
+    "solar irradiance", "spectra names", "sun azimuth", "sun elevation", "wavelength",
+    "wavelength units", "x start", "y start", "z plot average", "z plot range", "z plot titles",
+];
+
+/// The ENVI key that `line` assigns (`key = …`), if it is one of [`HEADER_KEYS`].
+fn starts_with_header_key(line: &str) -> Option<&'static str> {
+    let (k, _) = line.split_once('=')?;
+    let k = k.trim().to_ascii_lowercase();
+    HEADER_KEYS.iter().copied().find(|&h| h == k)
 }
 
 /// Split a `{a, b, c}` value into trimmed items (a bare value is one item).

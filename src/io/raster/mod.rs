@@ -204,3 +204,4 @@ pub mod pgm;
 pub mod png;
 pub mod png_write;
 pub mod tiff;
+mod tiff_ifd;

@@ -18,6 +18,7 @@ use ::tiff::TiffError;
 use ::tiff::decoder::{ChunkType, Decoder, DecodingResult, Limits};
 use ::tiff::tags::{SampleFormat, Tag};
 
+use super::tiff_ifd::check_first_ifd;
 use super::{Raster, Samples};
 use crate::error::{Error, Result};
 
@@ -38,14 +39,16 @@ pub fn parse_tiff(bytes: &[u8], path: &Path) -> Result<Raster> {
 
 /// Decode a TIFF of `file_len` bytes from any seekable source.
 fn decode_tiff<R: std::io::Read + std::io::Seek>(
-    source: R,
+    mut source: R,
     file_len: u64,
     path: &Path,
 ) -> Result<Raster> {
+    // Tag values are bounded by the file before the crate reads any (it sizes them by the
+    // tags' own counts); our size checks below bound the frame, so the crate's buffer limit is
+    // lifted (tiff 0.11 does not consult `ifd_value_size`).
+    check_first_ifd(&mut source, file_len, path)?;
     let mut limits = Limits::default();
-    // Our own size checks below bound the frame; the crate's limit only guards its tag reads.
     limits.decoding_buffer_size = usize::MAX;
-    limits.ifd_value_size = 64 << 20;
     let mut dec = Decoder::new(source)
         .map_err(|e| tiff_error(path, e))?
         .with_limits(limits);
