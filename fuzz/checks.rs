@@ -16,6 +16,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use glam::{DVec3, Vec3A};
 use mottle::io::curves::csv::parse_csv;
 use mottle::io::curves::ems::{format_ems, parse_ems};
 use mottle::io::curves::usgs::parse_usgs;
@@ -23,8 +24,7 @@ use mottle::io::envi::{EnviHeader, read_envi_image, read_envi_raster, read_sli};
 use mottle::io::raster::{pgm, png, tiff};
 use mottle::render::{PixelLayout, PixelScratch, PixelShader, ShadingMaterials, Surfaces};
 use mottle::scene::{Geometry, ObjectKind, Scene, Transform, parse_obj};
-use mottle::trace::{Ray, ShearedRay, Tracer, intersect, local_triangle};
-use glam::{DVec3, Vec3A};
+use mottle::trace::{Hit, Ray, ShearedRay, Tracer, intersect, local_triangle};
 
 fn message<T>(r: mottle::Result<T>) -> Option<String> {
     r.err().map(|e| e.to_string())
@@ -180,7 +180,6 @@ pub fn raster_tiff(data: &[u8]) -> Option<String> {
     message(tiff::parse_tiff(data, Path::new("fuzz.tif")))
 }
 
-
 /// The folder `scene_toml` loads every scene from (`fuzz/scene_assets/`, made by
 /// `make_scene_assets.py`), found from the fuzz crate and from the main crate's tests alike.
 pub fn scene_assets() -> &'static Path {
@@ -285,9 +284,10 @@ pub fn scene_toml(data: &[u8]) -> Option<String> {
 /// OBJ meshes as the scene loader uses them (text decoded lossily, as a reader of arbitrary
 /// bytes would see them): `parse_obj`, the mesh placed as one object (every `usemtl` group and
 /// the faces without one on material 0), the BVH built, then rays whose closest hit by the BVH
-/// must be the one a brute-force loop over every triangle finds (the same triangle, or one at
-/// the same distance). The loop uses the tracer's own `f32` triangle test in the tracer's own
-/// frame, so any difference is the BVH's: a box culled wrongly, a triangle left out.
+/// must be the one a brute-force loop over every triangle finds: the same triangle, one at the
+/// same `f32` distance, or one no farther in true (f64) distance (see below). The loop uses the
+/// tracer's own `f32` triangle test in the tracer's own frame, so any difference is the BVH's: a
+/// box culled wrongly, a triangle left out.
 pub fn obj_mesh(data: &[u8]) -> Option<String> {
     let text = String::from_utf8_lossy(data);
     let mesh = match parse_obj(&text, Path::new("fuzz.obj")) {
@@ -316,10 +316,36 @@ pub fn obj_mesh(data: &[u8]) -> Option<String> {
         match (bvh, brute) {
             (None, None) => {}
             (Some(a), Some((b, tb))) if a == b || brute_t(&tracer, &ray, a) == Some(tb) => {}
+            // The f32 test's distances carry round-off that grows with a triangle's depth
+            // range: on a 4 km sliver seen from 8 km it was 4 units (the loop below then ranks
+            // a surface first that is truly 1.25 units behind another), and on overlapping
+            // coplanar slivers it ranks one point's hits either way. So the BVH's answer is
+            // compared by true (f64-refined) distance: never farther than the loop's, to a
+            // small fraction of the ray's length. A box culled wrongly would lose a whole
+            // surface in front, far beyond that.
+            (Some(a), Some((b, tb)))
+                if refined_t(&tracer, &ray, a)
+                    <= refined_t_at(&tracer, &ray, b, tb)
+                        + NEAR_TIE
+                            * (refined_t_at(&tracer, &ray, b, tb) + tracer.bounds().extent()) => {}
             (a, b) => panic!("ray {ray:?}: the BVH finds {a:?}, every triangle tested finds {b:?}"),
         }
     }
     None
+}
+
+/// Relative distance within which two hits count as the same surface point (far above f64
+/// round-off, far below any surface a BVH fault could wrongly put in front).
+const NEAR_TIE: f64 = 1e-5;
+
+/// The f64 distance of the hit on triangle `t` (by the tracer's own f32 test, then refined).
+fn refined_t(tracer: &Tracer, ray: &Ray, t: u32) -> f64 {
+    let t32 = brute_t(tracer, ray, t).expect("the BVH's triangle is hit");
+    refined_t_at(tracer, ray, t, t32)
+}
+
+fn refined_t_at(tracer: &Tracer, ray: &Ray, t: u32, t32: f32) -> f64 {
+    Hit::refine(tracer.geometry(), ray, t, t32).t
 }
 
 /// Rays from outside the bounds towards the centroid of a few triangles (each ray hits

@@ -168,6 +168,7 @@ const CLI_CASES: &[Case] = &[
     case("scene/latin1_comment.toml", RENDER, 1, &["latin1_comment.toml:13:", "byte 0xE9 at byte offset 138 is not valid UTF-8"]),
     Case { file: "scene/obj_face_out_of_range.toml", args: RENDER, code: 1,
         expect: &[":5: face references vertex 4, but 3 vertex(s) are defined so far"], names: Some("face_out_of_range.obj") },
+    case("scene/obj_far_vertex.toml", RENDER, 1, &["obj_far_vertex.toml: the scene spans x 0…1, y -2e209…0", "every vertex must lie within 1e15 of it"]),
     Case { file: "scene/obj_bad_vertex.toml", args: RENDER, code: 1,
         expect: &[":4: 'one' in a 'v' statement is not a finite number"], names: Some("bad_vertex.obj") },
 ];

@@ -43,6 +43,30 @@ const EXPECTED: &[(&str, &str, Option<&str>)] = &[
     ("raster_png", "oom_16x67108864_gray_alpha", Some("PNG declares 16×67108864 pixels")),
     // The same claim made by hand: 30000×30000 RGBA 16-bit (7.2 GB) over 68 bytes.
     ("raster_png", "huge_claim_rgba16", Some("more than the 68-byte file can hold")),
+    // The BVH and a brute-force loop disagreed on which of two overlapping coplanar slivers
+    // (4 km long) a ray meets first: their f32 distances differ by 5 ulps of round-off, more
+    // than the box padding, at one true (f64) distance. Not a BVH fault; obj_mesh now accepts
+    // such a near-tie (found by obj_mesh in 22 s).
+    ("obj_mesh", "coplanar_slivers_near_tie", None),
+    // The f32 triangle test put a 4 km sliver seen from 8 km 4 units too near (8075.97 for a
+    // true 8080.00), ahead of surfaces truly at 8078.75; the BVH culled its box and answered
+    // right, the brute-force loop ranked by f32 did not. obj_mesh now compares true distances
+    // (found by obj_mesh after 100 s with the first fix; the f32 ranking is noted in
+    // fuzz/README.md).
+    ("obj_mesh", "sliver_f32_distance_error", None),
+    // Crash: a vertex at y = −2·10²⁰⁹ (finite in f64) became infinite in the tracer's f32
+    // frame, the boxes NaN, and a traversal entered an empty child and indexed slot 2²⁷ − 1 of
+    // one triangle (found by obj_mesh after 60 s with the second fix). Now refused when the BVH
+    // is built; rays too far for f32 see nothing.
+    ("obj_mesh", "vertex_at_1e209", Some("the tracer works in f32 around the scene's centre, so every vertex must lie within 1e15 of it")),
+    // Claims a scene file makes, bounded before anything is allocated or started by them
+    // (found while writing scene_toml: each made the loader or the render preparation start a
+    // million threads, draw 4·10⁶ × 5 curve values, or allocate per pixel of a 2⁴⁰-pixel image).
+    ("scene_toml", "threads_1000000", Some("fuzz.toml:21: [render] threads = 1000000: expected 0 (one per core) to 1024")),
+    ("scene_toml", "expand_4000000", Some("fuzz.toml:13: material 'soil': expand = 4000000: expected at most 65535 curves")),
+    ("scene_toml", "size_1048576_square", Some("fuzz.toml:6: [camera]: camera size 1048576×1048576 = 1099511627776 pixels: expected at most 268435456")),
+    // The "no triangles" refusal did not name the scene file.
+    ("scene_toml", "no_objects", Some("fuzz.toml: the scene has no triangles")),
 ];
 
 fn repo() -> PathBuf {
@@ -114,17 +138,33 @@ fn every_recorded_crasher_now_gives_its_message() {
 #[test]
 fn every_minimised_corpus_input_is_handled_without_panic() {
     let root = repo().join("fuzz/corpus_min");
-    let mut failures = Vec::new();
+    let mut inputs: Vec<(Check, PathBuf)> = Vec::new();
     let mut counts = Vec::new();
     for (target, check) in TARGETS {
-        let inputs = files(&root.join(target));
-        counts.push(format!("{target} {}", inputs.len()));
-        for input in inputs {
-            if let Err(panic) = replay(*check, &input) {
-                failures.push(panic);
-            }
-        }
+        let files = files(&root.join(target));
+        counts.push(format!("{target} {}", files.len()));
+        inputs.extend(files.into_iter().map(|f| (*check, f)));
     }
     eprintln!("replayed: {}", counts.join(", "));
+    // Replayed on every core (a scene input loads a whole scene: the ~10,000 inputs take about
+    // 4 CPU-seconds); each input is independent, so the verdict does not depend on the split.
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = inputs.len().div_ceil(workers).max(1);
+    let failures: Vec<String> = std::thread::scope(|scope| {
+        let handles: Vec<_> = inputs
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .filter_map(|(check, input)| replay(*check, input).err())
+                        .collect::<Vec<String>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a replay worker"))
+            .collect()
+    });
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

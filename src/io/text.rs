@@ -42,8 +42,10 @@ mod tests {
         std::fs::write(&p, b"wavelength,soil\n0.4,0.1\n0.5,caf\xe9\n").unwrap();
         let e = read_text(&p).unwrap_err().to_string();
         assert!(
-            e.ends_with("latin1.csv:3: byte 0xE9 at byte offset 31 is not valid UTF-8: expected a \
-                         UTF-8 text file (re-save it as UTF-8; Latin-1 'é' is 0xE9, for example)"),
+            e.ends_with(
+                "latin1.csv:3: byte 0xE9 at byte offset 31 is not valid UTF-8: expected a \
+                         UTF-8 text file (re-save it as UTF-8; Latin-1 'é' is 0xE9, for example)"
+            ),
             "{e}"
         );
         std::fs::write(&p, "λ,ρ\n").unwrap();

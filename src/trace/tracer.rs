@@ -10,6 +10,10 @@ use crate::error::{Error, Result};
 use crate::scene::{Bounds, Geometry};
 use glam::{DVec3, Vec3A};
 
+/// The largest distance of a vertex from the scene's centre (world units): squares of local
+/// coordinates must stay far inside f32 range in the triangle test.
+const MAX_HALF_EXTENT: f64 = 1e15;
+
 /// Ray queries over a scene's geometry.
 ///
 /// The tree is a 4-wide BVH built with the binned surface-area heuristic ([`WideBvh`], see
@@ -46,6 +50,24 @@ impl Tracer {
         let frame = bounds.centre();
         let local = |p: DVec3| Vec3A::from((p - frame).as_vec3());
         let half_extent = (bounds.max - frame).abs().max_element().max(1.0);
+        // Beyond this the f32 frame overflows (a vertex at 1e209 became infinite, its boxes NaN,
+        // and a traversal indexed past the triangles: found by the obj_mesh fuzz target).
+        if !(half_extent <= MAX_HALF_EXTENT) {
+            let n = |v: f64| {
+                if v.abs() < 1e9 {
+                    format!("{v}")
+                } else {
+                    format!("{v:e}")
+                }
+            };
+            let (lo, hi) = (bounds.min.to_array().map(n), bounds.max.to_array().map(n));
+            return Err(Error::invalid(format!(
+                "the scene spans x {}…{}, y {}…{}, z {}…{}: the tracer works in f32 around the \
+                 scene's centre, so every vertex must lie within {MAX_HALF_EXTENT:e} of it; check \
+                 the objects' `scale` and their files' vertices",
+                lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]
+            )));
+        }
         // Boxes are padded by well over the f32 round-off of the slab tests, so that round-off
         // never culls a box a ray truly enters (the slab test carries no error bounds).
         let pad = Vec3A::splat((half_extent * 1e-6) as f32);
@@ -150,9 +172,14 @@ impl Tracer {
         self.epsilon
     }
 
-    /// The ray in the BVH's frame, plus its sheared form for the triangle test.
-    fn prepare(&self, ray: &Ray) -> (TraversalRay, ShearedRay, f32) {
+    /// The ray in the BVH's frame, plus its sheared form for the triangle test; `None` for a
+    /// ray whose origin is too far for f32 (its slab tests would be NaN, which no box test
+    /// refuses): such a ray sees nothing.
+    fn prepare(&self, ray: &Ray) -> Option<(TraversalRay, ShearedRay, f32)> {
         let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
+        if !origin.is_finite() {
+            return None;
+        }
         // A direction component below f32::EPSILON is set to ±EPSILON, for both the box and
         // the triangle test, so the box test's inverse is finite and both tests agree on where
         // the ray is. (A nadir ray then drifts 1.2e-7 per unit distance: 0.1 mm over 1 km.)
@@ -165,17 +192,17 @@ impl Tracer {
         }));
         let t_min = ray.t_min as f32;
         let t_max = ray.t_max as f32;
-        (
+        Some((
             TraversalRay::new(origin.to_array(), direction.to_array(), t_min),
             ShearedRay::new(origin, direction, t_min),
             t_max,
-        )
+        ))
     }
 
     /// The closest surface along `ray`, or `None`.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         // As closest_hit_where with every hit accepted, but refined once, at the end.
-        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let (bvh_ray, sheared, t_max) = self.prepare(ray)?;
         let mut best_t = t_max;
         let mut best_id = u32::MAX;
         self.bvh.closest(&bvh_ray, t_max, |slot, _| {
@@ -202,7 +229,7 @@ impl Tracer {
         ray: &Ray,
         mut accept: impl FnMut(&Hit) -> bool,
     ) -> Option<Hit> {
-        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let (bvh_ray, sheared, t_max) = self.prepare(ray)?;
         let mut best_t = t_max;
         let mut best_id = u32::MAX;
         let mut best: Option<Hit> = None;
@@ -236,7 +263,9 @@ impl Tracer {
     /// True when any surface that `accept` keeps lies along `ray` within its range (the shadow
     /// test: light passes through holes).
     pub fn occluded_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> bool {
-        let (bvh_ray, sheared, t_max) = self.prepare(ray);
+        let Some((bvh_ray, sheared, t_max)) = self.prepare(ray) else {
+            return false;
+        };
         self.bvh.any(&bvh_ray, t_max, |slot| {
             let t = intersect(&sheared, &self.triangles[slot as usize], t_max);
             t != f32::INFINITY
@@ -258,5 +287,38 @@ impl Tracer {
             -hit.normal
         };
         Ray::new(hit.point + side * self.epsilon, direction).with_range(self.epsilon, f64::INFINITY)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectKind, Transform, plane_mesh};
+
+    fn plane(scale: f64) -> Result<Tracer> {
+        let mut g = Geometry::new();
+        let t = Transform::new([0.0; 3], [0.0; 3], [scale, 1.0, 1.0])?;
+        g.add_object(
+            "p",
+            ObjectKind::Plane,
+            &plane_mesh(10.0, 10.0)?,
+            &t,
+            &[],
+            Some(0),
+        )?;
+        Tracer::new(g)
+    }
+
+    #[test]
+    fn geometry_beyond_f32_is_refused_and_far_rays_see_nothing() {
+        let e = plane(1e300).err().expect("refused").to_string();
+        assert!(e.contains("within 1e15 of it"), "{e}");
+        let t = plane(1.0).unwrap();
+        let down = |z: f64| Ray::new(DVec3::new(1.0, 1.0, z), DVec3::new(0.0, 0.0, -1.0));
+        assert_eq!(t.closest_hit(&down(10.0)).map(|h| h.t), Some(10.0));
+        // 1e300 is finite in f64 but not in the f32 frame: a miss, not NaN slab tests.
+        assert!(t.closest_hit(&down(1e300)).is_none());
+        assert!(t.closest_hit_where(&down(1e300), |_| true).is_none());
+        assert!(!t.occluded(&down(1e300)));
     }
 }

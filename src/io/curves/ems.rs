@@ -473,6 +473,14 @@ mod tests {
                 "x.ems:94: emissivity 'nan'",
             ),
             (&header("1"), "no curve follows"),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 0.9\n0.5 1.2\n"),
+                "x.ems:95: emissivity 1.2 > 1 on line 95: expected 0 ≤ ε ≤ 1",
+            ),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 -0.01\n"),
+                "x.ems:94: emissivity -0.01 < 0 on line 94",
+            ),
         ];
         for (text, expected) in cases {
             let e = parse_ems(text, Path::new("x.ems")).unwrap_err().to_string();

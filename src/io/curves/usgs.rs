@@ -532,4 +532,49 @@ mod tests {
             .to_string();
         assert!(e.contains("no values"), "{e}");
     }
+
+    #[test]
+    fn a_malformed_wavelength_file_matters_only_when_it_would_be_used() {
+        let d = tempfile::tempdir().unwrap();
+        let write = |name: &str, text: &str| std::fs::write(d.path().join(name), text).unwrap();
+        write(
+            "splib07a_Wavelengths_T_3_ch.txt",
+            "W microns\n0.4\n0.5\n0.6\n",
+        );
+        write(
+            "splib07a_Wavelengths_BROKEN_2_ch.txt",
+            "W microns\n0.4\nhalf\n",
+        );
+        write(
+            "three.txt",
+            "splib07a Record=1: Three ASDFRa AREF\n0.1\n0.2\n0.3\n",
+        );
+        write("two.txt", "splib07a Record=2: Two ASDFRa AREF\n0.1\n0.2\n");
+        write(
+            "four.txt",
+            "splib07a Record=3: Four ASDFRa AREF\n0.1\n0.2\n0.3\n0.4\n",
+        );
+        // The good 3-channel file is found although a sibling is malformed.
+        let f = read_usgs(&d.path().join("three.txt"), None).unwrap();
+        assert_eq!(f.family.wavelengths().as_slice(), &[0.4, 0.5, 0.6]);
+        // The malformed file is the one named for 2 channels: its own error is the message.
+        let e = read_usgs(&d.path().join("two.txt"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("two.txt has 2 values; the wavelength file")
+                && e.contains("BROKEN_2_ch.txt (named for 2 channels) cannot be read")
+                && e.contains("BROKEN_2_ch.txt:3: 'half'"),
+            "{e}"
+        );
+        // No file fits 4 channels: the message lists the skipped one with its error.
+        let e = read_usgs(&d.path().join("four.txt"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("T_3_ch.txt (3 values)")
+                && e.contains("BROKEN_2_ch.txt (skipped, unreadable:"),
+            "{e}"
+        );
+    }
 }

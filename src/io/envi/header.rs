@@ -466,15 +466,54 @@ impl EnviHeader {
 
 /// The keys of ENVI's header format (its documentation's list, lower case).
 const HEADER_KEYS: &[&str] = &[
-    "acquisition time", "band names", "bands", "bbl", "byte order", "class lookup",
-    "class names", "classes", "cloud cover", "complex function", "coordinate system string",
-    "data gain values", "data ignore value", "data offset values", "data reflectance gain values",
-    "data reflectance offset values", "data type", "default bands", "default stretch", "dem band",
-    "dem file", "description", "file type", "fwhm", "geo points", "header offset", "interleave",
-    "lines", "map info", "pixel size", "projection info", "read procedures",
-    "reflectance scale factor", "rpc info", "samples", "security tag", "sensor type",
-    "solar irradiance", "spectra names", "sun azimuth", "sun elevation", "wavelength",
-    "wavelength units", "x start", "y start", "z plot average", "z plot range", "z plot titles",
+    "acquisition time",
+    "band names",
+    "bands",
+    "bbl",
+    "byte order",
+    "class lookup",
+    "class names",
+    "classes",
+    "cloud cover",
+    "complex function",
+    "coordinate system string",
+    "data gain values",
+    "data ignore value",
+    "data offset values",
+    "data reflectance gain values",
+    "data reflectance offset values",
+    "data type",
+    "default bands",
+    "default stretch",
+    "dem band",
+    "dem file",
+    "description",
+    "file type",
+    "fwhm",
+    "geo points",
+    "header offset",
+    "interleave",
+    "lines",
+    "map info",
+    "pixel size",
+    "projection info",
+    "read procedures",
+    "reflectance scale factor",
+    "rpc info",
+    "samples",
+    "security tag",
+    "sensor type",
+    "solar irradiance",
+    "spectra names",
+    "sun azimuth",
+    "sun elevation",
+    "wavelength",
+    "wavelength units",
+    "x start",
+    "y start",
+    "z plot average",
+    "z plot range",
+    "z plot titles",
 ];
 
 /// The ENVI key that `line` assigns (`key = …`), if it is one of [`HEADER_KEYS`].
@@ -562,5 +601,23 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("h.hdr:6") && e.contains("3 values"), "{e}");
+    }
+
+    #[test]
+    fn an_unclosed_brace_does_not_swallow_the_next_key() {
+        let t = "ENVI\nsamples = 1\nlines = 1\nbands = 1\ndata type = 4\ndescription = {made by hand\n\
+                 byte order = 1\nband names = {b1}\n";
+        let e = EnviHeader::parse(t, Path::new("h.hdr"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "h.hdr:6: the value of 'description' opens '{' on line 6 but line 7 sets 'byte order' \
+             before any '}': close the brace"
+        );
+        // A brace value may span lines that hold other text, even an '='.
+        let t =
+            "ENVI\nsamples = 1\nlines = 1\nbands = 1\ndata type = 4\ndescription = {a\nx = y\n}\n";
+        assert!(EnviHeader::parse(t, Path::new("h.hdr")).is_ok());
     }
 }

@@ -20,11 +20,11 @@ use crate::error::{Error, Result};
 /// define (the crate skips those entries without reading them).
 fn type_size(t: u16) -> Option<u64> {
     Some(match t {
-        1 | 2 | 6 | 7 => 1,    // BYTE, ASCII, SBYTE, UNDEFINED
-        3 | 8 => 2,            // SHORT, SSHORT
-        4 | 9 | 11 | 13 => 4,  // LONG, SLONG, FLOAT, IFD
-        5 | 10 | 12 => 8,      // RATIONAL, SRATIONAL, DOUBLE
-        16..=18 => 8,          // LONG8, SLONG8, IFD8 (BigTIFF)
+        1 | 2 | 6 | 7 => 1,   // BYTE, ASCII, SBYTE, UNDEFINED
+        3 | 8 => 2,           // SHORT, SSHORT
+        4 | 9 | 11 | 13 => 4, // LONG, SLONG, FLOAT, IFD
+        5 | 10 | 12 => 8,     // RATIONAL, SRATIONAL, DOUBLE
+        16..=18 => 8,         // LONG8, SLONG8, IFD8 (BigTIFF)
         _ => return None,
     })
 }
@@ -36,7 +36,9 @@ fn type_size(t: u16) -> Option<u64> {
 /// own message.
 pub fn check_first_ifd<R: Read + Seek>(source: &mut R, file_len: u64, path: &Path) -> Result<()> {
     let result = walk(source, file_len, path);
-    source.seek(SeekFrom::Start(0)).map_err(|e| Error::io(path, e))?;
+    source
+        .seek(SeekFrom::Start(0))
+        .map_err(|e| Error::io(path, e))?;
     result
 }
 
@@ -51,15 +53,27 @@ fn walk<R: Read + Seek>(r: &mut R, file_len: u64, path: &Path) -> Result<()> {
     };
     let u16_at = |b: &[u8]| {
         let a = [b[0], b[1]];
-        if little { u16::from_le_bytes(a) } else { u16::from_be_bytes(a) }
+        if little {
+            u16::from_le_bytes(a)
+        } else {
+            u16::from_be_bytes(a)
+        }
     };
     let u32_at = |b: &[u8]| {
         let a = [b[0], b[1], b[2], b[3]];
-        if little { u32::from_le_bytes(a) } else { u32::from_be_bytes(a) }
+        if little {
+            u32::from_le_bytes(a)
+        } else {
+            u32::from_be_bytes(a)
+        }
     };
     let u64_at = |b: &[u8]| {
         let a: [u8; 8] = b[..8].try_into().expect("8 bytes");
-        if little { u64::from_le_bytes(a) } else { u64::from_be_bytes(a) }
+        if little {
+            u64::from_le_bytes(a)
+        } else {
+            u64::from_be_bytes(a)
+        }
     };
     // Classic TIFF: 2-byte entry count, 12-byte entries with a 4-byte count and value field;
     // BigTIFF: 8-byte entry count, 20-byte entries with 8-byte count and value fields.
@@ -89,13 +103,19 @@ fn walk<R: Read + Seek>(r: &mut R, file_len: u64, path: &Path) -> Result<()> {
     r.seek(SeekFrom::Start(ifd_offset)).map_err(io)?;
     let mut buf = [0u8; 20];
     r.read_exact(&mut buf[..count_bytes as usize]).map_err(io)?;
-    let entries = if big { u64_at(&buf) } else { u16_at(&buf) as u64 };
+    let entries = if big {
+        u64_at(&buf)
+    } else {
+        u16_at(&buf) as u64
+    };
     let table_end = entries
         .checked_mul(entry_bytes)
         .and_then(|b| b.checked_add(ifd_offset + count_bytes));
     if table_end.is_none_or(|e| e > file_len) {
         return Err(beyond(
-            format!("the first image directory (at byte {ifd_offset}) declares {entries} entries of {entry_bytes} bytes, which"),
+            format!(
+                "the first image directory (at byte {ifd_offset}) declares {entries} entries of {entry_bytes} bytes, which"
+            ),
             table_end,
         ));
     }
@@ -158,13 +178,19 @@ mod tests {
     }
 
     fn check(bytes: &[u8]) -> Result<()> {
-        check_first_ifd(&mut Cursor::new(bytes), bytes.len() as u64, Path::new("t.tif"))
+        check_first_ifd(
+            &mut Cursor::new(bytes),
+            bytes.len() as u64,
+            Path::new("t.tif"),
+        )
     }
 
     #[test]
     fn entries_whose_values_lie_beyond_the_file_are_refused() {
         // 2²⁴ LONG offsets (64 MiB) claimed by a 26-byte file.
-        let e = check(&one_entry(273, 4, 1 << 24, 8)).unwrap_err().to_string();
+        let e = check(&one_entry(273, 4, 1 << 24, 8))
+            .unwrap_err()
+            .to_string();
         assert_eq!(
             e,
             "t.tif: TIFF tag 273 claims 16777216 values of 4 bytes at byte 8, which ends at byte \
@@ -180,7 +206,12 @@ mod tests {
         assert!(check(&b).unwrap_err().to_string().contains("at byte 200"));
         let mut b = one_entry(256, 3, 1, 0);
         b[8] = 3;
-        assert!(check(&b).unwrap_err().to_string().contains("declares 3 entries"));
+        assert!(
+            check(&b)
+                .unwrap_err()
+                .to_string()
+                .contains("declares 3 entries")
+        );
         // Not a TIFF: left to the crate.
         assert!(check(b"P5 1 1 255\n\0").is_ok());
     }
