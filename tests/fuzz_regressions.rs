@@ -146,8 +146,8 @@ fn every_minimised_corpus_input_is_handled_without_panic() {
         inputs.extend(files.into_iter().map(|f| (*check, f)));
     }
     eprintln!("replayed: {}", counts.join(", "));
-    // Replayed on every core (a scene input loads a whole scene: the ~10,000 inputs take about
-    // 4 CPU-seconds); each input is independent, so the verdict does not depend on the split.
+    // Replayed on every core (a scene input loads a whole scene, and the scene inputs are most
+    // of the time); each input is independent, so the verdict does not depend on the split.
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
     let chunk = inputs.len().div_ceil(workers).max(1);
     let failures: Vec<String> = std::thread::scope(|scope| {

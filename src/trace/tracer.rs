@@ -52,7 +52,7 @@ impl Tracer {
         let half_extent = (bounds.max - frame).abs().max_element().max(1.0);
         // Beyond this the f32 frame overflows (a vertex at 1e209 became infinite, its boxes NaN,
         // and a traversal indexed past the triangles: found by the obj_mesh fuzz target).
-        if !(half_extent <= MAX_HALF_EXTENT) {
+        if !half_extent.is_finite() || half_extent > MAX_HALF_EXTENT {
             let n = |v: f64| {
                 if v.abs() < 1e9 {
                     format!("{v}")
