@@ -37,7 +37,7 @@ pub const ANGULAR_WEIGHTS: usize = 91;
 
 /// Read a `.ems` file (either format) as reflectance = 1 − emissivity on an increasing µm grid.
 pub fn read_ems(path: &Path) -> Result<CurveFile> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     parse_ems(&text, path)
 }
 
@@ -157,6 +157,15 @@ pub fn parse_ems(text: &str, path: &Path) -> Result<CurveFile> {
                         format!("emissivity '{e}' is not a number: expected a finite decimal"),
                     )
                 })?;
+                // ρ = 1 − ε is a reflectance (SPEC §1) only for 0 ≤ ε ≤ 1; outside, the curve
+                // would go negative (or above 1) without any later check noticing.
+                if !(0.0..=1.0).contains(&rho) {
+                    let side = if rho < 0.0 { "> 1" } else { "< 0" };
+                    return Err(err(
+                        n,
+                        format!("emissivity {e} {side} on line {n}: expected 0 ≤ ε ≤ 1"),
+                    ));
+                }
                 let curve = curves.last_mut().expect("open implies a curve");
                 if let Some(&(prev, _)) = curve.grid.last() {
                     let ordered = match lay {
@@ -464,6 +473,14 @@ mod tests {
                 "x.ems:94: emissivity 'nan'",
             ),
             (&header("1"), "no curve follows"),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 0.9\n0.5 1.2\n"),
+                "x.ems:95: emissivity 1.2 > 1 on line 95: expected 0 ≤ ε ≤ 1",
+            ),
+            (
+                &(header("1") + "CURVE_BEGIN\n0.4 -0.01\n"),
+                "x.ems:94: emissivity -0.01 < 0 on line 94",
+            ),
         ];
         for (text, expected) in cases {
             let e = parse_ems(text, Path::new("x.ems")).unwrap_err().to_string();
