@@ -247,48 +247,96 @@ impl MapSet {
     }
 
     /// Evaluate the maps at a hit (no allocation; see the module documentation for the rule).
+    ///
+    /// Most hits pass through material maps that assign one material each (or none) and end in
+    /// one (material, curve) pair. That case is walked here as a plain loop down the chain and
+    /// returns [`Evaluation::one`] directly; the first blend (a `mix` LUT rule or a mixture map)
+    /// hands the rest of the chain to the general recursive walk, which then starts from the
+    /// material reached with the whole weight 1 — exactly where the recursion would have been,
+    /// since every step before it passed the full weight on.
     #[inline]
     pub fn evaluate(&self, hit: &Hit) -> Evaluation {
+        let mut m = hit.material;
+        // The chain from any material has at most MAX_CHAIN_DEPTH material-level maps and no
+        // cycle (checked by `build`), so the loop always ends with a `break` or a `return`.
+        for _ in 0..=MAX_CHAIN_DEPTH {
+            let Some(i) = self.slots(m).material_level else {
+                break;
+            };
+            let assignment = match &self.material_level[i] {
+                MaterialLevelMap::Material(map) => map.assign(hit),
+                MaterialLevelMap::Mixture(_) => return self.walk(hit, m, None),
+            };
+            match assignment {
+                Assignment::Keep => break,
+                Assignment::One(Target::Hole) => return Evaluation::HOLE,
+                Assignment::One(Target::Material(t)) if t == m => break,
+                Assignment::One(Target::Material(t)) => m = t,
+                mix @ Assignment::Mix { .. } => return self.walk(hit, m, Some(mix)),
+            }
+        }
+        Evaluation::one(m, self.curve(hit, m))
+    }
+
+    /// The general walk from material `m` with weight 1; `assignment` is what `m`'s material
+    /// map gives at this hit when the caller has already computed it.
+    #[inline(never)]
+    fn walk(&self, hit: &Hit, m: MaterialId, assignment: Option<Assignment>) -> Evaluation {
         let mut e = Evaluation::start();
-        self.visit(hit, hit.material, 1.0, &mut e);
+        match assignment {
+            Some(a) => self.assigned(hit, m, a, 1.0, &mut e),
+            None => self.visit(hit, m, 1.0, &mut e),
+        }
         e.finish();
         e
     }
 
+    /// The maps attached to `m` (none for an id outside the registry).
     #[inline]
+    fn slots(&self, m: MaterialId) -> Slots {
+        self.slots.get(m.index()).copied().unwrap_or_default()
+    }
+
+    /// Step 1 of the rule for material `m` reached with weight `w`.
     fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
-        let slots = self.slots.get(m.index()).copied().unwrap_or_default();
-        if let Some(i) = slots.material_level {
-            match &self.material_level[i] {
-                MaterialLevelMap::Material(map) => match map.assign(hit) {
-                    Assignment::Keep => {}
-                    Assignment::One(t) => return self.target(hit, m, t, w, acc),
-                    Assignment::Mix {
-                        low,
-                        high,
-                        weight_high,
-                    } => {
-                        self.target(hit, m, low, w * (1.0 - weight_high), acc);
-                        self.target(hit, m, high, w * weight_high, acc);
-                        return;
-                    }
-                },
-                MaterialLevelMap::Mixture(map) => {
-                    let blend = map.blend(hit);
-                    for &(t, a) in blend.materials() {
-                        self.target(hit, m, Target::Material(t), w * a, acc);
-                    }
-                    if blend.keep > 0.0 {
-                        self.leaf(hit, m, w * blend.keep, acc);
-                    }
-                    return;
+        match self.slots(m).material_level.map(|i| &self.material_level[i]) {
+            None => self.leaf(hit, m, w, acc),
+            Some(MaterialLevelMap::Material(map)) => self.assigned(hit, m, map.assign(hit), w, acc),
+            Some(MaterialLevelMap::Mixture(map)) => {
+                let blend = map.blend(hit);
+                for &(t, a) in blend.materials() {
+                    self.target(hit, m, Target::Material(t), w * a, acc);
+                }
+                if blend.keep > 0.0 {
+                    self.leaf(hit, m, w * blend.keep, acc);
                 }
             }
         }
-        self.leaf(hit, m, w, acc)
     }
 
-    #[inline]
+    /// Step 1 for material `m` whose material map gave `assignment`.
+    fn assigned(
+        &self,
+        hit: &Hit,
+        m: MaterialId,
+        assignment: Assignment,
+        w: f64,
+        acc: &mut Evaluation,
+    ) {
+        match assignment {
+            Assignment::Keep => self.leaf(hit, m, w, acc),
+            Assignment::One(t) => self.target(hit, m, t, w, acc),
+            Assignment::Mix {
+                low,
+                high,
+                weight_high,
+            } => {
+                self.target(hit, m, low, w * (1.0 - weight_high), acc);
+                self.target(hit, m, high, w * weight_high, acc);
+            }
+        }
+    }
+
     fn target(&self, hit: &Hit, m: MaterialId, t: Target, w: f64, acc: &mut Evaluation) {
         match t {
             Target::Hole => acc.add_hole(w),
@@ -297,15 +345,19 @@ impl MapSet {
         }
     }
 
-    #[inline]
+    /// Step 2: material `m` with weight `w` takes its curve.
     fn leaf(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
-        let curve = self
-            .slots
-            .get(m.index())
-            .and_then(|s| s.curve_level)
+        acc.push(w, m, self.curve(hit, m));
+    }
+
+    /// The curve of material `m` at the hit: from its curve-level map, or curve 0 without one
+    /// (or off that map's image where its extend is `none`).
+    #[inline]
+    fn curve(&self, hit: &Hit, m: MaterialId) -> u32 {
+        self.slots(m)
+            .curve_level
             .and_then(|i| self.curve_level[i].curve_at(hit))
-            .unwrap_or(0);
-        acc.push(w, m, curve);
+            .unwrap_or(0)
     }
 
     /// Refuse geometry without texture coordinates when a UV-projected map can be reached from

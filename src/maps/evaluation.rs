@@ -83,14 +83,31 @@ impl Evaluation {
         }
     }
 
+    /// A hole: the surface is not there.
+    pub(crate) const HOLE: Evaluation = Evaluation {
+        items: [Self::EMPTY; MAX_CONTRIBUTIONS],
+        len: 0,
+        hole: 0.0,
+    };
+
+    /// The whole hit is curve `curve` of `material` (what [`Evaluation::start`], one
+    /// [`Evaluation::push`] of weight 1 and [`Evaluation::finish`] give, built in one step).
+    #[inline]
+    pub(crate) fn one(material: MaterialId, curve: u32) -> Self {
+        let mut e = Self::HOLE;
+        e.items[0] = Contribution {
+            weight: 1.0,
+            material,
+            curve,
+        };
+        e.len = 1;
+        e
+    }
+
     /// An empty evaluation to accumulate into.
     #[inline]
     pub(crate) fn start() -> Self {
-        Evaluation {
-            items: [Self::EMPTY; MAX_CONTRIBUTIONS],
-            len: 0,
-            hole: 0.0,
-        }
+        Self::HOLE
     }
 
     #[inline]

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::project::{Hit, Projector, Texel};
 use crate::select::TextureSelector;
-use crate::select::random_curve;
+use crate::select::{material_stream, texel_hash_in, uniform_index};
 
 /// How a texture map picks the curve of a texel.
 #[derive(Debug, Clone)]
@@ -12,9 +12,15 @@ pub enum TextureMode {
     /// The z-score match of the texture bands against the family's bandpass means, resolved for
     /// every texel by [`TextureSelector`].
     Image(Box<TextureSelector>),
-    /// Uniform choice by [`random_curve`]`(seed, material key, col, row)` over a virtual image
-    /// of the projector's size.
-    Random { seed: u64, material_key: u64 },
+    /// Uniform choice by [`random_curve`](crate::select::random_curve)`(seed, material key,
+    /// col, row)` over a virtual image of the projector's size.
+    Random {
+        seed: u64,
+        material_key: u64,
+        /// [`material_stream`]`(seed, material_key)`: the half of the texel hash that is the
+        /// same for every texel, folded once when the map is built.
+        stream: u64,
+    },
 }
 
 /// A texture map attached to one material (its selection depends on that material's family).
@@ -65,7 +71,11 @@ impl TextureMap {
         TextureMap {
             name: name.to_string(),
             projector,
-            mode: TextureMode::Random { seed, material_key },
+            mode: TextureMode::Random {
+                seed,
+                material_key,
+                stream: material_stream(seed, material_key),
+            },
             n_curves: n_curves as u32,
         }
     }
@@ -95,11 +105,9 @@ impl TextureMap {
     pub fn curve_at_texel(&self, t: Texel) -> u32 {
         match &self.mode {
             TextureMode::Image(s) => s.index_at(t.col, t.row),
-            TextureMode::Random { seed, material_key } => random_curve(
-                *seed,
-                *material_key,
-                t.col as u64,
-                t.row as u64,
+            // random_curve(seed, material_key, col, row, n) with its per-map half precomputed.
+            TextureMode::Random { stream, .. } => uniform_index(
+                texel_hash_in(*stream, t.col as u64, t.row as u64),
                 self.n_curves,
             ),
         }

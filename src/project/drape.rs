@@ -24,17 +24,24 @@ pub enum Origin {
 /// * `origin = upper-left`: col = (x − x₀)/gsd_x, row = (y₀ − y)/gsd_y;
 /// * `origin = lower-left`: col = (x − x₀)/gsd_x, row = H − (y − y₀)/gsd_y.
 ///
-/// z is ignored. The quotients are IEEE divisions in `f64` (not multiplications by 1/gsd), so a
-/// point whose offset from the insert point is an exact multiple of the gsd — integer UTM metres
-/// with gsd 30, or binary fractions such as 0.25 — lands exactly on the texel border and goes to
-/// the texel right-below it ([`TexelFrame`]'s rule). With a decimal gsd like 0.1, which `f64`
-/// cannot hold exactly, the border is where the rounded quotient reaches the integer.
+/// z is ignored. The quotients are IEEE divisions in `f64`, so a point whose offset from the
+/// insert point is an exact multiple of the gsd — integer UTM metres with gsd 30, or binary
+/// fractions such as 0.25 — lands exactly on the texel border and goes to the texel right-below
+/// it ([`TexelFrame`]'s rule). With a decimal gsd like 0.1, which `f64` cannot hold exactly, the
+/// border is where the rounded quotient reaches the integer.
+///
+/// When both gsd values are powers of two (0.25, 0.5, 1, 2 … — common for textures), the
+/// division is done as a multiplication by 1/gsd, which is then exact and gives the same bits;
+/// that is decided once, when the projector is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DrapeProjector {
     insert: DVec2,
     gsd: DVec2,
     origin: Origin,
     frame: TexelFrame,
+    /// (1/gsd_x, 1/gsd_y) when both are exact (see [`exact_reciprocal`]), for the multiplication
+    /// that replaces the division; `None` otherwise.
+    inv_gsd: Option<DVec2>,
 }
 
 impl DrapeProjector {
@@ -55,11 +62,15 @@ impl DrapeProjector {
                 insert.x, insert.y
             )));
         }
+        let inv_gsd = exact_reciprocal(gsd.x)
+            .zip(exact_reciprocal(gsd.y))
+            .map(|(x, y)| DVec2::new(x, y));
         Ok(DrapeProjector {
             insert,
             gsd,
             origin,
             frame,
+            inv_gsd,
         })
     }
 
@@ -77,19 +88,36 @@ impl DrapeProjector {
     }
 
     /// Grid coordinates (col, row) of world point `p` (unflipped, before extend).
-    #[inline]
+    ///
+    /// For `lower-left`, H − (y − y₀)/gsd_y is computed as H + (y₀ − y)/gsd_y, which is bit for
+    /// bit the same number (IEEE subtraction and division are exact under negation:
+    /// y₀ − y = −(y − y₀), and so is the quotient); so both origins share one offset vector.
+    #[inline(always)]
     pub fn grid(&self, p: DVec3) -> DVec2 {
-        let col = (p.x - self.insert.x) / self.gsd.x;
-        let row = match self.origin {
-            Origin::UpperLeft => (self.insert.y - p.y) / self.gsd.y,
-            Origin::LowerLeft => self.frame.height() as f64 - (p.y - self.insert.y) / self.gsd.y,
+        let offset = DVec2::new(p.x - self.insert.x, self.insert.y - p.y);
+        let q = match self.inv_gsd {
+            Some(inv) => offset * inv, // = offset / gsd exactly: gsd is a power of two
+            None => offset / self.gsd,
         };
-        DVec2::new(col, row)
+        match self.origin {
+            Origin::UpperLeft => q,
+            Origin::LowerLeft => DVec2::new(q.x, self.frame.height() as f64 + q.y),
+        }
     }
 
     /// The texel under world point `p`, or `None` off the image where extend is `none`.
-    #[inline]
+    #[inline(always)]
     pub fn texel(&self, p: DVec3) -> Option<Texel> {
         self.frame.nearest(self.grid(p))
     }
+}
+
+/// 1/g when multiplying by it is the same as dividing by `g` for every dividend: when g is a
+/// power of two whose reciprocal is a normal number (then d · (1/g) and d / g are the same real
+/// number, d scaled by a power of two, and IEEE arithmetic rounds it the same way, subnormal
+/// and infinite results included). `None` for any other `g`.
+fn exact_reciprocal(g: f64) -> Option<f64> {
+    let r = 1.0 / g;
+    let mantissa = |v: f64| v.to_bits() & ((1u64 << 52) - 1);
+    (g.is_normal() && r.is_normal() && mantissa(g) == 0 && mantissa(r) == 0).then_some(r)
 }

@@ -42,11 +42,12 @@ impl Extend {
     }
 
     /// [`Extend::apply`] for an index off the image.
+    #[inline]
     fn beyond(self, k: i64, n: i64) -> Option<usize> {
         match self {
-            Extend::Repeat => Some(k.rem_euclid(n) as usize),
+            Extend::Repeat => Some(euclid_mod(k, n) as usize),
             Extend::Mirror => {
-                let m = k.rem_euclid(2 * n);
+                let m = euclid_mod(k, 2 * n);
                 Some(if m < n { m } else { 2 * n - 1 - m } as usize)
             }
             Extend::Clamp => Some(k.clamp(0, n - 1) as usize),
@@ -62,6 +63,21 @@ impl Extend {
             Extend::Clamp => "clamp",
             Extend::None => "none",
         }
+    }
+}
+
+/// `k mod n`, Euclidean (in `0..n` for negative `k` too), for `n ≥ 1`.
+///
+/// Image sizes are very often powers of two (textures of 512 or 1024 texels), and then the
+/// Euclidean remainder is the low bits of `k` in two's complement: `k & (n − 1)` (−1 → n − 1).
+/// That costs one AND instead of a 64-bit integer division, which a drape tiling a small texture
+/// over a large scene pays on almost every hit; other sizes take `rem_euclid`.
+#[inline]
+fn euclid_mod(k: i64, n: i64) -> i64 {
+    if n & (n - 1) == 0 {
+        k & (n - 1)
+    } else {
+        k.rem_euclid(n)
     }
 }
 
@@ -89,6 +105,16 @@ mod tests {
         let none = got(Extend::None);
         assert_eq!(none[7..10], [Some(0), Some(1), Some(2)]);
         assert!(none[..7].iter().chain(&none[10..]).all(Option::is_none));
+    }
+
+    #[test]
+    fn power_of_two_sizes_take_the_same_texels_as_other_sizes_would() {
+        // The mask fast path against the definition, on both sides of zero and far away.
+        for n in [1i64, 2, 4, 8, 512, 1024] {
+            for k in (-3000..3000).chain([i64::MIN, i64::MIN + 1, i64::MAX, -(1 << 40) - 3]) {
+                assert_eq!(euclid_mod(k, n), k.rem_euclid(n), "k = {k}, n = {n}");
+            }
+        }
     }
 
     #[test]

@@ -82,7 +82,10 @@ impl TexelFrame {
 
     /// The texel that contains grid point `g` (the border rule above), or `None` when `g` is off
     /// the image on an axis whose extend is `none` (or is not finite).
-    #[inline]
+    ///
+    /// Always inlined: a hit through a material map and a texture map calls it twice, and as a
+    /// call it cost a quarter of a map evaluation (moving `Option<Texel>` through memory).
+    #[inline(always)]
     pub fn nearest(&self, g: DVec2) -> Option<Texel> {
         if !g.is_finite() {
             return None;
@@ -91,7 +94,7 @@ impl TexelFrame {
     }
 
     /// The image texel read by grid texel (`i`, `j`) after extend and flip.
-    #[inline]
+    #[inline(always)]
     pub fn texel(&self, i: i64, j: i64) -> Option<Texel> {
         let col = self.extend_x.apply(i, self.width)?;
         let row = self.extend_y.apply(j, self.height)?;

@@ -40,10 +40,14 @@ impl Projector {
         }
     }
 
-    /// The texel that contains the hit (nearest sampling).
-    #[inline]
+    /// The texel that contains the hit (nearest sampling). Always inlined into the maps'
+    /// evaluation, which calls it once per map on the chain.
+    #[inline(always)]
     pub fn nearest(&self, hit: &Hit) -> Option<Texel> {
-        self.frame().nearest(self.grid(hit)?)
+        match self {
+            Projector::Drape(d) => d.texel(hit.point),
+            Projector::Uv(u) => u.texel(hit.uv()?),
+        }
     }
 
     /// The four texels and weights around the hit (bilinear sampling).

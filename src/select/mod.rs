@@ -20,7 +20,10 @@ pub use bandpass::{bandpass_indices, bandpass_mean};
 pub use cube::{BLOCK_BYTES, BUFFERS, cube_header, write_selection_cube};
 pub use index_map::{IndexMapPath, MAX_INDEXED_CURVES, PendingIndexMap};
 pub use moments::{BandMoments, mean_std, texture_mean_std, z};
-pub use random::{material_key, random_curve, random_index_map, splitmix64};
+pub use random::{
+    material_key, material_stream, random_curve, random_index_map, splitmix64, texel_hash,
+    texel_hash_in, uniform_index,
+};
 pub use report::{BandReport, SelectionReport};
 pub use rule::ZRule;
 pub use selector::{TextureBand, TextureSelector};

@@ -26,21 +26,42 @@ pub fn material_key(name: &str) -> u64 {
     })
 }
 
-/// The curve (0..n_curves) of texel (col, row) of material `material_id` under `seed`.
-///
-/// Each input passes through the mixer in turn, so changing any one of them changes the result
-/// unpredictably. The 64-bit hash is mapped to `0..n_curves` by a multiply-shift (Lemire 2019);
-/// its bias is below n_curves / 2⁶⁴, far below anything a scene can show.
+/// The 64-bit hash of texel (col, row) of material `material_id` under `seed`: each input
+/// passes through the mixer in turn, so changing any one of them changes the result
+/// unpredictably.
+#[inline]
+pub fn texel_hash(seed: u64, material_id: u64, col: u64, row: u64) -> u64 {
+    texel_hash_in(material_stream(seed, material_id), col, row)
+}
+
+/// The first half of [`texel_hash`], which depends on the map alone (seed, then material key):
+/// a texture map computes it once and folds only each texel's column and row per hit.
+#[inline]
+pub fn material_stream(seed: u64, material_id: u64) -> u64 {
+    splitmix64(splitmix64(seed) ^ material_id)
+}
+
+/// The second half of [`texel_hash`]: column, then row, folded into a [`material_stream`].
+#[inline]
+pub fn texel_hash_in(stream: u64, col: u64, row: u64) -> u64 {
+    splitmix64(splitmix64(stream ^ col) ^ row)
+}
+
+/// A 64-bit hash mapped to `0..n` by a multiply-shift, ⌊h · n / 2⁶⁴⌋ (Lemire 2019); its bias is
+/// below n / 2⁶⁴, far below anything a scene can show.
+#[inline]
+pub fn uniform_index(h: u64, n: u32) -> u32 {
+    ((h as u128 * n as u128) >> 64) as u32
+}
+
+/// The curve (0..n_curves) of texel (col, row) of material `material_id` under `seed`:
+/// [`uniform_index`]`(`[`texel_hash`]`(seed, material_id, col, row), n_curves)`.
 ///
 /// Panics when `n_curves` is 0.
 #[inline]
 pub fn random_curve(seed: u64, material_id: u64, col: u64, row: u64, n_curves: u32) -> u32 {
     assert!(n_curves > 0, "random_curve needs at least one curve");
-    let mut h = splitmix64(seed);
-    h = splitmix64(h ^ material_id);
-    h = splitmix64(h ^ col);
-    h = splitmix64(h ^ row);
-    ((h as u128 * n_curves as u128) >> 64) as u32
+    uniform_index(texel_hash(seed, material_id, col, row), n_curves)
 }
 
 /// The random choice for every texel of a `width × height` map, row-major (rows in parallel).
