@@ -299,7 +299,11 @@ impl MapSet {
 
     /// Step 1 of the rule for material `m` reached with weight `w`.
     fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
-        match self.slots(m).material_level.map(|i| &self.material_level[i]) {
+        match self
+            .slots(m)
+            .material_level
+            .map(|i| &self.material_level[i])
+        {
             None => self.leaf(hit, m, w, acc),
             Some(MaterialLevelMap::Material(map)) => self.assigned(hit, m, map.assign(hit), w, acc),
             Some(MaterialLevelMap::Mixture(map)) => {
@@ -500,3 +504,108 @@ const _: () = {
     const fn send_sync<T: Send + Sync>() {}
     send_sync::<MapSet>();
 };
+
+#[cfg(test)]
+mod tests {
+    use glam::{DVec2, DVec3};
+
+    use super::*;
+    use crate::io::raster::{Raster, Samples};
+    use crate::maps::{DcLut, LutEntry, UnlistedRule};
+    use crate::project::{DrapeProjector, Origin, Sampling, TexelFrame};
+    use crate::select::splitmix64;
+
+    fn drape(w: usize, h: usize, gsd: f64, extend: Extend) -> Projector {
+        let frame = TexelFrame::new(w, h).with_extend(extend, extend);
+        let p = DrapeProjector::new(DVec2::ZERO, DVec2::splat(gsd), Origin::UpperLeft, frame);
+        Projector::Drape(p.unwrap())
+    }
+
+    /// Every kind of step `evaluate`'s loop meets, at the top and one or two maps down the
+    /// chain: single assignments, `keep`, a map assigning the surface's own material, a hole,
+    /// `mix` (partly into a hole), and a mixture map (zero texels, off its image under `none`).
+    fn every_step() -> (MapSet, MaterialId) {
+        let mut reg = MaterialRegistry::new();
+        let [top, a, b, c, d, e] = ["top", "a", "b", "c", "d", "e"].map(|n| reg.add(n, 5).unwrap());
+        let dcs: Vec<u8> = (0..64u64).map(|i| (splitmix64(i) % 9) as u8 * 10).collect();
+        let classes = Raster::new(8, 8, 1, Samples::U8(dcs), "classes.png").unwrap();
+        let exact = |v: &[(u32, Target)]| v.iter().map(|&(dc, t)| LutEntry::exact(dc, t)).collect();
+        let m = |id| Target::Material(id);
+        // top: 0 → a, 20 → top itself, 40 → hole, 60 → b, 80 → c; the rest mix their neighbours.
+        let top_lut = exact(&[
+            (0, m(a)),
+            (20, m(top)),
+            (40, Target::Hole),
+            (60, m(b)),
+            (80, m(c)),
+        ]);
+        let top_lut = DcLut::new(top_lut, UnlistedRule::Mix, 8).unwrap();
+        // a (one step down): d, e or a hole, blended in between; c: e or d, else kept.
+        let a_lut = exact(&[(0, m(d)), (30, m(e)), (60, Target::Hole)]);
+        let a_lut = DcLut::new(a_lut, UnlistedRule::Mix, 8).unwrap();
+        let c_lut = DcLut::new(exact(&[(10, m(e)), (70, m(d))]), UnlistedRule::Keep, 8).unwrap();
+        let fractions: Vec<f32> = (0..2 * 9)
+            .map(|i| (splitmix64(100 + i) % 3) as f32)
+            .collect();
+        let mixture = Raster::new(3, 3, 2, Samples::F32(fractions), "mix.envi").unwrap();
+        let mut builder = MapSetBuilder::new(&reg);
+        let top_map = MaterialMap::new("top", &classes, drape(8, 8, 2.0, Extend::Repeat), &top_lut);
+        builder
+            .add_material_level(MaterialLevelMap::Material(top_map.unwrap()), &[top])
+            .unwrap();
+        let a_map = MaterialMap::new("a", &classes, drape(8, 8, 0.7, Extend::Mirror), &a_lut);
+        builder
+            .add_material_level(MaterialLevelMap::Material(a_map.unwrap()), &[a])
+            .unwrap();
+        let c_map = MaterialMap::new("c", &classes, drape(8, 8, 1.1, Extend::Clamp), &c_lut);
+        builder
+            .add_material_level(MaterialLevelMap::Material(c_map.unwrap()), &[c])
+            .unwrap();
+        let mix_p = drape(3, 3, 1.5, Extend::None);
+        let mix = MixtureMap::new("mix", &mixture, mix_p, Sampling::Bilinear, vec![d, e]);
+        builder
+            .add_material_level(MaterialLevelMap::Mixture(mix.unwrap()), &[b])
+            .unwrap();
+        for (i, &on) in [c, d, e].iter().enumerate() {
+            let p = drape(16, 16, 0.25 + i as f64, Extend::Repeat);
+            let t = TextureMap::random("soil", p, i as u64, 77, 5);
+            builder
+                .add_curve_level(CurveLevelMap::Texture(t), on)
+                .unwrap();
+        }
+        (builder.build().unwrap(), top)
+    }
+
+    #[test]
+    fn the_single_material_loop_equals_the_general_walk_bit_for_bit() {
+        let (set, top) = every_step();
+        let (mut holes, mut blends, mut singles) = (0, 0, 0);
+        for i in 0..20_000u64 {
+            let h = splitmix64(i);
+            let x = (h & 0xFFFF) as f64 / 256.0 - 64.0;
+            let y = (h >> 48) as f64 / 256.0 - 64.0;
+            let hit = Hit::at_point(DVec3::new(x, y, 0.0), top);
+            let fast = set.evaluate(&hit);
+            let general = set.walk(&hit, top, None);
+            // Bit for bit: the same entries, in the same order, with the same f32 weights.
+            let bits = |e: &Evaluation| {
+                e.contributions()
+                    .iter()
+                    .map(|c| (c.weight.to_bits(), c.material, c.curve))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&fast), bits(&general), "hit at ({x}, {y})");
+            assert_eq!(fast.is_hole(), general.is_hole());
+            match fast.contributions().len() {
+                0 => holes += 1,
+                1 => singles += 1,
+                _ => blends += 1,
+            }
+        }
+        // The hits exercised every outcome.
+        assert!(
+            holes > 100 && blends > 100 && singles > 100,
+            "{holes} {blends} {singles}"
+        );
+    }
+}

@@ -30,6 +30,41 @@ pub struct TextureMap {
     projector: Projector,
     mode: TextureMode,
     n_curves: u32,
+    /// Image mode: the selector's curve of every texel (row-major), in the narrowest integer
+    /// type that holds `n_curves` indices — a quarter of the memory of the selector's `u32`
+    /// map for families of up to 256 curves, so scattered hits miss the caches less often.
+    curves: TexelCurves,
+}
+
+/// A per-texel curve index, stored as narrow as the family allows.
+#[derive(Debug, Clone)]
+enum TexelCurves {
+    None,
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+impl TexelCurves {
+    fn narrowest(index: &[u32], n_curves: usize) -> Self {
+        if n_curves <= 1 << 8 {
+            TexelCurves::U8(index.iter().map(|&i| i as u8).collect())
+        } else if n_curves <= 1 << 16 {
+            TexelCurves::U16(index.iter().map(|&i| i as u16).collect())
+        } else {
+            TexelCurves::U32(index.to_vec())
+        }
+    }
+
+    #[inline]
+    fn get(&self, i: usize) -> u32 {
+        match self {
+            TexelCurves::None => 0,
+            TexelCurves::U8(v) => v[i] as u32,
+            TexelCurves::U16(v) => v[i] as u32,
+            TexelCurves::U32(v) => v[i],
+        }
+    }
 }
 
 impl TextureMap {
@@ -55,6 +90,7 @@ impl TextureMap {
         Ok(TextureMap {
             name: name.to_string(),
             projector,
+            curves: TexelCurves::narrowest(selector.index_map(), n_curves),
             mode: TextureMode::Image(Box::new(selector)),
             n_curves: n_curves as u32,
         })
@@ -77,6 +113,7 @@ impl TextureMap {
                 stream: material_stream(seed, material_key),
             },
             n_curves: n_curves as u32,
+            curves: TexelCurves::None,
         }
     }
 
@@ -104,7 +141,8 @@ impl TextureMap {
     #[inline]
     pub fn curve_at_texel(&self, t: Texel) -> u32 {
         match &self.mode {
-            TextureMode::Image(s) => s.index_at(t.col, t.row),
+            // = s.index_at(t.col, t.row), from the narrow copy.
+            TextureMode::Image(_) => self.curves.get(self.projector.frame().index(t)),
             // random_curve(seed, material_key, col, row, n) with its per-map half precomputed.
             TextureMode::Random { stream, .. } => uniform_index(
                 texel_hash_in(*stream, t.col as u64, t.row as u64),

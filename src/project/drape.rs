@@ -121,3 +121,53 @@ fn exact_reciprocal(g: f64) -> Option<f64> {
     let mantissa = |v: f64| v.to_bits() & ((1u64 << 52) - 1);
     (g.is_normal() && r.is_normal() && mantissa(g) == 0 && mantissa(r) == 0).then_some(r)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::select::splitmix64;
+
+    #[test]
+    fn exact_reciprocals_only_for_powers_of_two() {
+        for g in [1.0, 0.5, 0.25, 2.0, 1024.0, 2f64.powi(-30), 2f64.powi(1022)] {
+            assert_eq!(exact_reciprocal(g), Some(1.0 / g), "{g}");
+        }
+        // 2¹⁰²³'s reciprocal is subnormal; the smallest subnormal's is infinite.
+        for g in [30.0, 0.1, 3.0, 0.75, 2f64.powi(1023), f64::from_bits(1)] {
+            assert_eq!(exact_reciprocal(g), None, "{g}");
+        }
+    }
+
+    #[test]
+    fn power_of_two_gsd_projects_exactly_as_the_divisions() {
+        let frame = TexelFrame::new(7, 5);
+        for (gsd, origin) in [
+            (0.5, Origin::UpperLeft),
+            (0.25, Origin::LowerLeft),
+            (4.0, Origin::UpperLeft),
+        ] {
+            let insert = DVec2::new(500_000.0, 4_200_000.0);
+            let d = DrapeProjector::new(insert, DVec2::new(gsd, 1.0), origin, frame).unwrap();
+            assert!(d.inv_gsd.is_some());
+            for i in 0..20_000u64 {
+                let h = splitmix64(i);
+                // Offsets on texel borders (multiples of the gsd) and anywhere, ± a few km.
+                let on_border = |k: u64| (k % 20_000) as f64 * gsd - 5000.0;
+                let anywhere = |k: u64| (k as f64 / u64::MAX as f64 - 0.5) * 1e4;
+                let (dx, dy) = match i % 3 {
+                    0 => (on_border(h), on_border(h >> 32)),
+                    _ => (anywhere(h), anywhere(splitmix64(h))),
+                };
+                let p = DVec3::new(insert.x + dx, insert.y + dy, 0.0);
+                let want_col = (p.x - insert.x) / gsd;
+                let want_row = match origin {
+                    Origin::UpperLeft => (insert.y - p.y) / 1.0,
+                    Origin::LowerLeft => 5.0 - (p.y - insert.y) / 1.0,
+                };
+                let got = d.grid(p);
+                assert_eq!(got.x.to_bits(), want_col.to_bits(), "{p}");
+                assert_eq!(got.y.to_bits(), want_row.to_bits(), "{p}");
+            }
+        }
+    }
+}
