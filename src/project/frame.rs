@@ -87,6 +87,17 @@ impl TexelFrame {
     /// call it cost a quarter of a map evaluation (moving `Option<Texel>` through memory).
     #[inline(always)]
     pub fn nearest(&self, g: DVec2) -> Option<Texel> {
+        // Within 2⁵¹ texels of the origin (every real scene) the floor needs no saturation;
+        // the comparison is false for NaN and ±∞ as well, which go the general way.
+        if g.x.abs() < SMALL_FLOOR_LIMIT && g.y.abs() < SMALL_FLOOR_LIMIT {
+            return self.texel(floor_small(g.x), floor_small(g.y));
+        }
+        self.nearest_far(g)
+    }
+
+    /// [`TexelFrame::nearest`] for a grid point far from the origin or not finite.
+    #[inline(never)]
+    fn nearest_far(&self, g: DVec2) -> Option<Texel> {
         if !g.is_finite() {
             return None;
         }
@@ -134,9 +145,26 @@ pub(crate) fn floor_i64(x: f64) -> i64 {
     }
 }
 
+/// |x| below which [`floor_small`] is exact.
+const SMALL_FLOOR_LIMIT: f64 = (1u64 << 51) as f64;
+
+/// ⌊x⌋ for |x| < 2⁵¹, without the saturation checks of a float → integer cast.
+///
+/// Adding M = 1.5 · 2⁵² moves x into [2⁵², 2⁵³), where consecutive `f64`s are consecutive
+/// integers, so the sum is M + x rounded to the nearest integer (ties to even, as M is even), and
+/// its bit pattern minus M's is that integer, n. Then ⌊x⌋ = n, or n − 1 where n > x (x rounded
+/// up). Every step is exact for |x| < 2⁵¹. About half the instructions of [`floor_i64`], which a
+/// hit through two maps pays four times.
+#[inline(always)]
+fn floor_small(x: f64) -> i64 {
+    const M: f64 = (3u64 << 51) as f64;
+    let n = (x + M).to_bits() as i64 - M.to_bits() as i64;
+    n - i64::from(n as f64 > x)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::floor_i64;
+    use super::{SMALL_FLOOR_LIMIT, floor_i64, floor_small};
 
     #[test]
     fn floor_i64_matches_f64_floor() {
@@ -162,6 +190,34 @@ mod tests {
             assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
         }
         assert_eq!(floor_i64(1e300), i64::MAX);
+        let below_limit = f64::from_bits(SMALL_FLOOR_LIMIT.to_bits() - 1);
+        for x in xs
+            .into_iter()
+            .filter(|x| x.abs() < SMALL_FLOOR_LIMIT)
+            .chain([
+                below_limit,
+                -below_limit,
+                2.5,
+                3.5,
+                -2.5,
+                -3.5,
+                1e-300,
+                0.49999999999999994,
+            ])
+        {
+            assert_eq!(floor_small(x), x.floor() as i64, "{x}");
+        }
+        for i in 0..100_000u64 {
+            // Halves, near-integers and arbitrary values of every magnitude up to the limit.
+            let h = crate::select::splitmix64(i);
+            let x = f64::from_bits(h) % SMALL_FLOOR_LIMIT;
+            let y = (h >> 12) as f64 / 4.0 - (1u64 << 50) as f64;
+            for v in [x, y, y + 0.5, y - f64::EPSILON] {
+                if v.is_finite() {
+                    assert_eq!(floor_small(v), v.floor() as i64, "{v}");
+                }
+            }
+        }
         assert_eq!(floor_i64(-1e300), i64::MIN);
     }
 }
