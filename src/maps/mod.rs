@@ -25,7 +25,7 @@ mod mixture_map;
 mod registry;
 mod texture_map;
 
-pub use crate::select::{material_key, random_curve};
+pub use crate::select::{material_key, random_curve, texel_hash, uniform_index};
 pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
 pub use config::{
     CurveMapConfig, DcSpec, LutEntryConfig, MapConfig, MaterialMapConfig, MixtureMapConfig,

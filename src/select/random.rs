@@ -97,6 +97,26 @@ mod tests {
     }
 
     #[test]
+    fn the_texel_hash_folds_seed_key_col_row_in_turn() {
+        let by_hand = |s, k, c, r| splitmix64(splitmix64(splitmix64(splitmix64(s) ^ k) ^ c) ^ r);
+        for (s, k, c, r) in [
+            (0, 0, 0, 0),
+            (7, material_key("bare"), 3, 5),
+            (u64::MAX, 1, 2, 3),
+        ] {
+            assert_eq!(texel_hash(s, k, c, r), by_hand(s, k, c, r));
+            assert_eq!(
+                texel_hash_in(material_stream(s, k), c, r),
+                by_hand(s, k, c, r)
+            );
+        }
+        // ⌊h · n / 2⁶⁴⌋ at both ends and the middle.
+        assert_eq!(uniform_index(0, 10), 0);
+        assert_eq!(uniform_index(1 << 63, 10), 5);
+        assert_eq!(uniform_index(u64::MAX, 10), 9);
+    }
+
+    #[test]
     fn material_key_is_fnv1a() {
         // FNV-1a of the empty string is the offset basis; of "a" the published test vector.
         assert_eq!(material_key(""), 0xCBF2_9CE4_8422_2325);
