@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::project::{Hit, Projector, Texel};
 use crate::select::TextureSelector;
-use crate::select::random_curve;
+use crate::select::{material_stream, texel_hash_in, uniform_index};
 
 /// How a texture map picks the curve of a texel.
 #[derive(Debug, Clone)]
@@ -12,9 +12,15 @@ pub enum TextureMode {
     /// The z-score match of the texture bands against the family's bandpass means, resolved for
     /// every texel by [`TextureSelector`].
     Image(Box<TextureSelector>),
-    /// Uniform choice by [`random_curve`]`(seed, material key, col, row)` over a virtual image
-    /// of the projector's size.
-    Random { seed: u64, material_key: u64 },
+    /// Uniform choice by [`random_curve`](crate::select::random_curve)`(seed, material key,
+    /// col, row)` over a virtual image of the projector's size.
+    Random {
+        seed: u64,
+        material_key: u64,
+        /// [`material_stream`]`(seed, material_key)`: the half of the texel hash that is the
+        /// same for every texel, folded once when the map is built.
+        stream: u64,
+    },
 }
 
 /// A texture map attached to one material (its selection depends on that material's family).
@@ -24,6 +30,41 @@ pub struct TextureMap {
     projector: Projector,
     mode: TextureMode,
     n_curves: u32,
+    /// Image mode: the selector's curve of every texel (row-major), in the narrowest integer
+    /// type that holds `n_curves` indices — a quarter of the memory of the selector's `u32`
+    /// map for families of up to 256 curves, so scattered hits miss the caches less often.
+    curves: TexelCurves,
+}
+
+/// A per-texel curve index, stored as narrow as the family allows.
+#[derive(Debug, Clone)]
+enum TexelCurves {
+    None,
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+impl TexelCurves {
+    fn narrowest(index: &[u32], n_curves: usize) -> Self {
+        if n_curves <= 1 << 8 {
+            TexelCurves::U8(index.iter().map(|&i| i as u8).collect())
+        } else if n_curves <= 1 << 16 {
+            TexelCurves::U16(index.iter().map(|&i| i as u16).collect())
+        } else {
+            TexelCurves::U32(index.to_vec())
+        }
+    }
+
+    #[inline]
+    fn get(&self, i: usize) -> u32 {
+        match self {
+            TexelCurves::None => 0,
+            TexelCurves::U8(v) => v[i] as u32,
+            TexelCurves::U16(v) => v[i] as u32,
+            TexelCurves::U32(v) => v[i],
+        }
+    }
 }
 
 impl TextureMap {
@@ -49,6 +90,7 @@ impl TextureMap {
         Ok(TextureMap {
             name: name.to_string(),
             projector,
+            curves: TexelCurves::narrowest(selector.index_map(), n_curves),
             mode: TextureMode::Image(Box::new(selector)),
             n_curves: n_curves as u32,
         })
@@ -65,8 +107,13 @@ impl TextureMap {
         TextureMap {
             name: name.to_string(),
             projector,
-            mode: TextureMode::Random { seed, material_key },
+            mode: TextureMode::Random {
+                seed,
+                material_key,
+                stream: material_stream(seed, material_key),
+            },
             n_curves: n_curves as u32,
+            curves: TexelCurves::None,
         }
     }
 
@@ -94,12 +141,11 @@ impl TextureMap {
     #[inline]
     pub fn curve_at_texel(&self, t: Texel) -> u32 {
         match &self.mode {
-            TextureMode::Image(s) => s.index_at(t.col, t.row),
-            TextureMode::Random { seed, material_key } => random_curve(
-                *seed,
-                *material_key,
-                t.col as u64,
-                t.row as u64,
+            // = s.index_at(t.col, t.row), from the narrow copy.
+            TextureMode::Image(_) => self.curves.get(self.projector.frame().index(t)),
+            // random_curve(seed, material_key, col, row, n) with its per-map half precomputed.
+            TextureMode::Random { stream, .. } => uniform_index(
+                texel_hash_in(*stream, t.col as u64, t.row as u64),
                 self.n_curves,
             ),
         }
