@@ -229,6 +229,22 @@ fn kill_after(scene: &Path, out: &Path, delay: Duration, sigint: bool) -> Ending
     Ending::Killed
 }
 
+/// Kill a render into the empty folder `out` part-way: at 40 % of `run` (the first render's
+/// time), or earlier if that render was faster than the first one (a shared machine's load
+/// changes), so the kill does land before the end. The folder is emptied between attempts.
+fn kill_mid_run(scene: &Path, out: &Path, run: Duration, sigint: bool) {
+    for fraction in [0.4, 0.2, 0.1, 0.05] {
+        match kill_after(scene, out, run.mul_f64(fraction), sigint) {
+            Ending::Killed => return,
+            Ending::Finished => std::fs::remove_dir_all(out).unwrap(),
+        }
+    }
+    panic!(
+        "every render into {} finished before its kill",
+        out.display()
+    );
+}
+
 #[test]
 fn killed_renders_leave_the_previous_outputs_or_none() {
     let root = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
@@ -278,15 +294,9 @@ fn killed_renders_leave_the_previous_outputs_or_none() {
 
     // A fresh folder killed mid-run holds no final-name output; after SIGINT, nothing at all.
     let fresh = root.path().join("fresh");
-    assert!(matches!(
-        kill_after(&second, &fresh, run.mul_f64(0.5), false),
-        Ending::Killed
-    ));
+    kill_mid_run(&second, &fresh, run, false);
     assert!(final_files(&fresh).is_empty(), "{:?}", final_files(&fresh));
     let fresh2 = root.path().join("fresh2");
-    assert!(matches!(
-        kill_after(&second, &fresh2, run.mul_f64(0.4), true),
-        Ending::Killed
-    ));
+    kill_mid_run(&second, &fresh2, run, true);
     assert_eq!(std::fs::read_dir(&fresh2).map_or(0, |d| d.count()), 0);
 }
