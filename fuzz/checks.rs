@@ -22,7 +22,7 @@ use mottle::io::curves::ems::{format_ems, parse_ems};
 use mottle::io::curves::usgs::parse_usgs;
 use mottle::io::envi::{EnviHeader, read_envi_image, read_envi_raster, read_sli};
 use mottle::io::raster::{pgm, png, tiff};
-use mottle::render::{PixelLayout, PixelScratch, PixelShader, ShadingMaterials, Surfaces};
+use mottle::render::{PixelScratch, PixelShader, ShadingMaterials};
 use mottle::scene::{Geometry, ObjectKind, Scene, Transform, parse_obj};
 use mottle::trace::{Hit, Ray, ShearedRay, Tracer, intersect, local_triangle};
 
@@ -243,20 +243,8 @@ pub fn scene_toml(data: &[u8]) -> Option<String> {
     if camera.rays_per_pixel() as u64 * n_bands as u64 > MAX_FUZZ_RAY_BANDS {
         return None;
     }
-    let layout = PixelLayout {
-        n_bands,
-        shaded: scene.illumination.is_some(),
-    };
-    let shader = PixelShader {
-        surfaces: Surfaces {
-            tracer: &scene.tracer,
-            shading: &shading,
-        },
-        camera,
-        illumination: scene.illumination,
-        layout,
-        nodata: scene.render.nodata as f32,
-    };
+    let shader = PixelShader::for_scene(&scene, &shading);
+    let layout = shader.layout;
     let mut scratch = PixelScratch::default();
     let mut out = vec![0f32; layout.values_per_pixel()];
     let (w, h) = (camera.width(), camera.height());

@@ -3,8 +3,9 @@
 
 use glam::DVec3;
 
+use super::materials::ShadingMaterials;
 use super::surface::{SurfaceHit, Surfaces};
-use crate::scene::{Camera, Illumination};
+use crate::scene::{Camera, Illumination, Scene};
 use crate::trace::Ray;
 
 /// `curve-index` value where the centre ray hit nothing.
@@ -20,6 +21,14 @@ pub struct PixelLayout {
 }
 
 impl PixelLayout {
+    /// The layout of `scene`'s pixels: its sensor's bands, shaded bands when it has a sun.
+    pub fn for_scene(scene: &Scene) -> Self {
+        PixelLayout {
+            n_bands: scene.sensor.n_bands(),
+            shaded: scene.illumination.is_some(),
+        }
+    }
+
     pub fn values_per_pixel(&self) -> usize {
         self.n_bands * (1 + self.shaded as usize) + 4
     }
@@ -60,7 +69,21 @@ pub struct PixelShader<'a> {
     pub nodata: f32,
 }
 
-impl PixelShader<'_> {
+impl<'a> PixelShader<'a> {
+    /// The shader of `scene`'s camera, sun and surfaces (with its prepared `shading`).
+    pub fn for_scene(scene: &'a Scene, shading: &'a ShadingMaterials) -> Self {
+        PixelShader {
+            surfaces: Surfaces {
+                tracer: &scene.tracer,
+                shading,
+            },
+            camera: &scene.camera,
+            illumination: scene.illumination,
+            layout: PixelLayout::for_scene(scene),
+            nodata: scene.render.nodata as f32,
+        }
+    }
+
     /// Fill `out` (`layout.values_per_pixel()` values) for pixel (`col`, `row`).
     ///
     /// Reflectance = (1/n) Σ over the n rays that hit of Σₖ wₖ·curveₖ (the map evaluation's

@@ -11,7 +11,6 @@ use super::outputs::{self, Outputs};
 use super::pixel::{PixelLayout, PixelScratch, PixelShader};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
-use super::surface::Surfaces;
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
 use crate::scene::Scene;
@@ -118,10 +117,7 @@ pub fn render_scene(
 
     let camera = &scene.camera;
     let (w, h) = (camera.width(), camera.height());
-    let layout = PixelLayout {
-        n_bands: scene.sensor.n_bands(),
-        shaded: scene.illumination.is_some(),
-    };
+    let layout = PixelLayout::for_scene(scene);
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
     let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
@@ -135,16 +131,7 @@ pub fn render_scene(
         scene.render.nodata,
         names,
     )?;
-    let shader = PixelShader {
-        surfaces: Surfaces {
-            tracer: &scene.tracer,
-            shading: &shading,
-        },
-        camera,
-        illumination: scene.illumination,
-        layout,
-        nodata: scene.render.nodata as f32,
-    };
+    let shader = PixelShader::for_scene(scene, &shading);
     let vpp = layout.values_per_pixel();
     let traced = Instant::now();
     render_strips(
