@@ -21,7 +21,17 @@ impl Precision {
     /// Append `,v` for every value `v` of `row` (a CSV row after its first cell).
     pub fn push_row(self, out: &mut Vec<u8>, row: &[f64], buf: &mut zmij::Buffer) {
         match self {
-            Precision::Decimals(d) if d <= 7 => push_row_rounded(out, row, d, buf),
+            Precision::Decimals(d) if d <= 7 => {
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("lzcnt")
+                {
+                    // SAFETY: the CPU supports AVX2 and LZCNT, checked just above.
+                    unsafe { push_row_rounded_avx2(out, row, d, buf) };
+                    return;
+                }
+                push_row_rounded(out, row, d, buf)
+            }
             _ => {
                 out.reserve(row.len() * 11);
                 for &v in row {
@@ -135,7 +145,6 @@ fn push_rounded_other(out: &mut Vec<u8>, v: f64, d: u32, buf: &mut zmij::Buffer)
 /// there is no fraction), the position kept in a register; any other value goes through
 /// [`push_rounded_other`].
 fn push_row_rounded(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buffer) {
-    use std::mem::MaybeUninit;
     let (scale, ten, to_seven) = (pow10(d), 10 * ONE[d as usize], TO_SEVEN[d as usize]);
     // k = value in units of 10⁻⁷, for 0 ≤ value < 10.
     let units = |v: f64| match scaled_integer(v, scale) {
@@ -154,15 +163,7 @@ fn push_row_rounded(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buff
         while let Some(k) = row.get(i).and_then(|&v| units(v)) {
             let (whole, frac) = (k / 10_000_000, k % 10_000_000);
             let (digits, trailing_zeros) = seven_digits(frac);
-            // ",i." then the seven digits.
-            let head = 0x2E_00_2C | u64::from(b'0' + whole as u8) << 8;
-            let words = [head | digits << 24, digits >> 40];
-            for (w, word) in words.iter().enumerate() {
-                let bytes = word.to_le_bytes().map(MaybeUninit::new);
-                spare[used + 8 * w..used + 8 * w + 8].copy_from_slice(&bytes);
-            }
-            // A whole number keeps only ",i" (its seven zero digits and the point go).
-            used += 10 - trailing_zeros - usize::from(frac == 0);
+            used += put_units(spare, used, whole, digits, trailing_zeros);
             i += 1;
         }
         // SAFETY: the first `used` bytes of the spare capacity were written just above.
@@ -173,6 +174,149 @@ fn push_row_rounded(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buff
             i += 1;
         }
     }
+}
+
+/// Write `,i.ddddddd` at `spare[used..]` — `whole` = i < 10, `digits` the seven ASCII fraction
+/// digits in bytes 0–6 of a little-endian word, `trailing_zeros` how many of them are '0' —
+/// as two word stores (16 bytes, so 6 past the text), and return the length of the text without
+/// the trailing zeros, and without the point when there is no fraction.
+#[inline(always)]
+fn put_units(
+    spare: &mut [std::mem::MaybeUninit<u8>],
+    used: usize,
+    whole: u32,
+    digits: u64,
+    trailing_zeros: usize,
+) -> usize {
+    use std::mem::MaybeUninit;
+    // ",i." then the seven digits.
+    let head = 0x2E_00_2C | u64::from(b'0' + whole as u8) << 8;
+    let words = [head | digits << 24, digits >> 40];
+    for (w, word) in words.iter().enumerate() {
+        let bytes = word.to_le_bytes().map(MaybeUninit::new);
+        spare[used + 8 * w..used + 8 * w + 8].copy_from_slice(&bytes);
+    }
+    // A whole number keeps only ",i" (its seven zero digits and the point go).
+    10 - trailing_zeros - usize::from(trailing_zeros == 7)
+}
+
+/// [`push_row_rounded`] for CPUs with AVX2, the same bytes: blocks of 4 values are scaled,
+/// rounded and range-checked together, and the 8 decimal digits of each k = value·10⁷ < 10⁸
+/// (the whole digit and 7 fraction digits) are computed in the 4 lanes at once by
+/// [`eight_digits_x4`] instead of from the 40 kB table. A block with a value outside 0 ≤ v < 10,
+/// and the last values of a row that do not fill a block, go through [`push_row_rounded`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,lzcnt")]
+fn push_row_rounded_avx2(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buffer) {
+    let (scale, ten, to_seven) = (pow10(d), 10 * ONE[d as usize], TO_SEVEN[d as usize]);
+    let mut i = 0;
+    while i < row.len() {
+        // As in `push_row_rounded`: room for every remaining value at its longest fast text.
+        out.reserve((row.len() - i) * 10 + 6);
+        let start = out.len();
+        let spare = out.spare_capacity_mut();
+        let mut used = 0;
+        while let Some(chunk) = row.get(i..i + CHUNK)
+            && let Some(words) = chunk_digits(chunk.try_into().unwrap(), scale, ten, to_seven)
+        {
+            for w in words.into_iter().flatten() {
+                // Byte 0 is the whole digit, bytes 1–7 the fraction digits (values 0–9): the
+                // zero bytes at the top are the trailing zero digits (at most 7, as byte 0 is
+                // kept out of the count).
+                let trailing_zeros = ((w | 0xFF).leading_zeros() / 8) as usize;
+                let ascii = w + 0x3030_3030_3030_3030;
+                used += put_units(spare, used, (w & 0xFF) as u32, ascii >> 8, trailing_zeros);
+            }
+            i += CHUNK;
+        }
+        // SAFETY: the first `used` bytes of the spare capacity were written just above.
+        unsafe { out.set_len(start + used) };
+        let end = (i + CHUNK).min(row.len());
+        push_row_rounded(out, &row[i..end], d, buf);
+        i = end;
+    }
+}
+
+/// Values per chunk of [`push_row_rounded_avx2`]: the digits of several blocks of 4 are
+/// computed before any is written, so that their long multiply chains overlap (1 block at a
+/// time was no faster than the table; 2, 4, 8 and 16 blocks took 0.76, 0.61, 0.57 and 0.61
+/// of its CPU time).
+const CHUNK: usize = 32;
+
+/// [`eight_digits_x4`] for the `CHUNK / 4` blocks of `chunk`, or `None` if any block has a value
+/// outside the range.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn chunk_digits(
+    chunk: &[f64; CHUNK],
+    scale: f64,
+    ten: i64,
+    to_seven: i64,
+) -> Option<[[u64; 4]; CHUNK / 4]> {
+    let mut words = [[0; 4]; CHUNK / 4];
+    for (block, w) in chunk.as_chunks::<4>().0.iter().zip(&mut words) {
+        *w = eight_digits_x4(block, scale, ten, to_seven)?;
+    }
+    Some(words)
+}
+
+/// The digits of k = round(v·10ᵈ)·10⁷⁻ᵈ for the 4 values of `block` (`scale` = 10ᵈ, `ten` =
+/// 10ᵈ⁺¹, `to_seven` = 10⁷⁻ᵈ), or `None` unless every value has 0 ≤ round(v·10ᵈ) < 10ᵈ⁺¹ (0 ≤
+/// v < 10 after rounding). Lane j holds the 8 digit values of k (< 10⁸) in its bytes, most
+/// significant in byte 0 — the byte order of the text.
+///
+/// The rounding is [`scaled_integer`]'s: the bits of v·10ᵈ + 1.5·2⁵² minus those of 1.5·2⁵².
+/// Its |v·10ᵈ| < 2⁵¹ check is not needed here: any larger magnitude, infinity or NaN gives a
+/// difference ≥ 2⁵¹ or a negative one (in wrapping 64-bit arithmetic), which the range check
+/// rejects. The digits come by division by constants as multiply-high and shifts (the "itoa
+/// with SIMD" scheme): k = hi·10⁴ + lo in the two 32-bit halves of each lane, each half to two
+/// digit pairs in 16-bit lanes, each pair to two digits in bytes. Exact for these ranges:
+/// n/10⁴ = n·3518437209 >> 45 for n < 2³², n/100 = (n·5243 >> 16) >> 3 for n < 43 699,
+/// n/10 = n·6554 >> 16 for n < 100 (tested on every k < 10⁸ against the table).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn eight_digits_x4(block: &[f64; 4], scale: f64, ten: i64, to_seven: i64) -> Option<[u64; 4]> {
+    use std::arch::x86_64::*;
+    // SAFETY: `block` is 4 readable f64 (32 bytes); the load has no alignment requirement.
+    let v = unsafe { _mm256_loadu_pd(block.as_ptr()) };
+    let x = _mm256_add_pd(
+        _mm256_mul_pd(v, _mm256_set1_pd(scale)),
+        _mm256_set1_pd(MAGIC),
+    );
+    let big = _mm256_sub_epi64(
+        _mm256_castpd_si256(x),
+        _mm256_set1_epi64x(MAGIC.to_bits() as i64),
+    );
+    let in_range = _mm256_and_si256(
+        _mm256_cmpgt_epi64(_mm256_set1_epi64x(ten), big),
+        _mm256_cmpgt_epi64(big, _mm256_set1_epi64x(-1)),
+    );
+    if _mm256_movemask_pd(_mm256_castsi256_pd(in_range)) != 0b1111 {
+        return None;
+    }
+    // (At 7 decimals, the default, k is K: no multiplication.)
+    let k = match to_seven {
+        1 => big,
+        _ => _mm256_mul_epu32(big, _mm256_set1_epi64x(to_seven)),
+    };
+    let hi = _mm256_srli_epi64(_mm256_mul_epu32(k, _mm256_set1_epi64x(3_518_437_209)), 45);
+    let lo = _mm256_sub_epi64(k, _mm256_mul_epu32(hi, _mm256_set1_epi64x(10_000)));
+    // 16-bit lanes: hi, 0, lo, 0.
+    let quads = _mm256_or_si256(hi, _mm256_slli_epi64(lo, 32));
+    let hundreds = _mm256_srli_epi16(_mm256_mulhi_epu16(quads, _mm256_set1_epi16(5243)), 3);
+    let rest = _mm256_sub_epi16(quads, _mm256_mullo_epi16(hundreds, _mm256_set1_epi16(100)));
+    // 16-bit lanes: hi / 100, hi % 100, lo / 100, lo % 100.
+    let pairs = _mm256_or_si256(hundreds, _mm256_slli_epi32(rest, 16));
+    let tens = _mm256_mulhi_epu16(pairs, _mm256_set1_epi16(6554));
+    let units = _mm256_sub_epi16(pairs, _mm256_mullo_epi16(tens, _mm256_set1_epi16(10)));
+    // Bytes: tens then units of each pair.
+    let digits = _mm256_or_si256(tens, _mm256_slli_epi16(units, 8));
+    let mut words = [0u64; 4];
+    // SAFETY: `words` is 32 writable bytes; the store has no alignment requirement.
+    unsafe { _mm256_storeu_si256(words.as_mut_ptr().cast(), digits) };
+    Some(words)
 }
 
 /// Append `0.ddddddd` (k·10⁻⁷, 0 < k < 10⁷) with trailing zeros removed — the text
@@ -394,6 +538,79 @@ mod tests {
                     p.push(&mut expected, v, &mut buf);
                 }
                 assert_eq!(got, expected, "{p:?}, {n} values");
+            }
+        }
+    }
+
+    /// The AVX2 digits of every k < 10⁸ (values 0 ≤ v < 10 at 7 decimals) are those of the
+    /// table, byte for byte.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn simd_digits_equal_the_table_for_every_k() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        for k0 in (0..100_000_000u32).step_by(4) {
+            let block: [f64; 4] = std::array::from_fn(|j| f64::from(k0 + j as u32));
+            // SAFETY: the CPU supports AVX2, checked above.
+            let words = unsafe { eight_digits_x4(&block, 1.0, 100_000_000, 1) }.unwrap();
+            for (j, w) in words.into_iter().enumerate() {
+                let k = k0 + j as u32;
+                let (digits, _) = seven_digits(k % 10_000_000);
+                let expected = u64::from(k / 10_000_000) | (digits - 0x0030_3030_3030_3030) << 8;
+                assert_eq!(w, expected, "{k}");
+            }
+        }
+    }
+
+    /// The AVX2 row printer gives the portable one's bytes: every k < 10⁷ as k·10⁻⁷ (and a
+    /// dense sample of 1 ≤ v < 10), at every decimal count up to 7; and random rows of mixed
+    /// lengths where values outside 0 ≤ v < 10 (negatives, ≥ 10, huge, tiny) and exact whole
+    /// numbers fall at every position of a 4-value block.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn simd_rows_equal_portable_rows() {
+        use rand::{RngExt, SeedableRng};
+        if !std::arch::is_x86_feature_detected!("avx2")
+            || !std::arch::is_x86_feature_detected!("lzcnt")
+        {
+            return;
+        }
+        let mut buf = zmij::Buffer::new();
+        let mut check = |row: &[f64], d: u32, what: &str| {
+            let (mut simd, mut portable) = (b"x".to_vec(), b"x".to_vec());
+            // SAFETY: the CPU supports AVX2 and LZCNT, checked above.
+            unsafe { push_row_rounded_avx2(&mut simd, row, d, &mut buf) };
+            push_row_rounded(&mut portable, row, d, &mut buf);
+            assert!(simd == portable, "{what}, {d} decimals");
+        };
+        let chunk = 1_000_000;
+        for k0 in (0..10_000_000).step_by(chunk) {
+            let row: Vec<f64> = (k0..k0 + chunk).map(|k| k as f64 / 1e7).collect();
+            check(&row, 7, "k·10⁻⁷");
+        }
+        let dense: Vec<f64> = (0..10_000_000)
+            .map(|k| 1.0 + 9.0 * k as f64 / 1e7)
+            .collect();
+        for d in 0..=7 {
+            check(&dense, d, "1 ≤ v < 10");
+        }
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..2000 {
+            let len = rng.random_range(0..40);
+            let row: Vec<f64> = (0..len)
+                .map(|_| match rng.random_range(0..10) {
+                    0 => -rng.random::<f64>(),
+                    1 => rng.random::<f64>() * 1e3,
+                    2 => f64::from(rng.random_range(0..12)),
+                    3 => 10f64.powi(rng.random_range(-320..309)),
+                    4 => 9.99999995 + rng.random::<f64>() * 1e-7,
+                    5 => -0.00000004,
+                    _ => rng.random::<f64>() * 10.0,
+                })
+                .collect();
+            for d in 0..=7 {
+                check(&row, d, &format!("{row:?}"));
             }
         }
     }
