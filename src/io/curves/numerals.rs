@@ -5,7 +5,9 @@
 //!
 //! Hand-written rather than `ryu`/`itoa` alone: the common case here (values with at most 7
 //! decimals) is cheaper to print from the scaled integer than through any shortest-float
-//! algorithm, and `zmij` covers the general case.
+//! algorithm, and `zmij` covers the general case. Rows of values in 0 ≤ v < 10 get their digits
+//! 4 at a time in AVX2 registers where the CPU has it ([`Precision::push_row`] dispatches, as
+//! `src/stats/synthesis.rs` does), with the portable table path as the reference.
 
 /// How the values of a CSV table are printed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -203,8 +205,9 @@ fn put_units(
 /// [`push_row_rounded`] for CPUs with AVX2, the same bytes: blocks of 4 values are scaled,
 /// rounded and range-checked together, and the 8 decimal digits of each k = value·10⁷ < 10⁸
 /// (the whole digit and 7 fraction digits) are computed in the 4 lanes at once by
-/// [`eight_digits_x4`] instead of from the 40 kB table. A block with a value outside 0 ≤ v < 10,
-/// and the last values of a row that do not fill a block, go through [`push_row_rounded`].
+/// [`eight_digits_x4`] instead of from the 40 kB table, a [`CHUNK`] of values at a time. A
+/// chunk with a value outside 0 ≤ v < 10, and the last values of a row that do not fill a
+/// chunk, go through [`push_row_rounded`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,lzcnt")]
 fn push_row_rounded_avx2(out: &mut Vec<u8>, row: &[f64], d: u32, buf: &mut zmij::Buffer) {
