@@ -182,9 +182,15 @@ pub fn remove_stale_temps(
 
 /// Write a whole small file atomically.
 pub fn write_atomic(path: impl AsRef<Path>, bytes: &[u8]) -> Result<()> {
+    stage_atomic(path, bytes)?.commit()
+}
+
+/// Write a whole small file under its temporary name, staged for a later
+/// [`Staged::commit`] (see [`AtomicFile::stage`]).
+pub fn stage_atomic(path: impl AsRef<Path>, bytes: &[u8]) -> Result<Staged> {
     let mut f = AtomicFile::create(path)?;
     f.write_all(bytes)?;
-    f.commit()
+    f.stage()
 }
 
 #[cfg(test)]

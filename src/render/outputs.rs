@@ -11,7 +11,7 @@ use super::pixel::{NO_CURVE, PixelLayout};
 use super::preview::PreviewCollector;
 use super::stop::StopFlag;
 use crate::error::Result;
-use crate::io::atomic::{AtomicFile, Staged};
+use crate::io::atomic::{Staged, stage_atomic};
 use crate::io::envi::{CubeWriter, DataType, EnviHeader, Interleave};
 use crate::scene::Sensor;
 use crate::spectral::WavelengthUnit;
@@ -274,9 +274,7 @@ impl Outputs {
             "materials": legend,
         }))
         .expect("a legend serialises");
-        let mut legend_file = AtomicFile::create(self.dir.join(LEGEND))?;
-        legend_file.write_all(format!("{json}\n").as_bytes())?;
-        let legend_file = legend_file.stage()?;
+        let legend_file = stage_atomic(self.dir.join(LEGEND), format!("{json}\n").as_bytes())?;
         stop.check()?;
         let preview = self.preview.stage(&self.dir.join(PREVIEW), w, h)?;
         let mut staged = data;

@@ -12,7 +12,7 @@ use super::pixel::{PixelLayout, PixelScratch, PixelShader};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
 use crate::error::{Error, Result};
-use crate::io::atomic::AtomicFile;
+use crate::io::atomic::{Staged, stage_atomic};
 use crate::scene::Scene;
 use crate::trace::{TileOrder, render_strips, thread_pool};
 
@@ -242,9 +242,10 @@ pub fn render_scene(
         stale_temps_removed,
     };
     let json = serde_json::to_string_pretty(&report).expect("a report serialises");
-    let mut report_file = AtomicFile::create(options.out_dir.join(outputs::REPORT))?;
-    report_file.write_all(format!("{json}\n").as_bytes())?;
-    let report_file = report_file.stage()?;
+    let report_file = stage_atomic(
+        options.out_dir.join(outputs::REPORT),
+        format!("{json}\n").as_bytes(),
+    )?;
     stop.commit(|| commit_set(&options.out_dir, staged, report_file))?;
     Ok(report)
 }
@@ -272,11 +273,7 @@ fn outside_folder<'a>(folder: &Path, inputs: impl Iterator<Item = &'a PathBuf>) 
 /// render goes first and the new one is renamed last, so whenever a `report.json` exists the
 /// folder holds one render's complete set; mottle's outputs of an earlier render that this one
 /// does not write (a `shaded` cube of a scene that had a sun) are removed with it.
-fn commit_set(
-    dir: &Path,
-    staged: Vec<crate::io::atomic::Staged>,
-    report: crate::io::atomic::Staged,
-) -> Result<()> {
+fn commit_set(dir: &Path, staged: Vec<Staged>, report: Staged) -> Result<()> {
     let remove = |name: &str| match std::fs::remove_file(dir.join(name)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(dir.join(name), e)),
         _ => Ok(()),
