@@ -141,8 +141,9 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     let description = provenance(&args, &measured, &expansion, decimals);
     let names = Expansion::curve_names(args.count);
     // The family of the written values, curve after curve: what the .sli and .ems writers take,
-    // and what --json reports on (for a CSV the same values as the rows streamed below). Drawn
-    // first, so a count too large for memory fails before any output exists.
+    // and what --json reports on (a CSV with --json is then written from it too: the same bytes
+    // as the rows streamed below, drawn once). Drawn first, so a count too large for memory
+    // fails before any output exists.
     let (family, mut clipped) = if format != CurveFormat::Csv || args.json {
         let bar = progress(g, args.count as u64, "drawing curves");
         let mut values = expansion.allocate(args.count)?;
@@ -159,8 +160,28 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     } else {
         (None, ClipCounts::default())
     };
-    if format == CurveFormat::Csv {
-        // One row per band: drawn band by band and written as it is formatted (no family).
+    if let Some(family) = &family {
+        let bar = spinner(g, "writing");
+        write_curves(
+            &args.output,
+            family,
+            &WriteOptions {
+                description: Some(description.clone()),
+            },
+        )?;
+        if format == CurveFormat::Ems {
+            // .ems files hold numbers only: the provenance goes into a sidecar.
+            let sidecar = provenance_sidecar(&args.output);
+            mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
+            g.note(format!(
+                "provenance (seed …) written to {}",
+                sidecar.display()
+            ));
+        }
+        bar.finish_and_clear();
+    } else {
+        // A CSV without --json: one row per band, drawn band by band and written as it is
+        // formatted (no family in memory).
         let draw = expansion.band_major(args.count, args.seed, args.clip)?;
         let bar = progress(g, measured.n_bands() as u64, "drawing and writing bands");
         let counts = Mutex::new(ClipCounts::default());
@@ -184,25 +205,6 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         )?;
         bar.finish_and_clear();
         clipped = counts.into_inner().unwrap_or_default();
-    } else if let Some(family) = &family {
-        let bar = spinner(g, "writing");
-        write_curves(
-            &args.output,
-            family,
-            &WriteOptions {
-                description: Some(description.clone()),
-            },
-        )?;
-        if format == CurveFormat::Ems {
-            // .ems files hold numbers only: the provenance goes into a sidecar.
-            let sidecar = provenance_sidecar(&args.output);
-            mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
-            g.note(format!(
-                "provenance (seed …) written to {}",
-                sidecar.display()
-            ));
-        }
-        bar.finish_and_clear();
     }
 
     if let (true, Some(family)) = (args.json, &family) {
