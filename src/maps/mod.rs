@@ -25,7 +25,7 @@ mod mixture_map;
 mod registry;
 mod texture_map;
 
-pub use crate::select::{material_key, random_curve, texel_hash, uniform_index};
+pub use crate::select::{material_key, random_curve};
 pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
 pub use config::{
     CurveMapConfig, DcSpec, LutEntryConfig, MapConfig, MaterialMapConfig, MixtureMapConfig,
@@ -38,4 +38,4 @@ pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 pub use material_map::MaterialMap;
 pub use mixture_map::{Blend, MixtureMap};
 pub use registry::{MaterialId, MaterialRegistry, NULL_MATERIAL};
-pub use texture_map::{TextureMap, TextureMode};
+pub use texture_map::{TexelCurves, TextureMap, TextureMode};

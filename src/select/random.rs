@@ -72,13 +72,17 @@ pub fn random_index_map(
     height: usize,
     n_curves: u32,
 ) -> Vec<u32> {
+    assert!(n_curves > 0, "random_index_map needs at least one curve");
+    // The per-map half of the hash once, as a texture map does (see [`material_stream`]); the
+    // same values as `random_curve` on every texel.
+    let stream = material_stream(seed, material_id);
     let mut index = vec![0u32; width * height];
     index
         .par_chunks_mut(width.max(1))
         .enumerate()
         .for_each(|(row, out)| {
             for (col, o) in out.iter_mut().enumerate() {
-                *o = random_curve(seed, material_id, col as u64, row as u64, n_curves);
+                *o = uniform_index(texel_hash_in(stream, col as u64, row as u64), n_curves);
             }
         });
     index
