@@ -10,8 +10,8 @@ use crate::select::{material_stream, texel_hash_in, uniform_index};
 #[derive(Debug, Clone)]
 pub enum TextureMode {
     /// The z-score match of the texture bands against the family's bandpass means, resolved for
-    /// every texel by [`TextureSelector`].
-    Image(Box<TextureSelector>),
+    /// every texel by [`TextureSelector`] when the map is built: the curve of every texel.
+    Image(TexelCurves),
     /// Uniform choice by [`random_curve`](crate::select::random_curve)`(seed, material key,
     /// col, row)` over a virtual image of the projector's size.
     Random {
@@ -30,23 +30,21 @@ pub struct TextureMap {
     projector: Projector,
     mode: TextureMode,
     n_curves: u32,
-    /// Image mode: the selector's curve of every texel (row-major), in the narrowest integer
-    /// type that holds `n_curves` indices — a quarter of the memory of the selector's `u32`
-    /// map for families of up to 256 curves, so scattered hits miss the caches less often.
-    curves: TexelCurves,
 }
 
-/// A per-texel curve index, stored as narrow as the family allows.
+/// The curve of every texel of an image texture map (row-major), in the narrowest integer type
+/// that holds the family's indices — a quarter of the memory of the selector's `u32` map for
+/// families of up to 256 curves, so scattered hits miss the caches less often.
 #[derive(Debug, Clone)]
-enum TexelCurves {
-    None,
+pub enum TexelCurves {
     U8(Vec<u8>),
     U16(Vec<u16>),
     U32(Vec<u32>),
 }
 
 impl TexelCurves {
-    fn narrowest(index: &[u32], n_curves: usize) -> Self {
+    /// `index` (curves of a family of `n_curves`) in the narrowest type.
+    pub fn narrowest(index: &[u32], n_curves: usize) -> Self {
         if n_curves <= 1 << 8 {
             TexelCurves::U8(index.iter().map(|&i| i as u8).collect())
         } else if n_curves <= 1 << 16 {
@@ -56,10 +54,10 @@ impl TexelCurves {
         }
     }
 
+    /// The curve of texel `i` (row-major).
     #[inline]
-    fn get(&self, i: usize) -> u32 {
+    pub fn get(&self, i: usize) -> u32 {
         match self {
-            TexelCurves::None => 0,
             TexelCurves::U8(v) => v[i] as u32,
             TexelCurves::U16(v) => v[i] as u32,
             TexelCurves::U32(v) => v[i],
@@ -90,8 +88,7 @@ impl TextureMap {
         Ok(TextureMap {
             name: name.to_string(),
             projector,
-            curves: TexelCurves::narrowest(selector.index_map(), n_curves),
-            mode: TextureMode::Image(Box::new(selector)),
+            mode: TextureMode::Image(TexelCurves::narrowest(selector.index_map(), n_curves)),
             n_curves: n_curves as u32,
         })
     }
@@ -113,7 +110,6 @@ impl TextureMap {
                 stream: material_stream(seed, material_key),
             },
             n_curves: n_curves as u32,
-            curves: TexelCurves::None,
         }
     }
 
@@ -141,8 +137,8 @@ impl TextureMap {
     #[inline]
     pub fn curve_at_texel(&self, t: Texel) -> u32 {
         match &self.mode {
-            // = s.index_at(t.col, t.row), from the narrow copy.
-            TextureMode::Image(_) => self.curves.get(self.projector.frame().index(t)),
+            // = the selector's index_at(t.col, t.row), from the narrow copy.
+            TextureMode::Image(curves) => curves.get(self.projector.frame().index(t)),
             // random_curve(seed, material_key, col, row, n) with its per-map half precomputed.
             TextureMode::Random { stream, .. } => uniform_index(
                 texel_hash_in(*stream, t.col as u64, t.row as u64),
