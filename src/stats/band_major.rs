@@ -23,9 +23,9 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 use super::clip::{Clip, ClipCounts};
-use super::expansion::{Expansion, Model};
+use super::expansion::{Expansion, curve_buffer};
 use super::streams::CurveStreams;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// Curves per group (two AVX2 vectors): [`BAND_TILE`] × LANES sums stay in registers while the
 /// r terms are added.
@@ -53,23 +53,11 @@ impl Expansion {
     /// normal draws of every curve (in parallel), nothing else. Refuses 0 curves and counts
     /// whose draws cannot be held.
     pub fn band_major(&self, count: usize, seed: u64, clip: Clip) -> Result<BandMajorDraw<'_>> {
-        if count == 0 {
-            return Err(Error::usage(
-                "--count 0: expected at least 1 synthetic curve",
-            ));
-        }
         let r = self.rank();
-        let len = count
-            .div_ceil(LANES)
-            .checked_mul(r * LANES)
-            .filter(|&l| l <= isize::MAX as usize / 8)
-            .ok_or_else(|| {
-                Error::usage(format!(
-                    "--count {count}: the {r} normal draws of each of {count} curves do not fit                      in memory"
-                ))
-            })?;
+        let mut z = curve_buffer(count, count.div_ceil(LANES).checked_mul(r * LANES), || {
+            format!("the {r} normal draws of each of {count} curves")
+        })?;
         let streams = CurveStreams::new(seed);
-        let mut z = vec![0.0; len];
         z.par_chunks_mut(GROUPS_PER_TASK * r * LANES)
             .enumerate()
             .for_each(|(task, chunk)| {
@@ -108,10 +96,7 @@ impl BandMajorDraw<'_> {
             "fill_bands needs bands inside the grid and a tile of bands × curves values"
         );
         synthesise_bands(e.location(), e.loadings(), &self.z, bands, tile);
-        if e.model() == Model::LogNormal {
-            tile.iter_mut().for_each(|v| *v = v.exp());
-        }
-        self.clip.apply(tile)
+        e.finish_values(self.clip, tile)
     }
 }
 
@@ -210,6 +195,7 @@ fn group_sums<const NB: usize>(
 mod tests {
     use super::*;
     use crate::spectral::{CurveFamily, Wavelengths};
+    use crate::stats::Model;
 
     /// Every value equals the same band of the curve drawn alone, for both models and every
     /// clipping rule, with tiles that do not start at band 0 and a count that is not a multiple

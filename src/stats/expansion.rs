@@ -223,21 +223,19 @@ impl Expansion {
     /// A zeroed buffer for `count` curves (count × B values), refusing 0 and sizes that cannot
     /// be allocated.
     pub fn allocate(&self, count: usize) -> Result<Vec<f64>> {
-        if count == 0 {
-            return Err(Error::usage(
-                "--count 0: expected at least 1 synthetic curve",
-            ));
-        }
         let b = self.n_bands();
-        let len = count
-            .checked_mul(b)
-            .filter(|&l| l <= isize::MAX as usize / 8)
-            .ok_or_else(|| {
-                Error::usage(format!(
-                    "--count {count}: {count} curves × {b} bands do not fit in memory"
-                ))
-            })?;
-        Ok(vec![0.0; len])
+        curve_buffer(count, count.checked_mul(b), || {
+            format!("{count} curves × {b} bands")
+        })
+    }
+
+    /// The model's transform and the clipping rule on drawn values x (any number of whole or
+    /// partial curves: both act value by value): eˣ under the log-normal model, then `clip`.
+    pub(super) fn finish_values(&self, clip: Clip, values: &mut [f64]) -> ClipCounts {
+        if self.model == Model::LogNormal {
+            values.iter_mut().for_each(|v| *v = v.exp());
+        }
+        clip.apply(values)
     }
 
     /// Draw curves `first, first + 1, …` into `out` (curve after curve, B values each; its
@@ -315,14 +313,7 @@ impl Expansion {
             streams.standard_normals(first + c as u64, zc);
         }
         synthesise(&self.location, &self.loadings, &z, out);
-        let mut counts = ClipCounts::default();
-        for x in out.chunks_exact_mut(b) {
-            if self.model == Model::LogNormal {
-                x.iter_mut().for_each(|v| *v = v.exp());
-            }
-            counts = counts + clip.apply(x);
-        }
-        counts
+        self.finish_values(clip, out)
     }
 
     pub fn wavelengths(&self) -> &Wavelengths {
@@ -378,4 +369,23 @@ impl Expansion {
             Model::Gaussian => (self.mean.clone(), self.basis.covariance()),
         }
     }
+}
+
+/// A zeroed buffer of `len` values for `count` synthetic curves (`len` = `None` when the size
+/// overflowed), refusing 0 curves and sizes that cannot be allocated; `what` describes the
+/// buffer for the message ("20 curves × 2151 bands").
+pub(super) fn curve_buffer(
+    count: usize,
+    len: Option<usize>,
+    what: impl FnOnce() -> String,
+) -> Result<Vec<f64>> {
+    if count == 0 {
+        return Err(Error::usage(
+            "--count 0: expected at least 1 synthetic curve",
+        ));
+    }
+    let len = len
+        .filter(|&l| l <= isize::MAX as usize / 8)
+        .ok_or_else(|| Error::usage(format!("--count {count}: {} do not fit in memory", what())))?;
+    Ok(vec![0.0; len])
 }
