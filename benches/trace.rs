@@ -24,7 +24,7 @@ const CELLS: usize = 1000;
 const PIXELS: u32 = 1024;
 const RAYS_PER_PIXEL: u32 = 4;
 
-/// A smooth synthetic terrain with 0–60 m relief on 1 m cells (the research/crates.md §3 C setup).
+/// A smooth synthetic terrain with 0–60 m relief on 1 m cells (the setup of the BVH crate comparison).
 fn terrain_geometry() -> Geometry {
     let n = CELLS + 1;
     let mut z = Vec::with_capacity(n * n);

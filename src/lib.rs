@@ -1,14 +1,15 @@
 //! # mottle
 //!
 //! Spatially varying spectral properties for synthetic remote-sensing scenes. The modules follow
-//! the pipeline (see `SPEC.md` in the shared folder for the mathematics):
+//! the pipeline (`docs/theory.md` states the mathematics, with numbered equations):
 //!
-//! 1. [`spectral`] — wavelength grids and curve families (SPEC §1);
-//! 2. [`io`] — curve files, ENVI cubes and libraries, map rasters (SPEC §7);
-//! 3. [`stats`] — expanding a few measured curves into a family (SPEC §2) and its quality (§6);
-//! 4. [`select`] — choosing one curve per pixel from a texture image (SPEC §3);
-//! 5. [`project`] — turning a ray hit into a texel (SPEC §4);
-//! 6. [`maps`] — material, texture, mixture and curve maps (SPEC §5);
+//! 1. [`spectral`] — wavelength grids and curve families (docs/theory.md §1);
+//! 2. [`io`] — curve files, ENVI cubes and libraries, map rasters (docs/formats-*.md);
+//! 3. [`stats`] — expanding a few measured curves into a family (docs/theory.md §2) and its
+//!    quality (§7);
+//! 4. [`select`] — choosing one curve per pixel from a texture image (docs/theory.md §3);
+//! 5. [`project`] — turning a ray hit into a texel (docs/theory.md §4);
+//! 6. [`maps`] — material, texture, mixture and curve maps (docs/theory.md §5);
 //! 7. [`scene`] and [`trace`] — the scene file, geometry and ray tracing;
 //! 8. [`render`] — the hyperspectral cube and its companions;
 //! 9. [`plot`] — figures of curve families (PNG).

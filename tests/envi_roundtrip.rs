@@ -199,7 +199,7 @@ fn foreign_sli_f64_big_endian_nm_with_sli_hdr() {
     assert_eq!(f.values(), &vals);
 }
 
-/// Without `wavelength units`, values all > 100 are nm (SPEC §1); a scale factor divides.
+/// Without `wavelength units`, values all > 100 are nm (docs/theory.md §1); a scale factor divides.
 #[test]
 fn sli_unit_rule_and_reflectance_scale_factor() {
     let dir = tempfile::tempdir().unwrap();
@@ -224,7 +224,7 @@ fn sli_unit_rule_and_reflectance_scale_factor() {
     assert_eq!(f.names(), ["grass"]);
 }
 
-/// Percent libraries are refused by the curve reader unless scaled (SPEC §1).
+/// Percent libraries are refused by the curve reader unless scaled (docs/theory.md §1).
 #[test]
 fn percent_sli_needs_scale() {
     let wl = Wavelengths::new(vec![0.5, 0.6]).unwrap();

@@ -1,6 +1,6 @@
 //! The rank-deficient fast path (thin SVD of the centred curves) and the eigendecomposition of
-//! the covariance describe the same distribution (SPEC §2): same eigenvalues, the same
-//! covariance E Λ Eᵀ (equal to the sample covariance 6-2), and families drawn through either
+//! the covariance describe the same distribution (docs/theory.md §2): same eigenvalues, the same
+//! covariance E Λ Eᵀ (equal to the sample covariance, eq. 2), and families drawn through either
 //! path agree in mean and covariance within computed sampling bounds.
 
 mod expand_support;
@@ -11,7 +11,7 @@ use mottle::stats::{
     Clip, DecompositionPath, Expansion, ExpansionOptions, PathChoice, QualityReport,
 };
 
-/// The sample covariance (6-2) written out as the textbook double loop.
+/// The sample covariance (eq. 2) written out as the textbook double loop.
 fn naive_covariance(f: &CurveFamily) -> Vec<Vec<f64>> {
     let (n, b) = (f.n_curves(), f.n_bands());
     let (mean, _) = band_mean_std(f);

@@ -1,5 +1,5 @@
-//! Hand-worked selections (SPEC §3): three curves, 4×4 textures, exact expected index maps,
-//! ties included. Every z-score below is worked out in the comments; values are dyadic
+//! Hand-worked selections (docs/theory.md §3): three curves, 4×4 textures, exact expected index
+//! maps, ties included. Every z-score below is worked out in the comments; values are dyadic
 //! fractions so the arithmetic that decides the ties is exact.
 
 use mottle::io::raster::{Raster, Samples};

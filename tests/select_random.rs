@@ -1,6 +1,6 @@
-//! The uniform random choice of SPEC §2 (no texture): deterministic per (seed, material, texel),
-//! uniform over the curves, independent between neighbours, seeds and materials; and
-//! `mottle select --random` writes exactly that choice.
+//! The uniform random choice of docs/theory.md eq. 17 (no texture): deterministic per (seed,
+//! material, texel), uniform over the curves, independent between neighbours, seeds and materials;
+//! and `mottle select --random` writes exactly that choice.
 
 mod select_support;
 

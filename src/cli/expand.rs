@@ -1,5 +1,5 @@
 //! `mottle expand`: from a few measured curves of one material class, a family of many synthetic
-//! curves with the same mean vector and covariance (SPEC §2, seed §6.2.2.1).
+//! curves with the same mean vector and covariance (docs/theory.md §2).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -18,12 +18,12 @@ use mottle::stats::{
 };
 use mottle::{Error, Result};
 
-/// Expand measured curves of one class into a family of synthetic curves (SPEC §2).
+/// Expand measured curves of one class into a family of synthetic curves (docs/theory.md §2).
 ///
-/// The family has the measured mean vector and covariance: mean (6-1), covariance with 1/(N−1)
-/// (6-2), its eigen-basis (6-3, 6-4; the thin SVD of the centred curves when N − 1 < B),
-/// independent normal draws with the eigenvalues as variances (6-8) and the back-transform
-/// (6-9). The output is a pure function of the inputs, --count and --seed (the same bytes on any
+/// The family has the measured mean vector and covariance: mean (eq. 1), covariance with 1/(N−1)
+/// (eq. 2), its eigen-basis (eq. 3; the thin SVD of the centred curves when N − 1 < B),
+/// independent normal draws with the eigenvalues as variances (eq. 5) and the back-transform
+/// (eq. 6). The output is a pure function of the inputs, --count and --seed (the same bytes on any
 /// number of threads); the seed is written into the output's metadata.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -44,13 +44,14 @@ pub struct Args {
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
 
-    /// What to do with values outside reflectance's range: zero (negatives set to 0, SPEC 6-9),
-    /// unit (clamped to 0..1) or none (raw draws, for analysis).
+    /// What to do with values outside reflectance's range: zero (negatives set to 0, docs/theory.md
+    /// eq. 7), unit (clamped to 0..1) or none (raw draws, for analysis).
     #[arg(long, default_value = "zero", value_parser = parse_clip)]
     pub clip: Clip,
 
-    /// Distribution: gaussian (SPEC §2) or lognormal (moment-matched log-normal: positive without
-    /// clipping, so dark classes keep their mean and covariance; always an O(B³) eigensolve).
+    /// Distribution: gaussian (docs/theory.md §2) or lognormal (moment-matched log-normal: positive
+    /// without clipping, so dark classes keep their mean and covariance; always an O(B³)
+    /// eigensolve).
     #[arg(long, default_value = "gaussian", value_parser = parse_model)]
     pub model: Model,
 
@@ -68,8 +69,8 @@ pub struct Args {
     #[arg(long)]
     pub scale: Option<f64>,
 
-    /// Print the quality report (SPEC §6) of the written family against the measured curves as
-    /// one JSON object on stdout.
+    /// Print the quality report (docs/theory.md §7) of the written family against the measured
+    /// curves as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
 }

@@ -1,5 +1,6 @@
-//! `mottle select`: choose one curve of a family for every pixel of a texture (SPEC §3), or at
-//! random per texel (SPEC §2), and write the hyperspectral cube, the index map and the report.
+//! `mottle select`: choose one curve of a family for every pixel of a texture (docs/theory.md §3),
+//! or at random per texel (docs/theory.md eq. 17), and write the hyperspectral cube, the index map
+//! and the report.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -21,10 +22,10 @@ use mottle::{Error, Result};
 /// Choose one curve of a family for every pixel and write the hyperspectral cube.
 ///
 /// Each pixel takes the curve whose bandpass mean, as a z-score over the family, is nearest the
-/// pixel's z-score over the whole texture (SPEC §3); ties go to the lowest curve index. Several
-/// `--texture … --bandpass …` pairs (e.g. one visible, one near-infrared image of the same
+/// pixel's z-score over the whole texture (docs/theory.md §3); ties go to the lowest curve index.
+/// Several `--texture … --bandpass …` pairs (e.g. one visible, one near-infrared image of the same
 /// size) choose by the least sum of squared z differences. Without a texture, `--random` picks a
-/// curve uniformly per texel from a hash of (seed, material, texel) (SPEC §2).
+/// curve uniformly per texel from a hash of (seed, material, texel) (docs/theory.md eq. 17).
 ///
 /// The cube is ENVI float32 (`name.hdr` + `name.bil`, BIL unless asked), with wavelengths in µm
 /// and band names; every pixel's spectrum is exactly its chosen curve.
@@ -69,7 +70,7 @@ pub struct RawArgs {
     #[arg(long, value_enum)]
     pub interleave: Option<InterleaveArg>,
 
-    /// Print the quality report (SPEC §6) as one JSON object on stdout.
+    /// Print the quality report (docs/theory.md §7) as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
 

@@ -1,4 +1,4 @@
-//! `mottle stats`: the quality report of SPEC §6 for a curve family.
+//! `mottle stats`: the quality report of docs/theory.md §7 for a curve family.
 
 use std::path::PathBuf;
 
@@ -8,7 +8,7 @@ use mottle::Result;
 use mottle::io::curves::{ReadOptions, onto_first_grid, read_curves};
 use mottle::stats::QualityReport;
 
-/// Report how faithful a curve family is (SPEC §6).
+/// Report how faithful a curve family is (docs/theory.md §7).
 ///
 /// Always: N and B, the effective rank (covariance eigenvalues above 1e-12 of the largest) and
 /// the fractions of values at exactly 0 and 1 (what clipping produces). With --against: the

@@ -1,5 +1,6 @@
 //! `MapSet`: every map of a scene, attached to materials, and the evaluation of a hit through
-//! them (SPEC §5: "the material a map assigns may carry maps of its own, applied in turn").
+//! them (docs/theory.md §5: "the material a map assigns may carry maps of its own, applied in
+//! turn").
 //!
 //! # The chaining rule
 //!

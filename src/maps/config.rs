@@ -106,7 +106,7 @@ pub enum DcSpec {
     Range([i64; 2]),
 }
 
-/// `type = "texture"`: the curve of each texel from texture bands (SPEC §3), or random.
+/// `type = "texture"`: the curve of each texel from texture bands (docs/theory.md §3), or random.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TextureMapConfig {

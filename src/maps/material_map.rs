@@ -1,4 +1,5 @@
-//! `MaterialMap`: a classification image whose DCs pick the material of the surface (SPEC §5).
+//! `MaterialMap`: a classification image whose DCs pick the material of the surface (docs/theory.md
+//! §5).
 
 use super::lut::{Assignment, DcLut};
 use crate::error::{Error, Result};

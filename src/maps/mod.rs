@@ -1,5 +1,5 @@
-//! Property maps (SPEC §5): material, texture, mixture and curve maps, and their evaluation at a
-//! hit.
+//! Property maps (docs/theory.md §5): material, texture, mixture and curve maps, and their
+//! evaluation at a hit.
 //!
 //! Read in this order:
 //!

@@ -9,7 +9,8 @@ use std::sync::Arc;
 use crate::error::{Error, Result};
 use crate::spectral::CurveFamily;
 
-/// The reserved material name that cuts a hole in a surface (SPEC §5, DIRSIG's "null" material).
+/// The reserved material name that cuts a hole in a surface (docs/theory.md §5, DIRSIG's "null"
+/// material).
 pub const NULL_MATERIAL: &str = "null";
 
 /// A material's index in its [`MaterialRegistry`].

@@ -1,5 +1,6 @@
 //! `TextureMap`: the curve of a material's family at each texel, chosen from one or more texture
-//! images (SPEC §3) or, without an image, uniformly at random per texel (SPEC §2).
+//! images (docs/theory.md §3) or, without an image, uniformly at random per texel (docs/theory.md
+//! eq. 17).
 
 use crate::error::{Error, Result};
 use crate::project::{Hit, Projector, Texel};

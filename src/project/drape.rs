@@ -1,4 +1,4 @@
-//! `DrapeProjector`: the vertical (tiling) projection of SPEC §4 / seed §6.2.1.1.
+//! `DrapeProjector`: the vertical (tiling) projection of docs/theory.md eq. 18.
 
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! `Extend`: what one image axis does beyond the image edge (SPEC §4).
+//! `Extend`: what one image axis does beyond the image edge (docs/theory.md §4).
 
 use serde::{Deserialize, Serialize};
 

@@ -54,7 +54,8 @@ impl Hit {
     }
 
     /// The texture coordinate at the hit: the barycentric interpolation
-    /// (u, v) = Σᵢ bᵢ·(uᵢ, vᵢ) of the vertex UVs (SPEC §4, UV projector). `None` without UVs.
+    /// (u, v) = Σᵢ bᵢ·(uᵢ, vᵢ) of the vertex UVs (docs/theory.md §4, UV projector). `None` without
+    /// UVs.
     #[inline]
     pub fn uv(&self) -> Option<DVec2> {
         if !self.has_uvs {

@@ -1,4 +1,4 @@
-//! Map projection (SPEC §4): from a ray hit to a texel of a map image.
+//! Map projection (docs/theory.md §4): from a ray hit to a texel of a map image.
 //!
 //! Read in this order:
 //!
@@ -6,8 +6,8 @@
 //! 2. [`Extend`] — what lies beyond the image edge on one axis (repeat, mirror, clamp, none);
 //! 3. [`TexelFrame`] — an image of W × H texels with its flips and extends: continuous grid
 //!    coordinates → a [`Texel`], including the border rule;
-//! 4. [`DrapeProjector`] — vertical (tiling) projection of a world point, SPEC §4 first part;
-//! 5. [`UvProjector`] — per-vertex texture coordinates, SPEC §4 second part;
+//! 4. [`DrapeProjector`] — vertical (tiling) projection of a world point, docs/theory.md eq. 18;
+//! 5. [`UvProjector`] — per-vertex texture coordinates, docs/theory.md eq. 19;
 //! 6. [`Sampling`] and [`Bilinear`] — nearest texel or a bilinear blend of four;
 //! 7. [`Projector`] — either projector behind one type, and [`ProjectorConfig`], the
 //!    serde-friendly form the scene file holds.

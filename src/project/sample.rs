@@ -1,4 +1,5 @@
-//! Sampling a map at a grid point: the nearest texel, or a bilinear blend of four (SPEC §4).
+//! Sampling a map at a grid point: the nearest texel, or a bilinear blend of four (docs/theory.md
+//! §4).
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! `UvProjector`: texture coordinates carried by the geometry (SPEC §4 / seed §6.2.1.2).
+//! `UvProjector`: texture coordinates carried by the geometry (docs/theory.md eq. 19).
 
 use glam::DVec2;
 

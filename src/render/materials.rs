@@ -1,5 +1,5 @@
-//! The materials as the renderer shades them: every family expanded (SPEC §2) and on the sensor
-//! bands, the property maps loaded against them, and an `f32` copy of every curve to sum.
+//! The materials as the renderer shades them: every family expanded (docs/theory.md §2) and on the
+//! sensor bands, the property maps loaded against them, and an `f32` copy of every curve to sum.
 //!
 //! Order matters: an image-driven texture map chooses among the curves of the family it is
 //! attached to, so the families are expanded first and the maps loaded on the result.

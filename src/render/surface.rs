@@ -1,5 +1,5 @@
 //! What a ray sees: the closest surface that is really there (holes cut by `null` materials are
-//! passed through, SPEC §5) with its map evaluation, and whether the sun reaches a point.
+//! passed through, docs/theory.md §5) with its map evaluation, and whether the sun reaches a point.
 
 use glam::{DVec2, DVec3};
 

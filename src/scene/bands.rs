@@ -32,7 +32,7 @@ pub fn read_bands(path: &Path) -> Result<BandTable> {
 }
 
 /// Bands from an ENVI header: `wavelength` (required) and `fwhm` (optional), both in the
-/// header's `wavelength units` (or the SPEC §1 rule when it has none).
+/// header's `wavelength units` (or the unit rule of docs/theory.md §1 when it has none).
 fn read_envi_bands(path: &Path) -> Result<BandTable> {
     let header = EnviHeader::read(path)?;
     let Some(raw) = &header.wavelength else {
@@ -66,7 +66,8 @@ fn read_envi_bands(path: &Path) -> Result<BandTable> {
 
 /// Bands from a CSV table: a header row, then one band per row — the centre in the first column
 /// and, optionally, the FWHM in the second. The unit comes from the first header cell
-/// (`wavelength_nm`, `nm`, `um` …) or, without one, from the SPEC §1 rule; FWHM use the same unit.
+/// (`wavelength_nm`, `nm`, `um` …) or, without one, from the unit rule of docs/theory.md §1; FWHM
+/// use the same unit.
 fn read_csv_bands(path: &Path) -> Result<BandTable> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut reader = ::csv::ReaderBuilder::new()

@@ -85,7 +85,7 @@ pub struct MaterialConfig {
     pub curves: Spanned<OneOrMany<String>>,
     /// Reflectance scale factor (0.01 for percent files).
     pub scale: Option<f64>,
-    /// Expand the curves into this many (SPEC §2) before rendering.
+    /// Expand the curves into this many (docs/theory.md §2) before rendering.
     pub expand: Option<u32>,
     /// Seed of the expansion (default: `[render] seed`).
     pub expand_seed: Option<u64>,

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use crate::spectral::CurveFamily;
 
-/// The material name that cuts holes (SPEC §5). It cannot be defined as a `[[material]]`.
+/// The material name that cuts holes (docs/theory.md §5). It cannot be defined as a `[[material]]`.
 pub const NULL_MATERIAL: &str = "null";
 
-/// Expansion of a material's curves into a larger family (SPEC §2).
+/// Expansion of a material's curves into a larger family (docs/theory.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Expansion {
     pub count: usize,

@@ -1,9 +1,9 @@
-//! Bandpass means of a curve family (SPEC §3, equation 6-10).
+//! Bandpass means of a curve family (docs/theory.md eq. 11).
 
 use crate::error::{Error, Result};
 use crate::spectral::CurveFamily;
 
-/// (6-10) Bandpass mean of every curve: r̄ᵢ = (1/P) Σ rᵢ(λ) over the P grid points with
+/// (eq. 11) Bandpass mean of every curve: r̄ᵢ = (1/P) Σ rᵢ(λ) over the P grid points with
 /// a ≤ λ ≤ b.
 ///
 /// Refused, each with a message that names the bandpass:

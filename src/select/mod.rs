@@ -1,7 +1,7 @@
-//! Texture-driven curve selection (SPEC §3): bandpass means, z-scores and the per-pixel choice of
-//! a curve of a family from the brightness of one or more texture images; the uniform random
-//! choice of SPEC §2 for a material without texture; and the outputs of `mottle select` (the
-//! cube, the index map and the SPEC §6 report).
+//! Texture-driven curve selection (docs/theory.md §3): bandpass means, z-scores and the per-pixel
+//! choice of a curve of a family from the brightness of one or more texture images; the uniform
+//! random choice of docs/theory.md eq. 17 for a material without texture; and the outputs of
+//! `mottle select` (the cube, the index map and the docs/theory.md §7 report).
 //!
 //! Reading order: [`bandpass`](bandpass_mean) and [`moments`](BandMoments) hold the statistics,
 //! `rule` the nearest-z choice, [`TextureSelector`] applies it to every pixel, [`random_curve`]

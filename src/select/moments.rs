@@ -1,11 +1,11 @@
-//! Population means and standard deviations (SPEC §3, equations 6-11, 6-12, 6-14) and z-scores.
+//! Population means and standard deviations (docs/theory.md eqs. 12–14) and z-scores.
 
 use rayon::prelude::*;
 
 use crate::io::raster::{Raster, Samples};
 
-/// The statistics of one texture band (for the SPEC §6 report): μ_r, σ_r of the curves' bandpass
-/// means and μ_t, σ_t of the texture's pixels.
+/// The statistics of one texture band (for the docs/theory.md §7 report): μ_r, σ_r of the curves'
+/// bandpass means and μ_t, σ_t of the texture's pixels.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct BandMoments {
     pub family_mean: f64,
@@ -14,7 +14,7 @@ pub struct BandMoments {
     pub texture_std: f64,
 }
 
-/// (6-11, 6-12) Population mean and standard deviation (divide by N) of a few values, two-pass.
+/// (eq. 12) Population mean and standard deviation (divide by N) of a few values, two-pass.
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
@@ -22,7 +22,7 @@ pub fn mean_std(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-/// (6-14) Mean and population standard deviation of *all* pixels of band 0 of `raster`.
+/// (eq. 14) Mean and population standard deviation of *all* pixels of band 0 of `raster`.
 ///
 /// Integer textures are summed exactly in integers (Σv and Σv² fit a u128 for any 16-bit image
 /// the readers accept), so the result does not depend on pixel order or thread count. Float
@@ -71,7 +71,7 @@ fn float_mean_std(v: &[f32], width: usize) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-/// z-score (6-13, 6-14): (v − mean)/std, and 0 when std = 0.
+/// z-score (eqs. 13–14): (v − mean)/std, and 0 when std = 0.
 #[inline]
 pub fn z(v: f64, mean: f64, std: f64) -> f64 {
     if std > 0.0 { (v - mean) / std } else { 0.0 }

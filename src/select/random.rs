@@ -1,6 +1,6 @@
-//! The uniform random choice of SPEC §2 for a textured material without a texture image: a
-//! deterministic hash of (seed, material, texel), so every ray that lands in the same texel gets
-//! the same curve, on any thread, in any order.
+//! The uniform random choice of docs/theory.md eq. 17 for a textured material without a texture
+//! image: a deterministic hash of (seed, material, texel), so every ray that lands in the same
+//! texel gets the same curve, on any thread, in any order.
 //!
 //! Hand-written (a few lines) rather than a keyed ChaCha8 stream per texel: the choice must be a
 //! pure function of the texel, and SplitMix64's finaliser is a well-tested bijective mixer

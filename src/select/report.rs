@@ -1,4 +1,4 @@
-//! The quality report of a selection (SPEC §6): per texture band, the Pearson correlation
+//! The quality report of a selection (docs/theory.md §7): per texture band, the Pearson correlation
 //! between the texture and the bandpass mean of the chosen curves, with μ and σ of both; for the
 //! whole map, how many curves were used and how many pixels each took.
 
@@ -11,7 +11,7 @@ use crate::spectral::CurveFamily;
 /// The report of one selection (texture-driven or random).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SelectionReport {
-    /// `texture` (SPEC §3) or `random` (SPEC §2, no texture image).
+    /// `texture` (docs/theory.md §3) or `random` (docs/theory.md eq. 17, no texture image).
     pub mode: &'static str,
     pub width: usize,
     pub height: usize,

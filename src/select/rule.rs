@@ -1,5 +1,5 @@
-//! The choice rule of SPEC §3 for fixed curve z-scores: the curve whose Zᵢ (one per texture band)
-//! is nearest the pixel's Z, ties to the lowest curve index.
+//! The choice rule of docs/theory.md §3 for fixed curve z-scores: the curve whose Zᵢ (one per
+//! texture band) is nearest the pixel's Z, ties to the lowest curve index.
 
 /// Curve z-scores of one or more bands and the search structures over them.
 #[derive(Debug, Clone)]
@@ -15,7 +15,7 @@ pub struct ZRule {
 }
 
 impl ZRule {
-    /// `per_band[k][i]` is Zᵢₖ (6-13) of curve `i` in band `k`. Every band lists the same number
+    /// `per_band[k][i]` is Zᵢₖ (eq. 13) of curve `i` in band `k`. Every band lists the same number
     /// of curves (at least one); z-scores are finite.
     pub fn new(per_band: &[Vec<f64>]) -> Self {
         let n_bands = per_band.len();
@@ -84,7 +84,7 @@ impl ZRule {
         }
     }
 
-    /// argminᵢ Σₖ (Zᵢₖ − Zₖ)², ties to the lowest i, by trying every curve (SPEC §3).
+    /// argminᵢ Σₖ (Zᵢₖ − Zₖ)², ties to the lowest i, by trying every curve (docs/theory.md §3).
     pub fn argmin(&self, zs: &[f64]) -> u32 {
         let mut best = (f64::INFINITY, 0u32);
         for (i, cz) in self.curve_z.chunks_exact(self.n_bands).enumerate() {

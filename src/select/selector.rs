@@ -1,4 +1,4 @@
-//! `TextureSelector`: one curve index per texture pixel (SPEC §3, equations 6-10 … 6-14).
+//! `TextureSelector`: one curve index per texture pixel (docs/theory.md eqs. 11–16).
 //!
 //! Built once from a family and one or more co-registered texture bands. Integer textures are
 //! resolved once per possible digital count (a look-up table); float textures by binary search
@@ -37,7 +37,7 @@ pub struct TextureSelector {
     index: Vec<u32>,
     /// Per band: (μ_r, σ_r) of the curves' bandpass means and (μ_t, σ_t) of the texture.
     moments: Vec<BandMoments>,
-    /// Per band: the bandpass mean r̄ᵢ of every curve (6-10).
+    /// Per band: the bandpass mean r̄ᵢ of every curve (eq. 11).
     curve_means: Vec<Vec<f64>>,
     rule: ZRule,
     /// For integer textures with few DC combinations: the choice for every combination.
@@ -194,7 +194,7 @@ impl TextureSelector {
     pub fn moments(&self) -> &[BandMoments] {
         &self.moments
     }
-    /// The bandpass mean r̄ᵢ (6-10) of every curve, for each texture band in the order given.
+    /// The bandpass mean r̄ᵢ (eq. 11) of every curve, for each texture band in the order given.
     pub fn curve_means(&self) -> &[Vec<f64>] {
         &self.curve_means
     }
@@ -227,7 +227,7 @@ impl TextureSelector {
     }
 }
 
-/// The curve for raw DCs: z-scores (6-14) then the rule.
+/// The curve for raw DCs: z-scores (eq. 14) then the rule.
 fn choose_dcs(rule: &ZRule, moments: &[BandMoments], dcs: &[f64]) -> u32 {
     const STACK: usize = 8;
     let zt = |(dc, m): (&f64, &BandMoments)| z(*dc, m.texture_mean, m.texture_std);

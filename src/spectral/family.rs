@@ -1,4 +1,4 @@
-//! `CurveFamily`: N named reflectance curves on one wavelength grid (SPEC §1).
+//! `CurveFamily`: N named reflectance curves on one wavelength grid (docs/theory.md §1).
 
 use super::Wavelengths;
 use crate::error::{Error, Result};
@@ -66,8 +66,8 @@ impl CurveFamily {
         &self.values
     }
 
-    /// Refuse values that look like percent (max > 1.5) unless a `scale` is given (SPEC §1);
-    /// with a scale, multiply every value by it. `source` names the file in the message.
+    /// Refuse values that look like percent (max > 1.5) unless a `scale` is given (docs/theory.md
+    /// §1); with a scale, multiply every value by it. `source` names the file in the message.
     pub fn apply_scale(mut self, scale: Option<f64>, source: &str) -> Result<Self> {
         match scale {
             Some(s) => {

@@ -1,4 +1,4 @@
-//! The wavelength grid: strictly increasing, finite wavelengths in micrometres (SPEC §1).
+//! The wavelength grid: strictly increasing, finite wavelengths in micrometres (docs/theory.md §1).
 
 use crate::error::{Error, Result};
 
@@ -32,8 +32,8 @@ impl WavelengthUnit {
         }
     }
 
-    /// Decide the unit of `values` (SPEC §1): the declared unit wins; without one, values that
-    /// are all > 100 are nanometres, values that are all in (0, 100] are micrometres, and
+    /// Decide the unit of `values` (docs/theory.md §1): the declared unit wins; without one, values
+    /// that are all > 100 are nanometres, values that are all in (0, 100] are micrometres, and
     /// anything else is an error, not a guess.
     pub fn resolve(declared: Option<Self>, values: &[f64]) -> Result<Self> {
         if let Some(u) = declared {

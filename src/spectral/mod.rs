@@ -1,4 +1,5 @@
-//! Spectral data model (SPEC §1): a wavelength grid in micrometres and a family of curves on it.
+//! Spectral data model (docs/theory.md §1): a wavelength grid in micrometres and a family of curves
+//! on it.
 
 mod family;
 mod grid;

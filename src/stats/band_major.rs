@@ -7,7 +7,7 @@
 //! below read each group's draws as one contiguous run. Band b of curve i is then
 //!
 //! ```text
-//! value(b, i) = location_b + Σⱼ z_ij·L_jb        (SPEC 6-9, j = 0, 1, … in that order)
+//! value(b, i) = location_b + Σⱼ z_ij·L_jb        (docs/theory.md eq. 6, j = 0, 1, … in that order)
 //! ```
 //!
 //! — the same sequence of IEEE operations as [`super::synthesis::synthesise`] (start at the

@@ -1,4 +1,4 @@
-//! The principal basis of a covariance (SPEC §2, equations 6-3 and 6-4): Σ = E Λ Eᵀ, kept as the
+//! The principal basis of a covariance (docs/theory.md eqs. 3 and 8): Σ = E Λ Eᵀ, kept as the
 //! eigenpairs whose eigenvalue is above [`RANK_TOLERANCE`] times the largest.
 //!
 //! Two ways to get it, both from faer (a maintained, pure-Rust linear-algebra crate):
@@ -6,7 +6,7 @@
 //! - [`DecompositionPath::Eigen`]: form the B×B covariance and take its symmetric
 //!   eigendecomposition — O(B³), the only choice for a transformed covariance (log-normal model).
 //! - [`DecompositionPath::ThinSvd`]: the thin SVD of the centred N×B data X_c = U S Vᵀ gives
-//!   λⱼ = sⱼ²/(N−1) and eⱼ = vⱼ at O(N²B) — SPEC §2 requires it when N − 1 < B.
+//!   λⱼ = sⱼ²/(N−1) and eⱼ = vⱼ at O(N²B) — docs/theory.md eq. 8, taken when N − 1 < B.
 //!
 //! Both run with `Par::Seq`, so the basis does not depend on the number of threads, and every
 //! vector gets the same sign convention (see `orient`), so the two
@@ -20,7 +20,7 @@ use faer::{Mat, MatRef, Par};
 use crate::error::{Error, Result};
 
 /// Eigenvalues at or below this fraction of the largest count as zero: they are dropped from the
-/// basis and do not count towards the effective rank (SPEC §6).
+/// basis and do not count towards the effective rank (docs/theory.md §7).
 pub const RANK_TOLERANCE: f64 = 1e-12;
 
 /// How the basis was computed.
@@ -34,7 +34,7 @@ pub enum DecompositionPath {
 }
 
 impl DecompositionPath {
-    /// The path SPEC §2 prescribes for N curves on B bands: the thin SVD when N − 1 < B.
+    /// The path docs/theory.md §2 prescribes for N curves on B bands: the thin SVD when N − 1 < B.
     pub fn for_shape(n_curves: usize, n_bands: usize) -> Self {
         if n_curves.saturating_sub(1) < n_bands {
             DecompositionPath::ThinSvd
@@ -66,7 +66,7 @@ pub struct PrincipalBasis {
 }
 
 impl PrincipalBasis {
-    /// (6-3, 6-4) Basis of a symmetric B×B covariance (only its lower triangle is read).
+    /// (eq. 3) Basis of a symmetric B×B covariance (only its lower triangle is read).
     pub fn from_covariance(cov: MatRef<'_, f64>) -> Result<Self> {
         let n = cov.nrows();
         let par = Par::Seq;
@@ -99,7 +99,7 @@ impl PrincipalBasis {
     }
 
     /// Basis of the covariance X_cᵀX_c/(N−1) of the centred N×B matrix via its thin SVD:
-    /// λⱼ = sⱼ²/(N−1), eⱼ = vⱼ (SPEC §2), without forming the B×B matrix.
+    /// λⱼ = sⱼ²/(N−1), eⱼ = vⱼ (docs/theory.md eq. 8), without forming the B×B matrix.
     pub fn from_centred(centred: MatRef<'_, f64>) -> Result<Self> {
         let (n, b) = centred.shape();
         let k = n.min(b);
@@ -136,7 +136,7 @@ impl PrincipalBasis {
     }
 
     /// Keep the eigenpairs above the tolerance (given largest first), fix signs, set round-off
-    /// negatives to zero (SPEC 6-4).
+    /// negatives to zero (docs/theory.md eq. 3).
     fn retain(
         pairs: impl Iterator<Item = (f64, Vec<f64>)>,
         n_bands: usize,

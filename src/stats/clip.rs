@@ -1,4 +1,5 @@
-//! What happens to synthetic values outside the physical range of reflectance (SPEC 6-9).
+//! What happens to synthetic values outside the physical range of reflectance
+//! (docs/theory.md eq. 7).
 
 use crate::error::{Error, Result};
 
@@ -6,7 +7,7 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Clip {
-    /// Negative values are set to 0 (SPEC 6-9, the default).
+    /// Negative values are set to 0 (docs/theory.md eq. 7, the default).
     #[default]
     Zero,
     /// Values are kept as drawn (for analysing the raw distribution).

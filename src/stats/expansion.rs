@@ -1,9 +1,9 @@
 //! `Expansion`: a few measured curves of one class turned into a generator of many synthetic
-//! curves with the same mean vector and covariance (SPEC §2, seed §6.2.2.1).
+//! curves with the same mean vector and covariance (docs/theory.md §2).
 //!
-//! Build it once ([`Expansion::from_family`]): it keeps the mean m (6-1) and the principal basis
-//! of the covariance (6-2 … 6-4). Each synthetic curve then takes independent normal draws
-//! zⱼ ~ N(0, λⱼ) (6-8) and is x = E z + m (6-9), followed by the clipping rule. Curve `index` of
+//! Build it once ([`Expansion::from_family`]): it keeps the mean m (eq. 1) and the principal basis
+//! of the covariance (eqs. 2–3). Each synthetic curve then takes independent normal draws
+//! zⱼ ~ N(0, λⱼ) (eq. 5) and is x = E z + m (eq. 6), followed by the clipping rule. Curve `index` of
 //! a draw with `seed` uses its own random stream ([`super::streams`]), so
 //! [`Expansion::draw`] on any number of threads and [`Expansion::curve`] for one index return the
 //! same bits.
@@ -49,7 +49,7 @@ const CHUNK: usize = 32;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Model {
-    /// SPEC §2: multivariate normal with the measured mean and covariance (then clipped).
+    /// docs/theory.md §2: multivariate normal with the measured mean and covariance (then clipped).
     #[default]
     Gaussian,
     /// Moment-matched multivariate log-normal ([`super::lognormal`]): positive by construction,
@@ -64,7 +64,7 @@ impl Model {
             "gaussian" | "normal" => Ok(Model::Gaussian),
             "lognormal" => Ok(Model::LogNormal),
             _ => Err(Error::usage(format!(
-                "'{text}' is not a model: expected gaussian (SPEC §2, clipped) or lognormal \
+                "'{text}' is not a model: expected gaussian (docs/theory.md §2, clipped) or lognormal \
                  (positive by construction, moment-matched)"
             ))),
         }
@@ -77,7 +77,7 @@ impl Model {
     }
 }
 
-/// Which decomposition to use; `Auto` follows SPEC §2 (thin SVD when N − 1 < B).
+/// Which decomposition to use; `Auto` follows docs/theory.md §2 (thin SVD when N − 1 < B).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PathChoice {
     #[default]
@@ -99,7 +99,7 @@ pub struct Expansion {
     wavelengths: Wavelengths,
     model: Model,
     n_source: usize,
-    /// (6-1) The measured mean, in reflectance.
+    /// (eq. 1) The measured mean, in reflectance.
     mean: Vec<f64>,
     /// Where draws are centred in the drawing space: m (Gaussian) or μ (log space).
     location: Vec<f64>,
@@ -112,7 +112,7 @@ pub struct Expansion {
 }
 
 impl Expansion {
-    /// The SPEC §2 expansion (Gaussian model, automatic path) of a measured family.
+    /// The docs/theory.md §2 expansion (Gaussian model, automatic path) of a measured family.
     pub fn from_family(family: &CurveFamily) -> Result<Self> {
         Self::with_options(family, &ExpansionOptions::default())
     }
@@ -329,7 +329,7 @@ impl Expansion {
     pub fn model(&self) -> Model {
         self.model
     }
-    /// (6-1) The measured mean vector (reflectance).
+    /// (eq. 1) The measured mean vector (reflectance).
     pub fn mean(&self) -> &[f64] {
         &self.mean
     }

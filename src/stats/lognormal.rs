@@ -1,8 +1,8 @@
 //! The moment-matched log-normal model: an alternative to clipping that keeps every synthetic
 //! curve positive while keeping the measured mean and covariance.
 //!
-//! Clipping a Gaussian draw at zero (SPEC 6-9) raises the mean and lowers the variance of every
-//! band whose distribution reaches zero — dark classes such as asphalt in the short-wave
+//! Clipping a Gaussian draw at zero (docs/theory.md eq. 7) raises the mean and lowers the variance
+//! of every band whose distribution reaches zero — dark classes such as asphalt in the short-wave
 //! infrared. Instead, draw y ~ N(μ, Σ_L) and return x = exp(y). A multivariate log-normal has
 //!
 //! ```text
@@ -18,7 +18,7 @@
 //!
 //! reproduces the measured mean m and covariance Σ exactly — provided Σ_L is positive
 //! semi-definite. It need not be (the element-wise logarithm does not preserve definiteness),
-//! so its negative eigenvalues are set to zero like round-off (6-4); [`reflectance_moments`]
+//! so its negative eigenvalues are set to zero like round-off (eq. 3); [`reflectance_moments`]
 //! gives the exact moments of the model that remains, and the expansion reports the size of the
 //! discarded part. Σ_L is a full B×B matrix, so this model always takes the O(B³) eigen path.
 

@@ -1,17 +1,17 @@
-//! Statistics of curve families: the expansion of a few measured curves into many (SPEC §2) and
-//! the quality report (SPEC §6).
+//! Statistics of curve families: the expansion of a few measured curves into many (docs/theory.md
+//! §2) and the quality report (docs/theory.md §7).
 //!
 //! One concept a file, in the order the data flows:
 //!
-//! - [`moments`] — mean vector (6-1), centred data, covariance (6-2);
-//! - [`basis`] — the principal basis Σ = E Λ Eᵀ (6-3, 6-4), by thin SVD or eigendecomposition;
+//! - [`moments`] — mean vector (eq. 1), centred data, covariance (eq. 2);
+//! - [`basis`] — the principal basis Σ = E Λ Eᵀ (eq. 3), by thin SVD or eigendecomposition;
 //! - [`lognormal`] — the moment-matched log-normal alternative to clipping;
 //! - [`streams`] — one ChaCha8 random stream per synthetic curve;
-//! - [`synthesis`] — the back-transform x = E z + m (6-9) for a block of curves;
+//! - [`synthesis`] — the back-transform x = E z + m (eq. 6) for a block of curves;
 //! - [`clip`] — what happens to values below 0 (and above 1);
 //! - [`expansion`] — [`Expansion`], the generator a renderer builds once and draws from;
 //! - [`band_major`] — the same curves drawn band by band, for writers of one row per band;
-//! - [`quality`] — [`QualityReport`], SPEC §6.
+//! - [`quality`] — [`QualityReport`], docs/theory.md §7.
 
 pub mod band_major;
 pub mod basis;

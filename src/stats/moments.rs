@@ -1,5 +1,6 @@
-//! Sample moments of a curve family (SPEC §2): the mean vector (6-1), the centred data matrix,
-//! the per-band standard deviation and the covariance (6-2), all with the 1/(N−1) convention.
+//! Sample moments of a curve family (docs/theory.md §2): the mean vector (eq. 1), the centred data
+//! matrix, the per-band standard deviation and the covariance (eq. 2), all with the 1/(N−1)
+//! convention.
 //!
 //! Sums run over the curves in file order, so every moment is a pure function of the family.
 
@@ -7,7 +8,7 @@ use faer::{Accum, Mat, MatRef, Par};
 
 use crate::spectral::CurveFamily;
 
-/// (6-1) Mean vector m = (1/N) Σₖ xₖ, one value per band.
+/// (eq. 1) Mean vector m = (1/N) Σₖ xₖ, one value per band.
 pub fn mean_vector(family: &CurveFamily) -> Vec<f64> {
     let n = family.n_curves();
     let mut m = vec![0.0; family.n_bands()];
@@ -29,7 +30,7 @@ pub fn centred_matrix(family: &CurveFamily, mean: &[f64]) -> Mat<f64> {
 }
 
 /// Per-band sample standard deviation σ_b = √(Σₖ (xₖ_b − m_b)² / (N−1)) (the square root of
-/// the diagonal of 6-2). Zero for every band when N = 1.
+/// the diagonal of eq. 2). Zero for every band when N = 1.
 pub fn band_std(family: &CurveFamily, mean: &[f64]) -> Vec<f64> {
     let n = family.n_curves();
     let mut s = vec![0.0; family.n_bands()];
@@ -43,7 +44,7 @@ pub fn band_std(family: &CurveFamily, mean: &[f64]) -> Vec<f64> {
     s
 }
 
-/// (6-2) Covariance Σ = X_cᵀ X_c / (N−1) (B×B) from the centred matrix. Computed sequentially
+/// (eq. 2) Covariance Σ = X_cᵀ X_c / (N−1) (B×B) from the centred matrix. Computed sequentially
 /// so that the result does not depend on the number of threads.
 pub fn covariance_from_centred(centred: MatRef<'_, f64>) -> Mat<f64> {
     let n = centred.nrows();
@@ -60,7 +61,7 @@ pub fn covariance_from_centred(centred: MatRef<'_, f64>) -> Mat<f64> {
     cov
 }
 
-/// (6-1, 6-2) Mean vector and covariance of a family in one call.
+/// (eqs. 1–2) Mean vector and covariance of a family in one call.
 pub fn mean_and_covariance(family: &CurveFamily) -> (Vec<f64>, Mat<f64>) {
     let m = mean_vector(family);
     let xc = centred_matrix(family, &m);

@@ -1,5 +1,5 @@
-//! The quality report of SPEC §6 for a curve family, optionally against the measured curves it
-//! should reproduce: per-band mean error (max and RMS), relative Frobenius error of the
+//! The quality report of docs/theory.md §7 for a curve family, optionally against the measured
+//! curves it should reproduce: per-band mean error (max and RMS), relative Frobenius error of the
 //! covariance, fraction of clipped values, effective rank, N and B.
 //!
 //! The covariance comparison forms a B×B difference only when that is the cheap way. With Â
@@ -25,7 +25,7 @@ use super::moments::{band_std, centred_matrix, mean_vector};
 use crate::error::{Error, Result};
 use crate::spectral::CurveFamily;
 
-/// SPEC §6 figures of one family.
+/// docs/theory.md §7 figures of one family.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct QualityReport {
     /// Number of curves N of the family.
@@ -189,7 +189,7 @@ fn percent(f: f64) -> String {
     format!("{:.4} % of values", 100.0 * f)
 }
 
-/// Centred data scaled by 1/√(N−1), so that XᵀX is the covariance (6-2).
+/// Centred data scaled by 1/√(N−1), so that XᵀX is the covariance (eq. 2).
 fn scaled_centred(family: &CurveFamily, mean: &[f64]) -> Mat<f64> {
     let mut x = centred_matrix(family, mean);
     let s = 1.0 / ((family.n_curves().max(2) - 1) as f64).sqrt();

@@ -1,6 +1,6 @@
-//! One random stream per synthetic curve (SPEC §2, determinism).
+//! One random stream per synthetic curve (docs/theory.md §2, determinism).
 //!
-//! Curve `index` of a family drawn with `seed` takes its standard normal draws (6-8) from the
+//! Curve `index` of a family drawn with `seed` takes its standard normal draws (eq. 5) from the
 //! ChaCha8 generator keyed by `seed` on stream `index`. A curve therefore depends only on
 //! (expansion, seed, index): not on the number of curves drawn, on which thread draws it, or on
 //! whether it is drawn alone ([`crate::stats::Expansion::curve`]) or with the whole family.

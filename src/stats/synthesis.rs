@@ -1,4 +1,5 @@
-//! The back-transform of SPEC 6-9 for a block of curves: x_c = location + Σⱼ z_cj·√λⱼ·eⱼ.
+//! The back-transform of docs/theory.md eq. 6 for a block of curves: x_c = location + Σⱼ
+//! z_cj·√λⱼ·eⱼ.
 //!
 //! Hand-written rather than a BLAS-style matrix product (faer's `matmul`) on purpose: a tuned
 //! matrix product splits the inner sum differently depending on the matrix sizes, so curve 7 of

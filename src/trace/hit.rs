@@ -9,7 +9,7 @@ use crate::scene::Geometry;
 ///
 /// The BVH finds *which* triangle is hit in `f32`; everything here is then recomputed in `f64`
 /// against that triangle's world-space vertices, so `point` is accurate to `f64` round-off even
-/// on UTM-sized coordinates (the drape projection of SPEC §4 works on it).
+/// on UTM-sized coordinates (the drape projection of docs/theory.md §4 works on it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hit {
     /// Distance along the ray (the ray's direction is a unit vector).

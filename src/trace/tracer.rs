@@ -220,7 +220,8 @@ impl Tracer {
     }
 
     /// The closest surface along `ray` that `accept` keeps: a rejected hit (a hole cut by a
-    /// `null` material, SPEC §5) is treated as if the surface were not there and the ray goes on.
+    /// `null` material, docs/theory.md §5) is treated as if the surface were not there and the ray
+    /// goes on.
     ///
     /// `accept` may be called for candidates that a closer one later supersedes, and in an order
     /// that depends on the BVH, so it must be a pure function of the hit.

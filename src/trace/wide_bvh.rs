@@ -1,7 +1,7 @@
 //! The BVH: a 4-wide tree with uncompressed `f32` child boxes, built top-down with the binned
 //! surface-area heuristic, and its closest-hit and any-hit traversals.
 //!
-//! Why hand-written rather than `obvhs` (the crate research/crates.md §3 C measured best): on the
+//! Why hand-written rather than `obvhs` (the fastest BVH crate in our crate survey): on the
 //! 2 M-triangle benchmark terrain (benches/trace.rs, CPU time per ray, same rays as Embree)
 //! - `obvhs` 0.4 CWBVH, its own traversal: 2.0 M rays per CPU-second — Embree 3: 7.4;
 //! - `obvhs` PLOC tree collapsed into the 4-wide layout below: 3.5–4.0, 16.9 nodes visited a ray;

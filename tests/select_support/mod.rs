@@ -1,5 +1,6 @@
 //! Shared test code for the `select_*` tests: real data, a family expanded from real spectra, a
-//! naive reference implementation of SPEC §3, and helpers to run the binary and read its cubes.
+//! naive reference implementation of docs/theory.md §3, and helpers to run the binary and read its
+//! cubes.
 #![allow(dead_code)]
 // The reference code indexes on purpose: it reads like the equations.
 #![allow(clippy::needless_range_loop)]
@@ -60,10 +61,10 @@ pub fn measured(rel: &str) -> CurveFamily {
         .family
 }
 
-/// `m` curves drawn by the SPEC §2 recipe in the span of the measured curves: with the thin SVD
-/// of the centred data, x = m + Σⱼ zⱼ √λⱼ eⱼ has the covariance of the data; the same
+/// `m` curves drawn by the docs/theory.md §2 recipe in the span of the measured curves: with the
+/// thin SVD of the centred data, x = m + Σⱼ zⱼ √λⱼ eⱼ has the covariance of the data; the same
 /// distribution is x = mean + Σₖ zₖ (xₖ − mean)/√(N−1) with zₖ ~ N(0, 1) over the N measured
-/// curves. Negative values are set to 0 (6-9). Seeded ChaCha8, so the family is fixed.
+/// curves. Negative values are set to 0 (eq. 7). Seeded ChaCha8, so the family is fixed.
 pub fn expanded(measured: &CurveFamily, m: usize, seed: u64) -> CurveFamily {
     let (n, b) = (measured.n_curves(), measured.n_bands());
     let mean: Vec<f64> = (0..b)
@@ -105,8 +106,8 @@ pub fn naive_mean_std(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
-/// SPEC §3 written out directly: for every pixel, every curve, the sum over bands of squared z
-/// differences; the first (lowest) curve with the least sum wins.
+/// docs/theory.md §3 written out directly: for every pixel, every curve, the sum over bands of
+/// squared z differences; the first (lowest) curve with the least sum wins.
 pub fn naive_select(family: &CurveFamily, bands: &[(&Raster, (f64, f64))]) -> Vec<u32> {
     let wl = family.wavelengths().as_slice();
     let (w, h) = (bands[0].0.width(), bands[0].0.height());

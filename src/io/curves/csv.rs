@@ -1,6 +1,6 @@
-//! CSV curve files (SPEC §7): a header row of names, the first column the wavelength, every
+//! CSV curve files (docs/formats-curves.md): a header row of names, the first column the wavelength, every
 //! further column one curve. Wavelengths are µm unless the first header cell names nm
-//! (`wavelength_nm`, `nm`, `Wavelength (nm)`) or every value is > 100 (SPEC §1).
+//! (`wavelength_nm`, `nm`, `Wavelength (nm)`) or every value is > 100 (docs/theory.md §1).
 //! Lines starting with `#` are comments (mottle writes provenance there); blank lines are
 //! skipped. One record a line: a quoted cell may hold commas but not a line break.
 

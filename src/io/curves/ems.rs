@@ -1,4 +1,4 @@
-//! DIRSIG `.ems` emissivity files (SPEC §7; layout in `research/dirsig-mapping.md` §6.3).
+//! DIRSIG `.ems` emissivity files (docs/formats-curves.md).
 //!
 //! ```text
 //! 2                      curve count
@@ -157,8 +157,8 @@ pub fn parse_ems(text: &str, path: &Path) -> Result<CurveFile> {
                         format!("emissivity '{e}' is not a number: expected a finite decimal"),
                     )
                 })?;
-                // ρ = 1 − ε is a reflectance (SPEC §1) only for 0 ≤ ε ≤ 1; outside, the curve
-                // would go negative (or above 1) without any later check noticing.
+                // ρ = 1 − ε is a reflectance (docs/theory.md §1) only for 0 ≤ ε ≤ 1; outside, the
+                // curve would go negative (or above 1) without any later check noticing.
                 if !(0.0..=1.0).contains(&rho) {
                     let side = if rho < 0.0 { "> 1" } else { "< 0" };
                     return Err(err(

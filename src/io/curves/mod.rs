@@ -1,4 +1,4 @@
-//! Spectral-curve files (SPEC §7): CSV, ENVI spectral library, USGS splib07 ASCII and DIRSIG
+//! Spectral-curve files (docs/formats-curves.md): CSV, ENVI spectral library, USGS splib07 ASCII and DIRSIG
 //! `.ems` emissivity files. [`read_curves`] and [`write_curves`] choose the format by extension.
 
 use std::path::{Path, PathBuf};
@@ -53,7 +53,7 @@ impl CurveFormat {
 #[derive(Debug, Clone, Default)]
 pub struct ReadOptions {
     /// Multiply reflectance by this factor (0.01 for percent files). Without it, percent-looking
-    /// values are refused (SPEC §1).
+    /// values are refused (docs/theory.md §1).
     pub scale: Option<f64>,
     /// The wavelength file of USGS splib07 ASCII records. Without it, the one file next to the
     /// record whose name contains `Wavelengths` and whose value count matches is used.

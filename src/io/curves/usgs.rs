@@ -1,4 +1,4 @@
-//! USGS Spectral Library Version 7 (splib07a/b) ASCII files (SPEC §7).
+//! USGS Spectral Library Version 7 (splib07a/b) ASCII files (docs/formats-curves.md).
 //!
 //! A record is a title line then one reflectance value a line:
 //!
@@ -101,7 +101,7 @@ impl UsgsColumn {
     }
 
     /// The unit the title of a wavelength file declares (`microns` in splib07), else decided
-    /// from the values (SPEC §1).
+    /// from the values (docs/theory.md §1).
     fn wavelength_unit(&self) -> Result<WavelengthUnit> {
         let t = self.title.to_ascii_lowercase();
         let declared = if t.contains("micron") || t.contains("micromet") {

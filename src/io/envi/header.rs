@@ -1,7 +1,7 @@
 //! ENVI header (`.hdr`) parsing and writing.
 //!
 //! Written by hand because no maintained crate reads ENVI headers with their spectral keys
-//! (`wavelength`, `fwhm`, `band names`, `spectra names`; see `research/crates.md` §4).
+//! (`wavelength`, `fwhm`, `band names`, `spectra names`).
 //! Format: a first line `ENVI`, then `key = value` lines; a value in braces `{…}` may span lines.
 
 use std::fmt::Write as _;
@@ -151,7 +151,8 @@ impl EnviHeader {
             .checked_mul(self.data_type.size() as u64)
     }
 
-    /// Wavelengths converted to µm (using the declared unit, else the SPEC §1 rule).
+    /// Wavelengths converted to µm (using the declared unit, else the unit rule of docs/theory.md
+    /// §1).
     pub fn wavelengths_um(&self) -> Result<Option<Vec<f64>>> {
         match &self.wavelength {
             None => Ok(None),

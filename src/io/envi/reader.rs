@@ -8,7 +8,7 @@
 //! loops over it, and huge cubes can be streamed with it directly.
 //!
 //! Hand-written (with the header parser) because no maintained crate reads ENVI with its spectral
-//! metadata; see `research/crates.md` §4.
+//! metadata.
 
 use std::fs::File;
 use std::os::unix::fs::FileExt;

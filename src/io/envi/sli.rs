@@ -20,8 +20,8 @@ use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
 /// Read an ENVI spectral library (the `.sli` path, or its header).
 ///
-/// Wavelengths are converted to µm by `wavelength units`, or without it by the SPEC §1 rule
-/// (all > 100 ⇒ nm). A `reflectance scale factor` key divides the values. Missing
+/// Wavelengths are converted to µm by `wavelength units`, or without it by the unit rule of
+/// docs/theory.md §1 (all > 100 ⇒ nm). A `reflectance scale factor` key divides the values. Missing
 /// `spectra names` become `spectrum 1`, `spectrum 2`, …
 pub fn read_sli(path: &Path) -> Result<CurveFamily> {
     let (header_path, data_path) = locate_envi_files(path)?;

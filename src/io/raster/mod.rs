@@ -1,5 +1,5 @@
-//! Map and texture rasters (SPEC §4): PNG, PGM (P2/P5), TIFF/GeoTIFF and ENVI images with 8-bit,
-//! 16-bit or 32-bit float samples, one or several bands.
+//! Map and texture rasters (docs/theory.md §4): PNG, PGM (P2/P5), TIFF/GeoTIFF and ENVI images with
+//! 8-bit, 16-bit or 32-bit float samples, one or several bands.
 //!
 //! A [`Raster`] keeps its samples in their native type, band after band (band-sequential), so a
 //! material map keeps its exact digital counts and an 8-bit texture can be resolved through a

@@ -3,8 +3,8 @@
 //! pixel, chunky or planar, stripped or tiled, with any compression the crate decodes.
 //!
 //! Every sample of a pixel becomes one band. Geo tags are not interpreted: a map's placement
-//! comes from the scene (SPEC §4). A palette image is read as its indices (one band), which is
-//! what a material map needs. Only the first image of a multi-page file is read.
+//! comes from the scene (docs/theory.md §4). A palette image is read as its indices (one band),
+//! which is what a material map needs. Only the first image of a multi-page file is read.
 //!
 //! Before the frame is allocated, its declared size is checked against the file: every strip or
 //! tile must lie inside the file, an uncompressed image cannot be larger than the file, and a
