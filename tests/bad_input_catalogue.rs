@@ -7,8 +7,9 @@
 //!   is not a file) and containing every expected piece of the message; no panic;
 //! - no file at all in the output folder afterwards (not even a temporary one).
 //!
-//! Map rasters (PNG, PGM, TIFF, ENVI) have no CLI consumer yet, so their cases run the library
-//! reader (`read_raster`) and check the message the CLI will print.
+//! Map rasters (PNG, JPEG, WebP, PGM, TIFF, ENVI) are read by maps, DEMs and `mottle select`
+//! through one reader, so their cases run it (`read_raster`) and check the message the CLI
+//! prints.
 //!
 //! Adding a case: drop the file into `tests/bad_inputs/<format>/`, add one line to [`CLI_CASES`]
 //! (or [`RASTER_CASES`]) and one row to the table in `docs/errors.md`;
@@ -195,7 +196,9 @@ const RASTER_CASES: &[RasterCase] = &[
     RasterCase { file: "rasters/int32.tif", expect: &["signed integer samples of 32 bits", "are not supported"] },
     RasterCase { file: "rasters/nan_float.tif", expect: &["pixel (col 1, row 1) of band 1 is NaN: expected a finite value"] },
     RasterCase { file: "rasters/cube_short.hdr", expect: &["= 96 bytes, but the data file", "cube_short.img has 92 bytes"] },
-    RasterCase { file: "rasters/unknown_format.bmp", expect: &["no ENVI header found beside the data file"] },
+    RasterCase { file: "rasters/unknown_format.bmp", expect: &["not an image mottle reads", "JPEG (.jpg, .jpeg), WebP (.webp)", "ENVI (the .hdr header, or a data file with its .hdr beside it)"] },
+    RasterCase { file: "rasters/not_jpeg.jpg", expect: &["not a readable JPEG file"] },
+    RasterCase { file: "rasters/not_webp.webp", expect: &["not a readable WebP file"] },
 ];
 
 fn catalogue() -> PathBuf {

@@ -43,8 +43,8 @@ pub struct RawArgs {
     #[arg(long, value_name = "FACTOR")]
     pub scale: Option<f64>,
 
-    /// A texture image (PNG; 8/16-bit); give one per texture band, each followed by its
-    /// --bandpass.
+    /// A texture image (PNG, JPEG, WebP, PGM, TIFF/GeoTIFF or ENVI; 8/16-bit integer or float);
+    /// give one per texture band, each followed by its --bandpass.
     #[arg(long, value_name = "IMG")]
     pub texture: Vec<PathBuf>,
 

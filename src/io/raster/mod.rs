@@ -1,5 +1,5 @@
-//! Map and texture rasters (docs/theory.md §4): PNG, PGM (P2/P5), TIFF/GeoTIFF and ENVI images with
-//! 8-bit, 16-bit or 32-bit float samples, one or several bands.
+//! Map and texture rasters (docs/theory.md §4): PNG, JPEG, WebP, PGM (P2/P5), TIFF/GeoTIFF and
+//! ENVI images with 8-bit, 16-bit or 32-bit float samples, one or several bands.
 //!
 //! A [`Raster`] keeps its samples in their native type, band after band (band-sequential), so a
 //! material map keeps its exact digital counts and an 8-bit texture can be resolved through a
@@ -183,24 +183,116 @@ impl Raster {
     }
 }
 
-/// Read a raster, choosing the format by extension (`.png`, `.pgm`, `.tif`/`.tiff`, and ENVI by
-/// `.hdr` or a data file with a `.hdr` beside it).
+/// The raster formats [`read_raster`] reads, as messages list them.
+pub const RASTER_FORMATS: &str = "PNG (.png), JPEG (.jpg, .jpeg), WebP (.webp), PGM (.pgm), \
+     TIFF or GeoTIFF (.tif, .tiff), or ENVI (the .hdr header, or a data file with its .hdr beside it)";
+
+/// The file formats a map or texture raster can come in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RasterKind {
+    Png,
+    Jpeg,
+    WebP,
+    Pgm,
+    Tiff,
+    Envi,
+}
+
+impl RasterKind {
+    /// The kind of the file at `path`: by its extension (`.png`, `.jpg`/`.jpeg`, `.webp`,
+    /// `.pgm`/`.pnm`, `.tif`/`.tiff`, `.hdr`), else ENVI when an ENVI header lies beside it
+    /// (`name.hdr` or `name.ext.hdr`: ENVI data files carry any extension), else by the file's
+    /// first bytes (a photo saved without its usual extension). Anything else is an error that
+    /// lists the formats mottle reads.
+    pub fn of(path: &Path) -> Result<RasterKind> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match ext.as_str() {
+            "png" => return Ok(RasterKind::Png),
+            "jpg" | "jpeg" => return Ok(RasterKind::Jpeg),
+            "webp" => return Ok(RasterKind::WebP),
+            "pgm" | "pnm" => return Ok(RasterKind::Pgm),
+            "tif" | "tiff" => return Ok(RasterKind::Tiff),
+            "hdr" => return Ok(RasterKind::Envi),
+            _ => {}
+        }
+        let mut head = [0u8; 12];
+        let got = {
+            use std::io::Read;
+            let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+            let mut n = 0;
+            while n < head.len() {
+                match f.read(&mut head[n..]) {
+                    Ok(0) => break,
+                    Ok(k) => n += k,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => return Err(Error::io(path, e)),
+                }
+            }
+            n
+        };
+        let appended = PathBuf::from(format!("{}.hdr", path.display()));
+        if crate::io::envi::header_path_for(path).is_file() || appended.is_file() {
+            return Ok(RasterKind::Envi);
+        }
+        Self::sniff(&head[..got]).ok_or_else(|| {
+            Error::parse(
+                path,
+                None,
+                format!(
+                    "not an image mottle reads (unknown extension and contents, and no ENVI \
+                     header beside it): expected {RASTER_FORMATS}"
+                ),
+            )
+        })
+    }
+
+    /// The kind a file's first bytes announce, if any.
+    fn sniff(head: &[u8]) -> Option<RasterKind> {
+        match head {
+            [0x89, b'P', b'N', b'G', ..] => Some(RasterKind::Png),
+            [0xFF, 0xD8, 0xFF, ..] => Some(RasterKind::Jpeg),
+            [
+                b'R',
+                b'I',
+                b'F',
+                b'F',
+                _,
+                _,
+                _,
+                _,
+                b'W',
+                b'E',
+                b'B',
+                b'P',
+                ..,
+            ] => Some(RasterKind::WebP),
+            [b'I', b'I', 42, 0, ..] | [b'M', b'M', 0, 42, ..] => Some(RasterKind::Tiff),
+            [b'I', b'I', 43, 0, ..] | [b'M', b'M', 0, 43, ..] => Some(RasterKind::Tiff),
+            [b'P', b'2' | b'5', c, ..] if c.is_ascii_whitespace() => Some(RasterKind::Pgm),
+            _ => None,
+        }
+    }
+}
+
+/// Read a raster of any [`RasterKind`], then apply the band selection.
 pub fn read_raster(path: impl AsRef<Path>, sel: BandSelection) -> Result<Raster> {
     let path = path.as_ref();
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    let raster = match ext.as_str() {
-        "png" => png::read_png(path)?,
-        "pgm" | "pnm" => pgm::read_pgm(path)?,
-        "tif" | "tiff" => tiff::read_tiff(path)?,
-        _ => crate::io::envi::read_envi_raster(path)?,
+    let raster = match RasterKind::of(path)? {
+        RasterKind::Png => png::read_png(path)?,
+        RasterKind::Jpeg => photo::read_jpeg(path)?,
+        RasterKind::WebP => photo::read_webp(path)?,
+        RasterKind::Pgm => pgm::read_pgm(path)?,
+        RasterKind::Tiff => tiff::read_tiff(path)?,
+        RasterKind::Envi => crate::io::envi::read_envi_raster(path)?,
     };
     raster.select_bands(sel)
 }
 
 pub mod pgm;
+pub mod photo;
 pub mod png;
 pub mod png_write;
 pub mod tiff;
