@@ -100,7 +100,7 @@ fn globe() -> Vec<[DVec2; 3]> {
 #[test]
 fn a_hit_at_a_vertex_returns_that_vertexs_vt_and_interpolates_between() {
     let tris = globe();
-    assert_eq!(tris.len(), 980);
+    assert_eq!(tris.len(), 910);
     let p = UvProjector::new(TexelFrame::new(512, 256).with_extend(Extend::Clamp, Extend::Clamp));
     let projector = Projector::Uv(p);
     for (t, uvs) in tris.iter().enumerate() {

@@ -203,22 +203,19 @@ fn the_demo_refuses_its_earlier_files_and_is_quiet_with_quiet() {
     let d = setup();
     let cwd = d.path("cwd");
     // An earlier demo's scene file alone is enough to refuse.
-    d.write("demo/scene/demo/demo.toml", "edited by the user");
+    d.write("demo/scene/demo.toml", "edited by the user");
     let r = mottle(&cwd, &["demo", "-o", "../demo"]);
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
     assert!(
-        err.contains(
-            "../demo: already holds scene/demo/demo.toml, an output of mottle: pass --force"
-        ),
+        err.contains("../demo: already holds scene/demo.toml, an output of mottle: pass --force"),
         "{err}"
     );
     assert_eq!(
-        std::fs::read_to_string(d.path("demo/scene/demo/demo.toml")).unwrap(),
+        std::fs::read_to_string(d.path("demo/scene/demo.toml")).unwrap(),
         "edited by the user"
     );
-    // With --force and --quiet: replaced, the user's other file kept, nothing on stderr (the
-    // demo's zero-area-triangle warning goes to report.json only).
+    // With --force and --quiet: replaced, the user's other file kept, nothing on stderr.
     d.write("demo/notes.txt", "mine");
     let r = mottle(
         &cwd,
@@ -243,6 +240,7 @@ fn the_demo_refuses_its_earlier_files_and_is_quiet_with_quiet() {
         "mine"
     );
     let report = std::fs::read_to_string(d.path("demo/report.json")).unwrap();
-    assert!(report.contains("triangle(s) of zero area"), "{report}");
+    let report: serde_json::Value = serde_json::from_str(&report).unwrap();
+    assert_eq!(report["warnings"], serde_json::json!([]), "{report}");
     assert!(snapshot(&cwd).is_empty());
 }

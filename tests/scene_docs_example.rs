@@ -11,11 +11,8 @@ fn the_documented_example_loads() {
     let start = doc.find("```toml\n").expect("a toml block") + "```toml\n".len();
     let text = &doc[start..start + doc[start..].find("```").unwrap()];
     let s = Scene::from_text(text, Path::new("scene.toml")).unwrap();
-    // The UV sphere's pole triangles have zero area.
-    assert_eq!(
-        s.warnings,
-        vec!["object 'ball': 70 triangle(s) of zero area are left out (they cannot be hit)"]
-    );
+    // No warnings: the UV sphere's mesh has no zero-area triangles (data/SOURCES.md).
+    assert_eq!(s.warnings, Vec::<String>::new());
     // 0.45..=2.40 µm every 10 nm, 12 nm Gaussian bands.
     assert_eq!(s.sensor.n_bands(), 196);
     assert!((s.sensor.wavelengths().last() - 2.40).abs() < 1e-12);

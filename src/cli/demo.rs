@@ -18,7 +18,7 @@ use mottle::render::{check_output_dir, prepare_output_dir, refuse_existing};
 /// shadows: 512×512 pixels, 199 bands (0.42–2.40 µm), 4 rays per pixel.
 ///
 /// The scene file and its data are written to DIR/scene (render it again with
-/// `mottle render DIR/scene/demo/demo.toml -o OTHER` after editing); the outputs go to DIR.
+/// `mottle render DIR/scene/demo.toml -o OTHER` after editing); the outputs go to DIR.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Output folder (created if missing; its parent must exist). Nothing is written outside it.
@@ -46,7 +46,8 @@ macro_rules! embedded {
     };
 }
 
-/// The embedded files (paths are repository paths; the scene refers to `../data/...`).
+/// The embedded files (paths are repository paths; the repository's scene refers to
+/// `../data/...`).
 pub const DEMO_FILES: &[(&str, &[u8])] = embedded![
     "demo/demo.toml",
     "demo/pole.obj",
@@ -76,12 +77,30 @@ pub const DEMO_FILES: &[(&str, &[u8])] = embedded![
 /// The scene file among [`DEMO_FILES`].
 const SCENE: &str = "demo/demo.toml";
 
+/// Where an embedded file goes under DIR/scene: the demo's own files (`demo/…`) at the top, next
+/// to the data folder (`data/…`), so that every input of the scene lies inside the scene file's
+/// folder — a copied or moved DIR/scene renders as it is.
+pub fn scene_path(repo_path: &str) -> &str {
+    repo_path.strip_prefix("demo/").unwrap_or(repo_path)
+}
+
+/// The bytes written for an embedded file. The scene file's paths are relative to the repository
+/// layout (`../data/…` from `demo/`); under DIR/scene the data folder is beside it (`data/…`).
+pub fn scene_bytes(repo_path: &str, bytes: &'static [u8]) -> std::borrow::Cow<'static, [u8]> {
+    if repo_path == SCENE {
+        let text = std::str::from_utf8(bytes).expect("the embedded scene file is UTF-8");
+        std::borrow::Cow::Owned(text.replace("\"../data/", "\"data/").into_bytes())
+    } else {
+        std::borrow::Cow::Borrowed(bytes)
+    }
+}
+
 pub fn run(args: Args, g: Global) -> Result<()> {
     check_output_dir(&args.output, args.force)?;
     if !args.force {
         let scene_files = DEMO_FILES
             .iter()
-            .map(|(rel, _)| Path::new("scene").join(rel));
+            .map(|(rel, _)| Path::new("scene").join(scene_path(rel)));
         refuse_existing(&args.output, scene_files)?;
     }
     // Handle Ctrl-C from here on: while the scene files are written it is seen when the render
@@ -90,8 +109,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     prepare_output_dir(&args.output)?;
     let scene_dir = args.output.join("scene");
     write_demo_files(&scene_dir)?;
-    let scene = scene_dir.join(SCENE);
-    g.note(format!("demo scene written to {}", scene.display()));
+    let scene = scene_dir.join(scene_path(SCENE));
+    g.result(format!("demo scene written to {}", scene.display()));
     let job = RenderJob {
         threads: args.threads,
         json: args.json,
@@ -110,11 +129,11 @@ pub fn run(args: Args, g: Global) -> Result<()> {
 /// Write every embedded file under `dir` (atomically, creating folders).
 pub fn write_demo_files(dir: &Path) -> Result<()> {
     for (rel, bytes) in DEMO_FILES {
-        let path = dir.join(rel);
+        let path = dir.join(scene_path(rel));
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent).map_err(|e| mottle::Error::io(parent, e))?;
         }
-        write_atomic(&path, bytes)?;
+        write_atomic(&path, &scene_bytes(rel, bytes))?;
     }
     Ok(())
 }

@@ -60,6 +60,14 @@ impl Global {
         }
     }
 
+    /// Print a result line (what a command did) on stderr unless `--quiet`: no prefix, since it
+    /// is neither a note nor a warning.
+    pub fn result(&self, msg: impl std::fmt::Display) {
+        if !self.quiet {
+            eprintln!("{msg}");
+        }
+    }
+
     /// Print a warning on stderr unless `--quiet`.
     pub fn warn(&self, msg: impl std::fmt::Display) {
         if !self.quiet {

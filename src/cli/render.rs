@@ -129,7 +129,7 @@ pub fn render_file(
             serde_json::to_string(&report).expect("a report serialises")
         );
     }
-    g.note(format!(
+    g.result(format!(
         "rendered {}×{} pixels × {} bands, {} rays in {:.2} s ({:.1} Mrays/s); total {:.2} s",
         report.width,
         report.height,
