@@ -1,5 +1,5 @@
 //! `CurveMap`: the DC is a direct index into the material's curve family (DIRSIG's CurveMap;
-//! docs/theory.md §5).
+//! docs/theory.md eq. 25).
 
 use super::material_map::{check_categorical, dcs};
 use crate::error::{Error, Result};

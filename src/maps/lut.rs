@@ -1,5 +1,5 @@
 //! `DcLut`: the look-up table of a material map — exact DCs and DC ranges → material or hole,
-//! and the rule for DCs the table does not list (docs/theory.md §5).
+//! and the rule for DCs the table does not list (docs/theory.md §5; the `mix` weights are eq. 23).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,5 @@
 //! `MixtureMap`: a multi-band abundance image; band k is the fraction of material k (docs/theory.md
-//! §5, DIRSIG's mixture or "fraction" map).
+//! eq. 24, DIRSIG's mixture or "fraction" map).
 
 use super::evaluation::MAX_CONTRIBUTIONS;
 use super::registry::MaterialId;

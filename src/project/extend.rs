@@ -1,4 +1,4 @@
-//! `Extend`: what one image axis does beyond the image edge (docs/theory.md §4).
+//! `Extend`: what one image axis does beyond the image edge (docs/theory.md eq. 21).
 
 use serde::{Deserialize, Serialize};
 

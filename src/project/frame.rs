@@ -1,5 +1,5 @@
 //! `TexelFrame`: a map image of W × H texels with its flips and per-axis extends, and the rule
-//! that turns continuous grid coordinates into a texel.
+//! that turns continuous grid coordinates into a texel (docs/theory.md eqs. 20–21).
 //!
 //! # Grid coordinates and the border rule
 //!

@@ -1,5 +1,5 @@
-//! Sampling a map at a grid point: the nearest texel, or a bilinear blend of four (docs/theory.md
-//! §4).
+//! Sampling a map at a grid point: the nearest texel (docs/theory.md eq. 20), or a bilinear blend
+//! of four (eq. 22).
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};

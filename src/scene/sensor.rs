@@ -1,6 +1,6 @@
 //! The sensor: the output bands of a render and how a reflectance curve becomes a band value —
 //! linear interpolation at the band centres, or a Gaussian spectral response when the bands have
-//! a full width at half maximum (FWHM).
+//! a full width at half maximum (FWHM) (docs/theory.md eq. 26).
 
 use crate::error::{Error, Result};
 use crate::spectral::{CurveFamily, Wavelengths};

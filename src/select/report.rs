@@ -1,6 +1,6 @@
-//! The quality report of a selection (docs/theory.md §7): per texture band, the Pearson correlation
-//! between the texture and the bandpass mean of the chosen curves, with μ and σ of both; for the
-//! whole map, how many curves were used and how many pixels each took.
+//! The quality report of a selection (docs/theory.md §7): per texture band, the Pearson
+//! correlation (eq. 29) between the texture and the bandpass mean of the chosen curves, with μ
+//! and σ of both; for the whole map, how many curves were used and how many pixels each took.
 
 use rayon::prelude::*;
 

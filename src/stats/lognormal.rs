@@ -1,5 +1,5 @@
 //! The moment-matched log-normal model: an alternative to clipping that keeps every synthetic
-//! curve positive while keeping the measured mean and covariance.
+//! curve positive while keeping the measured mean and covariance (docs/theory.md eq. 10).
 //!
 //! Clipping a Gaussian draw at zero (docs/theory.md eq. 7) raises the mean and lowers the variance
 //! of every band whose distribution reaches zero — dark classes such as asphalt in the short-wave

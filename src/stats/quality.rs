@@ -1,6 +1,6 @@
-//! The quality report of docs/theory.md §7 for a curve family, optionally against the measured
-//! curves it should reproduce: per-band mean error (max and RMS), relative Frobenius error of the
-//! covariance, fraction of clipped values, effective rank, N and B.
+//! The quality report of docs/theory.md §7 (eqs. 27–28) for a curve family, optionally against
+//! the measured curves it should reproduce: per-band mean error (max and RMS), relative Frobenius
+//! error of the covariance, fraction of clipped values, effective rank, N and B.
 //!
 //! The covariance comparison forms a B×B difference only when that is the cheap way. With Â
 //! (M×B) and A (N×B) the centred family and reference scaled by 1/√(M−1) and 1/√(N−1),
