@@ -19,7 +19,8 @@ use mottle::scene::Scene;
 /// [illumination] sun (ρ·(cos θᵢ·visible + sky_fraction), shadows by shadow rays),
 /// material.png + materials.json (material of each pixel's centre ray), curve-index.hdr/.img
 /// (uint16 curve of the centre ray, 65535 = none), mask.hdr/.img (1 = data), preview.png (true
-/// colour, 2–98 % stretch) and report.json (timings, rays, Mrays/s, pixels per material).
+/// colour: one gain for R, G, B, reflectance 1 = white, sRGB-encoded) and report.json (timings,
+/// rays, Mrays/s, pixels per material).
 ///
 /// Every file is written under a temporary name (.NAME.mottle-tmp-PID) and the whole set is
 /// renamed only when all are complete, report.json last: a report.json in DIR means DIR holds
