@@ -174,8 +174,7 @@ const CLI_CASES: &[Case] = &[
         expect: &[":4: 'one' in a 'v' statement is not a finite number"], names: Some("bad_vertex.obj") },
 ];
 
-/// A map raster read through `read_raster` (no CLI consumer yet: `mottle select`/`render` will
-/// add CLI cases for these files).
+/// A map raster read through `read_raster`, the reader behind maps, DEMs and `mottle select`.
 struct RasterCase {
     file: &'static str,
     expect: &'static [&'static str],
