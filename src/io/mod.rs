@@ -4,5 +4,6 @@
 pub mod atomic;
 pub mod curves;
 pub mod envi;
+pub mod georef;
 pub mod raster;
 pub mod text;

@@ -51,10 +51,7 @@ fn load_one(
             let attach = attach_to(&c.attach_to, registry, what)?;
             categorical(c.sampling, what)?;
             let raster = read_image(base, &c.image, c.band, what)?;
-            let projector = c
-                .projector
-                .build(raster.width(), raster.height())
-                .map_err(ctx)?;
+            let projector = c.projector.build_on(&raster).map_err(ctx)?;
             let bits = raster.bit_depth().ok_or_else(|| {
                 Error::invalid(format!(
                     "{what}: {} holds float samples: a material map needs integer DCs (an 8- \
@@ -92,10 +89,7 @@ fn load_one(
         MapConfig::Mixture(c) => {
             let attach = attach_to(&c.attach_to, registry, what)?;
             let raster = read_raster(base.join(&c.image), BandSelection::All).map_err(ctx)?;
-            let projector = c
-                .projector
-                .build(raster.width(), raster.height())
-                .map_err(ctx)?;
+            let projector = c.projector.build_on(&raster).map_err(ctx)?;
             let materials = c
                 .materials
                 .iter()
@@ -108,10 +102,7 @@ fn load_one(
             let attach = attach_to(&c.attach_to, registry, what)?;
             categorical(c.sampling, what)?;
             let raster = read_image(base, &c.image, c.band, what)?;
-            let projector = c
-                .projector
-                .build(raster.width(), raster.height())
-                .map_err(ctx)?;
+            let projector = c.projector.build_on(&raster).map_err(ctx)?;
             let map = CurveMap::new(name, &raster, projector)?;
             for m in attach {
                 builder.add_curve_level(CurveLevelMap::Curve(map.clone()), m)?;
@@ -154,8 +145,7 @@ fn load_one(
                         .iter()
                         .map(|b| texture_band(base, b, what))
                         .collect::<Result<Vec<_>>>()?;
-                    let (w, h) = (bands[0].raster.width(), bands[0].raster.height());
-                    let projector = c.projector.build(w, h).map_err(ctx)?;
+                    let projector = c.projector.build_on(&bands[0].raster).map_err(ctx)?;
                     for m in attach {
                         let family = registry.family(m).ok_or_else(|| {
                             Error::invalid(format!(

@@ -16,6 +16,7 @@ use super::frame::TexelFrame;
 use super::projector::Projector;
 use super::uv::UvProjector;
 use crate::error::{Error, Result};
+use crate::io::raster::Raster;
 
 /// A projector as configured; [`ProjectorConfig::build`] binds it to an image size.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,8 +33,13 @@ pub enum ProjectorConfig {
 #[serde(deny_unknown_fields)]
 pub struct DrapeConfig {
     /// World position (x, y) of the image's origin corner; a third value (z) is accepted and
-    /// ignored, as in DIRSIG's `INSERT_POINT`.
+    /// ignored, as in DIRSIG's `INSERT_POINT`. Empty (absent) when `georeferenced`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub insert: Vec<f64>,
+    /// Take the insert point and texel size from the image's own map registration (GeoTIFF
+    /// geokeys or ENVI `map info`); `insert`, `gsd`, `gsd_x`, `gsd_y` are then errors.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub georeferenced: bool,
     /// Texel size in world units on both axes (or give `gsd_x` and `gsd_y`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gsd: Option<f64>,
@@ -78,6 +84,7 @@ impl DrapeConfig {
     pub fn new(insert: [f64; 2], gsd: f64) -> Self {
         DrapeConfig {
             insert: insert.to_vec(),
+            georeferenced: false,
             gsd: Some(gsd),
             gsd_x: None,
             gsd_y: None,
@@ -97,9 +104,55 @@ impl ProjectorConfig {
         matches!(self, ProjectorConfig::Uv(_))
     }
 
-    /// Check the keys and bind the projector to a `width × height` image.
+    /// Whether the projector places its image by the image's own map registration.
+    pub fn is_georeferenced(&self) -> bool {
+        matches!(self, ProjectorConfig::Drape(c) if c.georeferenced)
+    }
+
+    /// Check the keys and bind the projector to `image`: its size, and for a georeferenced
+    /// drape its map registration (upper-left corner → insert point, texel size → gsd).
+    pub fn build_on(&self, image: &Raster) -> Result<Projector> {
+        let ProjectorConfig::Drape(c) = self else {
+            return self.build(image.width(), image.height());
+        };
+        if !c.georeferenced {
+            return self.build(image.width(), image.height());
+        }
+        for (key, given) in [
+            ("insert", !c.insert.is_empty()),
+            ("gsd", c.gsd.is_some()),
+            ("gsd_x", c.gsd_x.is_some()),
+            ("gsd_y", c.gsd_y.is_some()),
+            ("origin", c.origin != Origin::UpperLeft),
+        ] {
+            if given {
+                return Err(Error::invalid(format!(
+                    "drape projector has `georeferenced = true` and `{key}`: a georeferenced \
+                     image places itself (insert point and gsd come from {}); remove `{key}`",
+                    image.source().display()
+                )));
+            }
+        }
+        let t = image.georef()?.transform;
+        let placed = DrapeConfig {
+            insert: t.origin.to_vec(),
+            georeferenced: false,
+            gsd: None,
+            gsd_x: Some(t.pixel_size[0]),
+            gsd_y: Some(t.pixel_size[1]),
+            ..c.clone()
+        };
+        ProjectorConfig::Drape(placed).build(image.width(), image.height())
+    }
+
+    /// Check the keys and bind the projector to a `width × height` image (a georeferenced drape
+    /// needs its image: [`ProjectorConfig::build_on`]).
     pub fn build(&self, width: usize, height: usize) -> Result<Projector> {
         match self {
+            ProjectorConfig::Drape(c) if c.georeferenced => Err(Error::invalid(
+                "a georeferenced drape projector needs an image with a map registration: it \
+                 cannot project a virtual (random) texture",
+            )),
             ProjectorConfig::Drape(c) => {
                 let frame = frame(
                     width,

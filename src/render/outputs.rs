@@ -240,6 +240,17 @@ impl Outputs {
         self.preview.bands()
     }
 
+    /// Register every ENVI output on the map grid `georef` (an orthographic camera over a
+    /// georeferenced scene, see [`Scene::registration`](crate::scene::Scene::registration)).
+    pub fn set_georef(&mut self, georef: &crate::io::georef::Georef) {
+        self.reflectance.set_georef(georef);
+        if let Some(s) = &mut self.shaded {
+            s.set_georef(georef);
+        }
+        self.curve_index.set_georef(georef);
+        self.mask.set_georef(georef);
+    }
+
     /// Write the end-of-render files and complete every output under its temporary name
     /// (checking `stop` between files). Returns the tally, the material legend and the staged
     /// files in commit order (see [`ALL_OUTPUTS`]; `report.json` is the caller's).

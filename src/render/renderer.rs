@@ -131,6 +131,9 @@ pub fn render_scene(
         scene.render.nodata,
         names,
     )?;
+    if let Some(georef) = scene.registration() {
+        out.set_georef(&georef);
+    }
     let shader = PixelShader::for_scene(scene, &shading);
     let vpp = layout.values_per_pixel();
     let traced = Instant::now();

@@ -136,6 +136,27 @@ impl Camera {
         })
     }
 
+    /// The camera's pixel grid on the world x-y plane — upper-left corner of pixel (0, 0) and
+    /// pixel size — for a north-up orthographic camera (`rotation = 0`); `None` for a rotated
+    /// or pinhole camera, whose pixels form no north-up grid.
+    pub fn north_up_grid(&self) -> Option<([f64; 2], [f64; 2])> {
+        match &self.projection {
+            Projection::Orthographic {
+                centre,
+                gsd,
+                col_axis,
+                ..
+            } if *col_axis == DVec2::X => {
+                let (w, h) = (self.width as f64, self.height as f64);
+                Some((
+                    [centre.x - w / 2.0 * gsd.x, centre.y + h / 2.0 * gsd.y],
+                    [gsd.x, gsd.y],
+                ))
+            }
+            _ => None,
+        }
+    }
+
     /// Use `rays_per_pixel` stratified rays per pixel keyed by `seed` (see [`PixelSampler`]).
     pub fn with_sampling(mut self, rays_per_pixel: u32, seed: u64) -> Result<Camera> {
         self.sampler = PixelSampler::new(rays_per_pixel, seed)?;

@@ -113,6 +113,9 @@ pub struct ObjectConfig {
     pub height_scale: Option<f64>,
     pub height_offset: Option<f64>,
     pub nodata: Option<f64>,
+    /// Place the DEM by its own map registration (GeoTIFF geokeys or ENVI `map info`): cell size
+    /// and position come from the file; `cell_size`, `translate`, `rotate`, `scale` are errors.
+    pub georeferenced: Option<bool>,
     // Placement.
     pub translate: Option<[f64; 3]>,
     pub rotate: Option<[f64; 3]>,

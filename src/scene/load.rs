@@ -18,6 +18,7 @@ use super::config::{
 use super::geometry::{Geometry, ObjectKind};
 use super::heightfield::{HeightfieldParams, heightfield_mesh};
 use super::illumination::Illumination;
+use super::map_frame::MapFrame;
 use super::material::{Expansion, MapEntry, Material, NULL_MATERIAL};
 use super::obj::read_obj;
 use super::plane::plane_mesh;
@@ -25,7 +26,8 @@ use super::sensor::Sensor;
 use super::transform::Transform;
 use crate::error::{Error, Result};
 use crate::io::curves::{ReadOptions, read_curves};
-use crate::io::raster::{BandSelection, read_raster};
+use crate::io::georef::{Crs, GeoTransform, Georef};
+use crate::io::raster::{BandSelection, Raster, read_raster};
 use crate::render::MAX_CURVES;
 use crate::spectral::Wavelengths;
 use crate::trace::{Tracer, thread_pool};
@@ -68,6 +70,9 @@ pub struct Scene {
     pub tracer: Tracer,
     pub render: RenderSettings,
     pub illumination: Option<Illumination>,
+    /// The map coordinate system of the scene's world x, y when any input is georeferenced
+    /// (see [`MapFrame`]).
+    pub crs: Option<Crs>,
     /// Things the user should know that do not stop the render (print them).
     pub warnings: Vec<String>,
     /// Every file the scene's sections named (bands, curves, meshes, DEMs), resolved against
@@ -93,8 +98,21 @@ impl Scene {
             base_dir,
             warnings: Vec::new(),
             inputs: Default::default(),
+            frame: Default::default(),
         }
         .load(file)
+    }
+
+    /// Where the camera's image lies on the map: the scene's CRS and the north-up grid of an
+    /// orthographic camera with `rotation = 0`. `None` when the scene has no CRS or the camera
+    /// forms no north-up grid (a warning at load says so).
+    pub fn registration(&self) -> Option<Georef> {
+        let crs = self.crs?;
+        let (origin, pixel_size) = self.camera.north_up_grid()?;
+        Some(Georef {
+            transform: GeoTransform::new(origin, pixel_size, "camera").ok()?,
+            crs,
+        })
     }
 
     /// The material slot of `name`.
@@ -123,6 +141,8 @@ struct Loader<'a> {
     warnings: Vec<String>,
     /// The files `existing` resolved (a cell: it is called from `&self` methods).
     inputs: std::cell::RefCell<Vec<PathBuf>>,
+    /// The CRS of the georeferenced inputs seen so far.
+    frame: std::cell::RefCell<MapFrame>,
 }
 
 impl Loader<'_> {
@@ -130,6 +150,12 @@ impl Loader<'_> {
         let render = self.render(&file)?;
         let sensor = self.sensor(&file.sensor)?;
         let maps = self.maps(&file.maps)?;
+        for (entry, spanned) in maps.iter().zip(&file.maps) {
+            self.frame
+                .borrow_mut()
+                .join_map_table(&entry.table, &self.base_dir)
+                .map_err(|e| self.at(spanned.span(), e))?;
+        }
         let materials = self.materials(&file.materials, &sensor, &maps, render.seed)?;
         for (e, m) in file.maps.iter().zip(&maps) {
             if let Some(missing) = m
@@ -172,6 +198,15 @@ impl Loader<'_> {
             .with_sampling(render.rays_per_pixel, render.seed)
             .map_err(|e| self.at(file.render.as_ref().map_or(0..0, |r| r.span()), e))?;
         self.check_view(&camera, &tracer);
+        if let Some(crs) = self.frame.borrow().crs()
+            && camera.north_up_grid().is_none()
+        {
+            self.warnings.push(format!(
+                "{}: the scene is georeferenced ({crs}), but its camera is not a north-up \
+                 orthographic one (`rotation = 0`): the outputs carry no map registration",
+                self.src.path.display()
+            ));
+        }
         let illumination = match &file.illumination {
             None => None,
             Some(s) => Some(self.illumination(s)?),
@@ -186,6 +221,7 @@ impl Loader<'_> {
             tracer,
             render,
             illumination,
+            crs: self.frame.borrow().crs(),
             warnings: self.warnings,
             inputs: self.inputs.into_inner(),
         })
@@ -539,7 +575,7 @@ impl Loader<'_> {
                 .unwrap_or_else(|| format!("{kind_name} #{}", k + 1));
             let label = format!("object '{name}'");
             check_object_keys(c).map_err(|m| err(format!("{label}: {m}")))?;
-            let transform = Transform::new(
+            let mut transform = Transform::new(
                 c.translate.unwrap_or([0.0; 3]),
                 c.rotate.unwrap_or([0.0; 3]),
                 match c.scale.as_ref().map(|s| s.0.as_slice()) {
@@ -571,10 +607,18 @@ impl Loader<'_> {
                     let f = c.dem.as_ref().ok_or_else(|| {
                         err(format!("{label}: a heightfield needs `dem` (a raster)"))
                     })?;
-                    let cell = pair(c.cell_size.as_ref(), "cell_size")
-                        .map_err(|m| err(format!("{label}: {m}")))?;
                     let sel = c.band.map_or(BandSelection::Single, BandSelection::One);
                     let dem = read_raster(self.existing(f, "DEM raster")?, sel)?;
+                    let cell = if c.georeferenced == Some(true) {
+                        let (cell, placed) = self
+                            .georeferenced_dem(c, &dem)
+                            .map_err(|e| self.at(span.clone(), e.context(&label)))?;
+                        transform = placed;
+                        cell
+                    } else {
+                        pair(c.cell_size.as_ref(), "cell_size")
+                            .map_err(|m| err(format!("{label}: {m}")))?
+                    };
                     let params = HeightfieldParams {
                         cell,
                         height_scale: c.height_scale.unwrap_or(1.0),
@@ -650,6 +694,32 @@ impl Loader<'_> {
                 .map_err(|e| self.at(span.clone(), e))?;
         }
         Ok(geometry)
+    }
+
+    /// The cell size and placement of a DEM that places itself (docs/theory.md eq. 31,
+    /// docs/scene-format.md "Georeferenced scenes"): sample (col, row) stands for the centre of its texel, so the
+    /// lower-left sample — the heightfield's origin — lies at (x₀ + Δx/2, y₀ − (H − ½)·Δy).
+    fn georeferenced_dem(&self, c: &ObjectConfig, dem: &Raster) -> Result<([f64; 2], Transform)> {
+        for (key, given) in [
+            ("cell_size", c.cell_size.is_some()),
+            ("translate", c.translate.is_some()),
+            ("rotate", c.rotate.is_some()),
+            ("scale", c.scale.is_some()),
+        ] {
+            if given {
+                return Err(Error::invalid(format!(
+                    "has `georeferenced = true` and `{key}`: a georeferenced DEM places itself \
+                     (cell size and position come from {}); remove `{key}`",
+                    dem.source().display()
+                )));
+            }
+        }
+        let georef = dem.georef()?;
+        self.frame.borrow_mut().join(&georef, dem.source())?;
+        let t = georef.transform;
+        let [x, y] = t.texel_centre(0.0, (dem.height() - 1) as f64);
+        let placed = Transform::new([x, y, 0.0], [0.0; 3], [1.0; 3])?;
+        Ok((t.pixel_size, placed))
     }
 
     fn camera(&mut self, cfg: &Spanned<CameraConfig>, tracer: &Tracer) -> Result<Camera> {
@@ -791,6 +861,11 @@ fn check_object_keys(c: &ObjectConfig) -> std::result::Result<(), String> {
             ObjectKindConfig::Heightfield,
         ),
         ("nodata", c.nodata.is_some(), ObjectKindConfig::Heightfield),
+        (
+            "georeferenced",
+            c.georeferenced.is_some(),
+            ObjectKindConfig::Heightfield,
+        ),
     ];
     match only.iter().find(|(_, set, kind)| *set && *kind != c.kind) {
         Some((key, _, kind)) => Err(format!(

@@ -12,6 +12,7 @@ mod geometry;
 mod heightfield;
 mod illumination;
 mod load;
+mod map_frame;
 mod map_tables;
 mod material;
 mod mesh;

@@ -75,6 +75,12 @@ impl CubeWriter {
         &self.header
     }
 
+    /// Register the cube on the map (see [`EnviHeader::set_georef`]); the header is written
+    /// when the cube is finished, so this may come at any time before.
+    pub fn set_georef(&mut self, georef: &crate::io::georef::Georef) {
+        self.header.set_georef(georef);
+    }
+
     /// Lines written so far.
     pub fn lines_written(&self) -> usize {
         self.lines_done

@@ -143,6 +143,16 @@ impl EnviHeader {
         }
     }
 
+    /// Register the image on the map: `map info` and `coordinate system string` (WKT) from
+    /// `georef`, replacing any registration the header had.
+    pub fn set_georef(&mut self, georef: &crate::io::georef::Georef) {
+        let (info, wkt) = crate::io::georef::format_map_info(georef);
+        self.map_info = Some(info);
+        self.extra.retain(|(k, _)| k != "coordinate system string");
+        self.extra
+            .push(("coordinate system string".into(), format!("{{{wkt}}}")));
+    }
+
     /// Bytes of the data part: samples × lines × bands × sample size (checked for overflow).
     pub fn data_bytes(&self) -> Option<u64> {
         (self.samples as u64)

@@ -475,7 +475,11 @@ pub fn read_envi_raster(path: &Path) -> Result<Raster> {
             Samples::F32(out)
         }
     };
-    Raster::new(s, lines, b, samples, reader.data_path())
+    let placement = h.map_info.as_deref().map(|m| {
+        crate::io::georef::parse_map_info(m, &reader.header_path().display().to_string())
+            .map_err(|e| e.to_string())
+    });
+    Ok(Raster::new(s, lines, b, samples, reader.data_path())?.with_placement(placement))
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::io::georef::Georef;
 
 /// Native sample storage of a raster, band-sequential: band `k` occupies
 /// `[k·W·H, (k+1)·W·H)`, rows top to bottom, columns left to right.
@@ -50,6 +51,9 @@ pub struct Raster {
     bands: usize,
     samples: Samples,
     source: PathBuf,
+    /// The file's map registration: `None` without geo tags, `Some(Err(why))` when it has some
+    /// that cannot be used (reported only if placement is asked for, see [`Raster::georef`]).
+    placement: Option<std::result::Result<Georef, String>>,
 }
 
 impl Raster {
@@ -106,7 +110,31 @@ impl Raster {
             bands,
             samples,
             source,
+            placement: None,
         })
+    }
+
+    /// The raster with the map registration its file declared (see [`Raster::georef`]).
+    pub fn with_placement(
+        mut self,
+        placement: Option<std::result::Result<Georef, String>>,
+    ) -> Self {
+        self.placement = placement;
+        self
+    }
+
+    /// Where the raster lies on the map, from its GeoTIFF geokeys or ENVI `map info`; an error
+    /// naming the file when it has none or they cannot be used.
+    pub fn georef(&self) -> Result<Georef> {
+        match &self.placement {
+            Some(Ok(g)) => Ok(*g),
+            Some(Err(why)) => Err(Error::invalid(format!("{}: {why}", self.source.display()))),
+            None => Err(Error::invalid(format!(
+                "{}: has no map registration (GeoTIFF geokeys or an ENVI `map info`): expected \
+                 a georeferenced image where `georeferenced = true`",
+                self.source.display()
+            ))),
+        }
     }
 
     pub fn width(&self) -> usize {
@@ -160,6 +188,7 @@ impl Raster {
             bands: 1,
             samples,
             source: self.source.clone(),
+            placement: self.placement.clone(),
         }
     }
 
@@ -198,6 +227,36 @@ pub fn read_raster(path: impl AsRef<Path>, sel: BandSelection) -> Result<Raster>
         _ => crate::io::envi::read_envi_raster(path)?,
     };
     raster.select_bands(sel)
+}
+
+/// The map registration of a raster file, read from its header alone: GeoTIFF geokeys or an
+/// ENVI `map info`. Other formats carry none, which is an error naming the file.
+pub fn read_georef(path: impl AsRef<Path>) -> Result<Georef> {
+    let path = path.as_ref();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    match ext.as_str() {
+        "tif" | "tiff" => tiff::read_tiff_georef(path),
+        "png" | "pgm" | "pnm" | "jpg" | "jpeg" | "webp" => Err(Error::invalid(format!(
+            "{}: a .{ext} image carries no map registration: expected a GeoTIFF or an ENVI \
+             image with `map info` where `georeferenced = true`",
+            path.display()
+        ))),
+        _ => {
+            let (hdr_path, _) = crate::io::envi::locate_envi_files(path)?;
+            let header = crate::io::envi::EnviHeader::read(&hdr_path)?;
+            let hdr = hdr_path.display().to_string();
+            match header.map_info.as_deref() {
+                Some(m) => crate::io::georef::parse_map_info(m, &hdr),
+                None => Err(Error::invalid(format!(
+                    "{hdr}: has no `map info`: expected a georeferenced image where \
+                     `georeferenced = true`"
+                ))),
+            }
+        }
+    }
 }
 
 pub mod pgm;

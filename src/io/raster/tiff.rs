@@ -21,6 +21,7 @@ use ::tiff::tags::{SampleFormat, Tag};
 use super::tiff_ifd::check_first_ifd;
 use super::{Raster, Samples};
 use crate::error::{Error, Result};
+use crate::io::georef::Georef;
 
 /// Largest ratio of decoded to file size accepted for a compressed TIFF.
 const MAX_COMPRESSION_RATIO: u64 = 4096;
@@ -30,6 +31,20 @@ pub fn read_tiff(path: &Path) -> Result<Raster> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
     decode_tiff(BufReader::new(file), file_len, path)
+}
+
+/// The map registration of a TIFF's first image (its geokeys), read without decoding pixels.
+pub fn read_tiff_georef(path: &Path) -> Result<Georef> {
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    let mut source = BufReader::new(file);
+    check_first_ifd(&mut source, file_len, path)?;
+    let mut dec = Decoder::new(source).map_err(|e| tiff_error(path, e))?;
+    let (w, h) = dec.dimensions().map_err(|e| tiff_error(path, e))?;
+    let placement = crate::io::georef::read_geokeys(&mut dec, w as usize, h as usize);
+    // The same message as a decoded raster would give.
+    let probe = Raster::new(1, 1, 1, Samples::U8(vec![0]), path)?.with_placement(placement);
+    probe.georef()
 }
 
 /// Decode the bytes of a TIFF file; `path` names it in messages.
@@ -141,7 +156,8 @@ fn decode_tiff<R: std::io::Read + std::io::Seek>(
         DecodingResult::F64(v) => Samples::F32(v.into_iter().map(|x| x as f32).collect()),
         _ => unreachable!("SampleKind::buffer makes only the kinds above"),
     };
-    Raster::new(w, h, bands, samples, path)
+    let placement = crate::io::georef::read_geokeys(&mut dec, w, h);
+    Ok(Raster::new(w, h, bands, samples, path)?.with_placement(placement))
 }
 
 /// The sample types mottle reads from TIFF.
