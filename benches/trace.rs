@@ -15,10 +15,12 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
-use mottle::io::raster::{Raster, Samples};
-use mottle::scene::{Camera, Geometry, HeightfieldParams, ObjectKind, Transform, heightfield_mesh};
-use mottle::trace::{Ray, TileOrder, Tracer, render_strips, thread_pool};
+use mottle::scene::{Camera, Geometry, Transform};
+use mottle::trace::{HeightfieldTracing, Ray, TileOrder, Tracer, render_strips, thread_pool};
 use rayon::prelude::*;
+
+#[path = "support/terrain.rs"]
+mod terrain;
 
 const CELLS: usize = 1000;
 const PIXELS: u32 = 1024;
@@ -26,43 +28,25 @@ const RAYS_PER_PIXEL: u32 = 4;
 
 /// A smooth synthetic terrain with 0–60 m relief on 1 m cells (the research/crates.md §3 C setup).
 fn terrain_geometry() -> Geometry {
-    let n = CELLS + 1;
-    let mut z = Vec::with_capacity(n * n);
-    for row in 0..n {
-        for col in 0..n {
-            let (x, y) = (col as f32, row as f32);
-            let h = 30.0
-                + 14.0 * (x / 97.0).sin() * (y / 131.0).cos()
-                + 9.0 * ((x + 2.0 * y) / 41.0).sin()
-                + 5.0 * ((3.0 * x - y) / 13.0).cos()
-                + 2.0 * (x / 3.1).sin() * (y / 4.3).sin();
-            z.push(h);
-        }
-    }
-    let dem = Raster::new(n, n, 1, Samples::F32(z), "synthetic terrain").unwrap();
-    let params = HeightfieldParams {
-        cell: [1.0, 1.0],
-        height_scale: 1.0,
-        height_offset: 0.0,
-        nodata: None,
-    };
-    let mesh = heightfield_mesh(&dem, &params).unwrap();
     let mut g = Geometry::new();
-    g.add_object(
-        "terrain",
-        ObjectKind::Heightfield,
-        &mesh,
-        &Transform::IDENTITY,
-        &[],
-        Some(0),
-    )
-    .unwrap();
+    terrain::add_terrain(&mut g, CELLS, CELLS, &Transform::IDENTITY, |_, _| false);
     g
 }
 
+/// The benchmark camera: nadir orthographic, or with `MOTTLE_TRACE_VIEW=oblique` a pinhole 30°
+/// off nadir looking at the terrain's centre from 1.5 km.
 fn camera(tracer: &Tracer) -> Camera {
     let b = tracer.bounds();
     let side = CELLS as f64;
+    if std::env::var("MOTTLE_TRACE_VIEW").as_deref() == Ok("oblique") {
+        let centre = glam::DVec3::new(side / 2.0, side / 2.0, 30.0);
+        let off = 30f64.to_radians();
+        let position = centre + 1500.0 * glam::DVec3::new(0.0, -off.sin(), off.cos());
+        return Camera::pinhole(position, centre, None, 40.0, PIXELS, PIXELS)
+            .unwrap()
+            .with_sampling(RAYS_PER_PIXEL, 1)
+            .unwrap();
+    }
     Camera::orthographic(
         DVec2::new(side / 2.0, side / 2.0),
         DVec2::splat(side / PIXELS as f64),
@@ -187,16 +171,25 @@ fn summary() {
     println!(
         "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of 5 runs"
     );
+    for mode in [HeightfieldTracing::Grid, HeightfieldTracing::Triangles] {
+        println!("--- heightfield as {mode:?}");
+        summary_of(&pools, &geometry, mode);
+    }
+}
+
+fn summary_of(pools: &[rayon::ThreadPool; 2], geometry: &Geometry, mode: HeightfieldTracing) {
     for (k, pool) in pools.iter().enumerate() {
         let (wall, cpu) = time(5, || {
-            pool.install(|| Tracer::new(geometry.clone()).unwrap())
+            pool.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap())
         });
         println!(
-            "BVH build, {} thread(s): wall {wall:.3} s, cpu {cpu:.3} s (includes copying the geometry)",
+            "build, {} thread(s): wall {wall:.3} s, cpu {cpu:.3} s (includes copying the geometry)",
             k + 1
         );
     }
-    let tracer = pools[1].install(|| Tracer::new(geometry).unwrap());
+    let tracer = pools[1].install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap());
+    let (bvh_bytes, grid_bytes) = tracer.memory_bytes();
+    println!("memory: BVH and its triangles {bvh_bytes} bytes, grid pyramid {grid_bytes} bytes");
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
     let n = rays.len() as f64 / 1e6;

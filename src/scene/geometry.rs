@@ -26,6 +26,24 @@ pub struct ObjectInfo {
     /// Its triangles are `first_triangle .. first_triangle + n_triangles` of the geometry.
     pub first_triangle: u32,
     pub n_triangles: u32,
+    /// Its vertices are `first_vertex ..` of [`Geometry::positions`].
+    pub first_vertex: u32,
+    /// The sample grid of a heightfield (set by [`Geometry::attach_grid`]), which lets the
+    /// tracer walk the DEM instead of a BVH over its triangles.
+    pub grid: Option<HeightfieldGrid>,
+}
+
+/// The DEM grid behind a heightfield object: `width × height` samples, sample (col, row) at
+/// object-space `(col·cell[0], (height−1−row)·cell[1], z)` (see `heightfield_mesh`), placed in
+/// the world by `transform`. Vertex `first_vertex + row·width + col` of the geometry is that
+/// sample; the object's triangles are its cells' two triangles in row-major cell order, those
+/// touching a nodata sample left out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeightfieldGrid {
+    pub width: u32,
+    pub height: u32,
+    pub cell: [f64; 2],
+    pub transform: Transform,
 }
 
 /// One world-space triangle.
@@ -129,8 +147,32 @@ impl Geometry {
             kind,
             first_triangle: t0,
             n_triangles: mesh.triangles.len() as u32,
+            first_vertex: v0,
+            grid: None,
         });
         Ok(object)
+    }
+
+    /// Record the DEM grid of the heightfield object just added (`object` must be the last
+    /// one, of kind [`ObjectKind::Heightfield`], with `width × height` vertices).
+    pub fn attach_grid(&mut self, object: u32, grid: HeightfieldGrid) -> Result<()> {
+        let last = self.objects.len().checked_sub(1);
+        let n_vertices = self.positions.len() as u64;
+        let info = self
+            .objects
+            .get_mut(object as usize)
+            .filter(|_| last == Some(object as usize))
+            .ok_or_else(|| Error::invalid(format!("object {object} is not the last one added")))?;
+        let samples = grid.width as u64 * grid.height as u64;
+        if info.kind != ObjectKind::Heightfield || n_vertices - info.first_vertex as u64 != samples
+        {
+            return Err(Error::invalid(format!(
+                "object '{}' is not a heightfield of {}×{} samples",
+                info.name, grid.width, grid.height
+            )));
+        }
+        info.grid = Some(grid);
+        Ok(())
     }
 
     pub fn positions(&self) -> &[DVec3] {

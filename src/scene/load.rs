@@ -15,7 +15,7 @@ use super::config::{
     CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
     OneOrMany, SceneFile, SceneSource, SensorConfig,
 };
-use super::geometry::{Geometry, ObjectKind};
+use super::geometry::{Geometry, HeightfieldGrid, ObjectKind};
 use super::heightfield::{HeightfieldParams, heightfield_mesh};
 use super::illumination::Illumination;
 use super::material::{Expansion, MapEntry, Material, NULL_MATERIAL};
@@ -555,6 +555,8 @@ impl Loader<'_> {
                 },
             )
             .map_err(|e| self.at(span.clone(), e.context(&label)))?;
+            // The DEM's sample grid, for the tracer's heightfield intersector.
+            let mut grid = None;
             let mesh = match c.kind {
                 ObjectKindConfig::Mesh => {
                     let f = c.file.as_ref().ok_or_else(|| {
@@ -581,8 +583,15 @@ impl Loader<'_> {
                         height_offset: c.height_offset.unwrap_or(0.0),
                         nodata: c.nodata,
                     };
-                    heightfield_mesh(&dem, &params)
-                        .map_err(|e| self.at(span.clone(), e.context(&label)))?
+                    let mesh = heightfield_mesh(&dem, &params)
+                        .map_err(|e| self.at(span.clone(), e.context(&label)))?;
+                    grid = Some(HeightfieldGrid {
+                        width: dem.width() as u32,
+                        height: dem.height() as u32,
+                        cell,
+                        transform,
+                    });
+                    mesh
                 }
             };
             let default = match &c.material {
@@ -645,9 +654,14 @@ impl Loader<'_> {
                     defined()
                 )));
             }
-            geometry
+            let object = geometry
                 .add_object(name, kind, &mesh, &transform, &group_material, default)
                 .map_err(|e| self.at(span.clone(), e))?;
+            if let Some(grid) = grid {
+                geometry
+                    .attach_grid(object, grid)
+                    .map_err(|e| self.at(span.clone(), e))?;
+            }
         }
         Ok(geometry)
     }

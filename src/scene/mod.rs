@@ -27,7 +27,7 @@ pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
     OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
 };
-pub use geometry::{Bounds, Geometry, ObjectInfo, ObjectKind, Triangle};
+pub use geometry::{Bounds, Geometry, HeightfieldGrid, ObjectInfo, ObjectKind, Triangle};
 pub use heightfield::{HeightfieldParams, heightfield_mesh};
 pub use illumination::Illumination;
 pub use load::{RenderSettings, Scene};

@@ -56,6 +56,16 @@ impl Transform {
         self.linear * p + self.translation
     }
 
+    /// The linear part (rotation times scale).
+    pub fn linear(&self) -> DMat3 {
+        self.linear
+    }
+
+    /// The translation: where the object's origin lands.
+    pub fn translation(&self) -> DVec3 {
+        self.translation
+    }
+
     /// True when this is exactly the identity (lets loaders skip the multiply).
     pub fn is_identity(&self) -> bool {
         *self == Transform::IDENTITY

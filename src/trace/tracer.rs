@@ -3,6 +3,7 @@
 
 use std::time::Duration;
 
+use super::heightfield::{GridRay, HeightfieldIntersector};
 use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray};
@@ -14,12 +15,31 @@ use glam::{DVec3, Vec3A};
 /// coordinates must stay far inside f32 range in the triangle test.
 const MAX_HALF_EXTENT: f64 = 1e15;
 
+/// Marks a BVH slot that stands for a whole heightfield (the rest is its index in `grids`).
+const GRID: u32 = 1 << 31;
+
+/// How the tracer intersects `heightfield` objects. Both give the same hits, bit for bit (the
+/// same triangles under the same test); the grid is faster and stores no triangles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HeightfieldTracing {
+    /// Walk the DEM grid through a min–max pyramid ([`HeightfieldIntersector`]); the BVH holds
+    /// the heightfield's bounding box as one leaf.
+    #[default]
+    Grid,
+    /// Put the heightfield's triangles in the BVH like a mesh's.
+    Triangles,
+}
+
 /// Ray queries over a scene's geometry.
 ///
 /// The tree is a 4-wide BVH built with the binned surface-area heuristic ([`WideBvh`], see
 /// there why it is not `obvhs`'s). Triangles are stored in `f32` relative to the
 /// centre of the scene's bounds (so UTM-sized coordinates keep their precision) in the BVH's own
 /// order and tested watertight ([`intersect`]); hits are refined in `f64` ([`Hit::refine`]).
+///
+/// Heightfields with a DEM grid ([`Geometry::attach_grid`]) are not in the BVH as triangles:
+/// a leaf holds the heightfield's box, and rays that reach it walk the grid
+/// ([`HeightfieldTracing`]).
 ///
 /// Results do not depend on the BVH's shape (and so not on the number of threads that built
 /// it): among candidates at the same `f32` distance the lowest triangle index wins.
@@ -33,6 +53,8 @@ pub struct Tracer {
     triangles: Vec<LocalTriangle>,
     /// Geometry triangle index of each BVH slot.
     ids: Vec<u32>,
+    /// Heightfields walked on their grid; BVH slots `GRID | k` stand for `grids[k]`.
+    grids: Vec<HeightfieldIntersector>,
     /// Zero-area triangles (left out of the BVH).
     degenerate: Vec<u32>,
     epsilon: f64,
@@ -40,9 +62,18 @@ pub struct Tracer {
 }
 
 impl Tracer {
-    /// Build the BVH (in parallel on the current rayon pool). Triangles of zero area are left
-    /// out (they cannot be hit); [`Tracer::degenerate_triangles`] lists them.
+    /// Build the BVH (in parallel on the current rayon pool), heightfields on their grids.
+    /// Triangles of zero area are left out (they cannot be hit);
+    /// [`Tracer::degenerate_triangles`] lists them.
     pub fn new(geometry: Geometry) -> Result<Tracer> {
+        Tracer::with_heightfields(geometry, HeightfieldTracing::Grid)
+    }
+
+    /// [`Tracer::new`] with a choice of heightfield intersector.
+    pub fn with_heightfields(
+        geometry: Geometry,
+        heightfields: HeightfieldTracing,
+    ) -> Result<Tracer> {
         let start = std::time::Instant::now();
         let bounds = geometry
             .bounds()
@@ -71,10 +102,26 @@ impl Tracer {
         // Boxes are padded by well over the f32 round-off of the slab tests, so that round-off
         // never culls a box a ray truly enters (the slab test carries no error bounds).
         let pad = Vec3A::splat((half_extent * 1e-6) as f32);
+        // Heightfields on their grids (their triangles are then not collected below).
+        let mut grids = Vec::new();
+        let mut on_grid = vec![false; geometry.objects().len()];
+        if heightfields == HeightfieldTracing::Grid && geometry.n_triangles() < GRID as usize {
+            for (k, info) in geometry.objects().iter().enumerate() {
+                if let Some(g) =
+                    HeightfieldIntersector::build(&geometry, info, frame, half_extent * 1e-6)
+                {
+                    grids.push(g);
+                    on_grid[k] = true;
+                }
+            }
+        }
         let mut tris = Vec::with_capacity(geometry.n_triangles());
         let mut kept = Vec::with_capacity(geometry.n_triangles());
         let mut degenerate = Vec::new();
         for i in 0..geometry.n_triangles() as u32 {
+            if on_grid[geometry.triangles()[i as usize].object as usize] {
+                continue;
+            }
             let v = geometry.vertices(i).map(local);
             if (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0 {
                 tris.push(v);
@@ -83,7 +130,7 @@ impl Tracer {
                 degenerate.push(i);
             }
         }
-        if tris.is_empty() {
+        if tris.is_empty() && grids.is_empty() {
             return Err(Error::invalid(
                 "every triangle of the scene has zero area: nothing can be hit",
             ));
@@ -121,14 +168,27 @@ impl Tracer {
             firsts.push(k);
             k += n;
         }
+        // One primitive per grid, after the triangles': its box.
+        for g in &grids {
+            boxes.push(Box3 {
+                min: g.bounds.min - pad,
+                max: g.bounds.max + pad,
+            });
+            sizes.push(1);
+        }
         let bvh = WideBvh::build(&boxes, &sizes)?;
         drop(boxes);
         // Lay the triangles out in the BVH's order so traversal reads them directly.
-        let mut triangles = Vec::with_capacity(tris.len());
-        let mut ids = Vec::with_capacity(tris.len());
+        let mut triangles = Vec::with_capacity(tris.len() + grids.len());
+        let mut ids = Vec::with_capacity(tris.len() + grids.len());
         for &p in &bvh.order {
-            let (f, n) = (firsts[p as usize], sizes[p as usize] as usize);
-            for t in f..f + n {
+            let Some(&f) = firsts.get(p as usize) else {
+                // A grid's slot: no triangle, its index in the id.
+                triangles.push([[0.0; 4]; 3]);
+                ids.push(GRID | (p - firsts.len() as u32));
+                continue;
+            };
+            for t in f..f + sizes[p as usize] as usize {
                 triangles.push(local_triangle(tris[t]));
                 ids.push(kept[t]);
             }
@@ -141,6 +201,7 @@ impl Tracer {
             bvh,
             triangles,
             ids,
+            grids,
             degenerate,
             epsilon,
             build_time: start.elapsed(),
@@ -175,7 +236,7 @@ impl Tracer {
     /// The ray in the BVH's frame, plus its sheared form for the triangle test; `None` for a
     /// ray whose origin is too far for f32 (its slab tests would be NaN, which no box test
     /// refuses): such a ray sees nothing.
-    fn prepare(&self, ray: &Ray) -> Option<(TraversalRay, ShearedRay, f32)> {
+    fn prepare(&self, ray: &Ray) -> Option<Prepared> {
         let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
         if !origin.is_finite() {
             return None;
@@ -192,27 +253,101 @@ impl Tracer {
         }));
         let t_min = ray.t_min as f32;
         let t_max = ray.t_max as f32;
-        Some((
-            TraversalRay::new(origin.to_array(), direction.to_array(), t_min),
-            ShearedRay::new(origin, direction, t_min),
+        Some(Prepared {
+            bvh: TraversalRay::new(origin.to_array(), direction.to_array(), t_min),
+            sheared: ShearedRay::new(origin, direction, t_min),
+            origin,
+            direction,
             t_max,
-        ))
+        })
+    }
+
+    /// Visit candidate triangles along the ray, nearest first: `test(id, triangle, t_max)`
+    /// returns the distance of an accepted hit (≤ `t_max`, shrinking it) or infinity, as in
+    /// [`WideBvh::closest`]. Triangles of grid heightfields come from their grid walk.
+    #[inline]
+    fn closest_candidates(
+        &self,
+        ray: &Prepared,
+        mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) {
+        self.bvh.closest(&ray.bvh, ray.t_max, |slot, t_max| {
+            let id = self.ids[slot as usize];
+            if id & GRID == 0 {
+                return test(id, &self.triangles[slot as usize], t_max);
+            }
+            let grid = &self.grids[(id & !GRID) as usize];
+            let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
+            let positions = self.geometry.positions();
+            let t = grid.walk(
+                positions,
+                self.frame,
+                &grid_ray,
+                &ray.sheared,
+                t_max,
+                &mut test,
+            );
+            if t < t_max { t } else { f32::INFINITY }
+        });
+    }
+
+    /// True as soon as `test(id, triangle)` accepts a candidate triangle along the ray.
+    #[inline]
+    fn any_candidate(
+        &self,
+        ray: &Prepared,
+        mut test: impl FnMut(u32, &LocalTriangle) -> bool,
+    ) -> bool {
+        self.bvh.any(&ray.bvh, ray.t_max, |slot| {
+            let id = self.ids[slot as usize];
+            if id & GRID == 0 {
+                return test(id, &self.triangles[slot as usize]);
+            }
+            let grid = &self.grids[(id & !GRID) as usize];
+            let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
+            let positions = self.geometry.positions();
+            let stop = |id, tri: &LocalTriangle, _| {
+                if test(id, tri) {
+                    f32::NEG_INFINITY
+                } else {
+                    f32::INFINITY
+                }
+            };
+            grid.walk(
+                positions,
+                self.frame,
+                &grid_ray,
+                &ray.sheared,
+                ray.t_max,
+                stop,
+            ) == f32::NEG_INFINITY
+        })
+    }
+
+    /// Bytes of the acceleration structures: BVH nodes, triangles and grid pyramids.
+    pub fn memory_bytes(&self) -> (usize, usize) {
+        let grids = self
+            .grids
+            .iter()
+            .map(HeightfieldIntersector::memory_bytes)
+            .sum();
+        let bvh = self.bvh.memory_bytes()
+            + self.triangles.len() * std::mem::size_of::<LocalTriangle>()
+            + self.ids.len() * 4;
+        (bvh, grids)
     }
 
     /// The closest surface along `ray`, or `None`.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         // As closest_hit_where with every hit accepted, but refined once, at the end.
-        let (bvh_ray, sheared, t_max) = self.prepare(ray)?;
-        let mut best_t = t_max;
+        let prepared = self.prepare(ray)?;
+        let mut best_t = prepared.t_max;
         let mut best_id = u32::MAX;
-        self.bvh.closest(&bvh_ray, t_max, |slot, _| {
-            let t = intersect(&sheared, &self.triangles[slot as usize], best_t);
-            if t != f32::INFINITY {
-                let id = self.ids[slot as usize];
-                if t < best_t || id < best_id {
-                    best_t = t;
-                    best_id = id;
-                }
+        self.closest_candidates(&prepared, |id, tri, _| {
+            let t = intersect(&prepared.sheared, tri, best_t);
+            if t != f32::INFINITY && (t < best_t || id < best_id) {
+                best_t = t;
+                best_id = id;
             }
             t
         });
@@ -229,16 +364,15 @@ impl Tracer {
         ray: &Ray,
         mut accept: impl FnMut(&Hit) -> bool,
     ) -> Option<Hit> {
-        let (bvh_ray, sheared, t_max) = self.prepare(ray)?;
-        let mut best_t = t_max;
+        let prepared = self.prepare(ray)?;
+        let mut best_t = prepared.t_max;
         let mut best_id = u32::MAX;
         let mut best: Option<Hit> = None;
-        self.bvh.closest(&bvh_ray, t_max, |slot, _| {
-            let t = intersect(&sheared, &self.triangles[slot as usize], best_t);
+        self.closest_candidates(&prepared, |id, tri, _| {
+            let t = intersect(&prepared.sheared, tri, best_t);
             if t == f32::INFINITY {
                 return t;
             }
-            let id = self.ids[slot as usize];
             // Ties at the same f32 distance go to the lowest triangle index, whatever the
             // traversal order.
             if t < best_t || (t == best_t && id < best_id) {
@@ -263,18 +397,12 @@ impl Tracer {
     /// True when any surface that `accept` keeps lies along `ray` within its range (the shadow
     /// test: light passes through holes).
     pub fn occluded_where(&self, ray: &Ray, mut accept: impl FnMut(&Hit) -> bool) -> bool {
-        let Some((bvh_ray, sheared, t_max)) = self.prepare(ray) else {
+        let Some(prepared) = self.prepare(ray) else {
             return false;
         };
-        self.bvh.any(&bvh_ray, t_max, |slot| {
-            let t = intersect(&sheared, &self.triangles[slot as usize], t_max);
-            t != f32::INFINITY
-                && accept(&Hit::refine(
-                    &self.geometry,
-                    ray,
-                    self.ids[slot as usize],
-                    t,
-                ))
+        self.any_candidate(&prepared, |id, tri| {
+            let t = intersect(&prepared.sheared, tri, prepared.t_max);
+            t != f32::INFINITY && accept(&Hit::refine(&self.geometry, ray, id, t))
         })
     }
 
@@ -288,6 +416,16 @@ impl Tracer {
         };
         Ray::new(hit.point + side * self.epsilon, direction).with_range(self.epsilon, f64::INFINITY)
     }
+}
+
+/// A ray prepared for the queries: the BVH's form, the triangle test's, and the `f32` local
+/// origin and direction both derive from.
+struct Prepared {
+    bvh: TraversalRay,
+    sheared: ShearedRay,
+    origin: Vec3A,
+    direction: Vec3A,
+    t_max: f32,
 }
 
 #[cfg(test)]

@@ -186,6 +186,11 @@ impl WideBvh {
         })
     }
 
+    /// Bytes of the nodes and the primitive order.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<Node>() + self.order.len() * 4
+    }
+
     /// Visit primitives along the ray nearest first. `test(slot, t_max)` returns the distance of
     /// an accepted hit (≤ `t_max`), or infinity; accepted hits shrink `t_max`.
     #[inline]
