@@ -149,6 +149,15 @@ fn cpu_seconds() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
+/// Runs a figure is the median of: `MOTTLE_TRACE_RUNS` (default 5).
+fn runs() -> usize {
+    std::env::var("MOTTLE_TRACE_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .filter(|&r| r > 0)
+        .unwrap_or(5)
+}
+
 /// Median wall and CPU seconds of `runs` runs.
 fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
     let mut wall = Vec::with_capacity(runs);
@@ -167,9 +176,15 @@ fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
 fn summary() {
     let geometry = terrain_geometry();
     let n_tri = geometry.n_triangles();
-    let pools = [thread_pool(1).unwrap(), thread_pool(2).unwrap()];
+    // MOTTLE_TRACE_THREADS=1 measures one thread only (a shared machine's second core is noise).
+    let max_threads = match std::env::var("MOTTLE_TRACE_THREADS").as_deref() {
+        Ok("1") => 1,
+        _ => 2,
+    };
+    let pools: Vec<_> = (1..=max_threads).map(|k| thread_pool(k).unwrap()).collect();
     println!(
-        "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of 5 runs"
+        "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of {} runs",
+        runs()
     );
     for mode in [HeightfieldTracing::Grid, HeightfieldTracing::Triangles] {
         println!("--- heightfield as {mode:?}");
@@ -177,9 +192,9 @@ fn summary() {
     }
 }
 
-fn summary_of(pools: &[rayon::ThreadPool; 2], geometry: &Geometry, mode: HeightfieldTracing) {
+fn summary_of(pools: &[rayon::ThreadPool], geometry: &Geometry, mode: HeightfieldTracing) {
     for (k, pool) in pools.iter().enumerate() {
-        let (wall, cpu) = time(5, || {
+        let (wall, cpu) = time(runs(), || {
             pool.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap())
         });
         println!(
@@ -187,7 +202,8 @@ fn summary_of(pools: &[rayon::ThreadPool; 2], geometry: &Geometry, mode: Heightf
             k + 1
         );
     }
-    let tracer = pools[1].install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap());
+    let last = pools.last().expect("a pool");
+    let tracer = last.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap());
     let (bvh_bytes, grid_bytes) = tracer.memory_bytes();
     println!("memory: BVH and its triangles {bvh_bytes} bytes, grid pyramid {grid_bytes} bytes");
     let cam = camera(&tracer);
@@ -195,7 +211,7 @@ fn summary_of(pools: &[rayon::ThreadPool; 2], geometry: &Geometry, mode: Heightf
     let n = rays.len() as f64 / 1e6;
     for (k, pool) in pools.iter().enumerate() {
         let (hits, sum_t) = trace_rays(pool, &tracer, &rays);
-        let (wall, cpu) = time(5, || trace_rays(pool, &tracer, &rays));
+        let (wall, cpu) = time(runs(), || trace_rays(pool, &tracer, &rays));
         println!(
             "closest_hit of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
             k + 1,
@@ -204,7 +220,7 @@ fn summary_of(pools: &[rayon::ThreadPool; 2], geometry: &Geometry, mode: Heightf
         );
     }
     for (k, pool) in pools.iter().enumerate() {
-        let (wall, cpu) = time(5, || trace_image(pool, &tracer, &cam));
+        let (wall, cpu) = time(runs(), || trace_image(pool, &tracer, &cam));
         println!(
             "render path (render_strips + pixel_rays + closest_hit), {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s",
             k + 1,

@@ -285,6 +285,24 @@ impl HeightfieldIntersector {
         if near > far {
             return t_max;
         }
+        // A steep ray (a nadir view) crosses the relief's whole height range within a few
+        // cells: test those directly rather than descend the pyramid to them.
+        let reach = |a: usize| (ray.dir[a] * (far - near)).abs() + 2.0 * ray.pad[a];
+        if reach(0) < 2.0 && reach(1) < 2.0 {
+            let z = self.levels[top].z[0];
+            let cells = ([0, 0], [self.nx, self.ny]);
+            return self.walk_cells(
+                positions,
+                frame,
+                ray,
+                sheared,
+                (near, far),
+                cells,
+                z,
+                t_max,
+                &mut test,
+            );
+        }
         // (level, block x, block y, entry distance)
         let mut stack = [(0u32, 0u32, 0u32, 0f32); STACK];
         stack[0] = (top as u32, 0, 0, near);
@@ -359,13 +377,48 @@ impl HeightfieldIntersector {
         t_max: f32,
         test: &mut impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) -> f32 {
-        let mut t_max = t_max;
         let (near, far) = self.block_slab(ray, 0, bx, by);
-        let (ta, tb) = (near.max(sheared.t_min), far.min(t_max));
+        let (i0, j0) = (bx * BLOCK, by * BLOCK);
+        let cells = (
+            [i0, j0],
+            [(i0 + BLOCK).min(self.nx), (j0 + BLOCK).min(self.ny)],
+        );
+        let z = self.levels[0].z[(by * self.levels[0].nx + bx) as usize];
+        self.walk_cells(
+            positions,
+            frame,
+            ray,
+            sheared,
+            (near, far),
+            cells,
+            z,
+            t_max,
+            test,
+        )
+    }
+
+    /// Test the cells `cells.0 .. cells.1` (grid x, y) under the ray's stretch `ta..tb`, whose
+    /// heights lie in `z`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn walk_cells(
+        &self,
+        positions: &[DVec3],
+        frame: DVec3,
+        ray: &GridRay,
+        sheared: &ShearedRay,
+        (ta, tb): (f32, f32),
+        cells: ([u32; 2], [u32; 2]),
+        z: [f32; 2],
+        t_max: f32,
+        test: &mut impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        let mut t_max = t_max;
+        let (ta, tb) = (ta.max(sheared.t_min), tb.min(t_max));
         if ta > tb {
             return t_max;
         }
-        // The cells under the ray's stretch [ta, tb] inside the block.
+        // The cells under the ray's stretch [ta, tb] inside the range.
         let range = |a: usize, lo: u32, hi: u32| {
             let (pa, pb) = (
                 ray.origin[a] + ta * ray.dir[a],
@@ -376,12 +429,10 @@ impl HeightfieldIntersector {
             let last = (p1.floor().max(lo as f32) as u32).min(hi - 1);
             first..last + 1
         };
-        let (i0, j0) = (bx * BLOCK, by * BLOCK);
         let (cols, rows) = (
-            range(0, i0, (i0 + BLOCK).min(self.nx)),
-            range(1, j0, (j0 + BLOCK).min(self.ny)),
+            range(0, cells.0[0], cells.1[0]),
+            range(1, cells.0[1], cells.1[1]),
         );
-        let z = self.levels[0].z[(by * self.levels[0].nx + bx) as usize];
         let w = self.width;
         for j in rows {
             for i in cols.clone() {
