@@ -7,7 +7,11 @@
 //! - `MOTTLE_TRACE_SUMMARY=1 cargo bench --bench trace` prints a plain table instead (median of
 //!   5 runs each), the figures quoted in docs/scene-format.md;
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
-//!   rays for `bench/embree/` (`make run` there does it) and exits.
+//!   rays for `bench/embree/` (`make run` there does it) and exits;
+//! - `MOTTLE_TRACE_VIEW=oblique` puts the camera 30° off nadir (a pinhole at 1.5 km),
+//!   `MOTTLE_TRACE_RUNS=N` takes medians of N runs, `MOTTLE_TRACE_THREADS=1` one thread only.
+//!
+//! The summary measures the heightfield both on its grid and as triangles in the BVH.
 
 use std::hint::black_box;
 use std::io::Write;

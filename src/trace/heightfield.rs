@@ -434,6 +434,8 @@ impl HeightfieldIntersector {
             range(1, cells.0[1], cells.1[1]),
         );
         let w = self.width;
+        let z_row = self.to_grid.row(2);
+        let z_offset = z_row.dot(self.offset);
         for j in rows {
             for i in cols.clone() {
                 let (near, far) = ray.slab(
@@ -458,9 +460,24 @@ impl HeightfieldIntersector {
                     let v = (positions[k as usize] - frame).as_vec3();
                     [v.x, v.y, v.z, 0.0]
                 };
-                let (vtl, vbr) = (p(tl), p(tl + w + 1));
+                let corners = [p(tl), p(tl + w + 1), p(tl + w), p(tl + 1)];
+                // The cell's own height range (grid z of its four corners), a tighter box.
+                let mut cz = [f32::INFINITY, f32::NEG_INFINITY];
+                for v in &corners {
+                    let gz =
+                        z_row.dot(DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)) + z_offset;
+                    cz = [cz[0].min(gz as f32), cz[1].max(gz as f32)];
+                }
+                let (near, far) = ray.slab(
+                    [i as f32, j as f32, cz[0]],
+                    [(i + 1) as f32, (j + 1) as f32, cz[1]],
+                );
+                if near.max(sheared.t_min) > far.min(t_max) {
+                    continue;
+                }
+                let [vtl, vbr, vbl, vtr] = corners;
                 if bits & 1 != 0 {
-                    let tri = [vtl, p(tl + w), vbr];
+                    let tri = [vtl, vbl, vbr];
                     let t = test(id0, &tri, t_max);
                     if t < t_max {
                         t_max = t;
@@ -470,7 +487,7 @@ impl HeightfieldIntersector {
                     }
                 }
                 if bits & 2 != 0 {
-                    let tri = [vtl, vbr, p(tl + 1)];
+                    let tri = [vtl, vbr, vtr];
                     let t = test(id0 + (bits & 1) as u32, &tri, t_max);
                     if t < t_max {
                         t_max = t;
