@@ -7,7 +7,11 @@
 //! - `MOTTLE_TRACE_SUMMARY=1 cargo bench --bench trace` prints a plain table instead (median of
 //!   5 runs each), the figures quoted in docs/scene-format.md;
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
-//!   rays for `bench/embree/` (`make run` there does it) and exits.
+//!   rays for `bench/embree/` (`make run` there does it) and exits;
+//! - `MOTTLE_TRACE_VIEW=oblique` puts the camera 30° off nadir (a pinhole at 1.5 km),
+//!   `MOTTLE_TRACE_RUNS=N` takes medians of N runs, `MOTTLE_TRACE_THREADS=1` one thread only.
+//!
+//! The summary measures the heightfield both on its grid and as triangles in the BVH.
 
 use std::hint::black_box;
 use std::io::Write;
@@ -15,10 +19,12 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
-use mottle::io::raster::{Raster, Samples};
-use mottle::scene::{Camera, Geometry, HeightfieldParams, ObjectKind, Transform, heightfield_mesh};
-use mottle::trace::{Ray, TileOrder, Tracer, render_strips, thread_pool};
+use mottle::scene::{Camera, Geometry, Transform};
+use mottle::trace::{HeightfieldTracing, Ray, TileOrder, Tracer, render_strips, thread_pool};
 use rayon::prelude::*;
+
+#[path = "support/terrain.rs"]
+mod terrain;
 
 const CELLS: usize = 1000;
 const PIXELS: u32 = 1024;
@@ -26,43 +32,25 @@ const RAYS_PER_PIXEL: u32 = 4;
 
 /// A smooth synthetic terrain with 0–60 m relief on 1 m cells (the setup of the BVH crate comparison).
 fn terrain_geometry() -> Geometry {
-    let n = CELLS + 1;
-    let mut z = Vec::with_capacity(n * n);
-    for row in 0..n {
-        for col in 0..n {
-            let (x, y) = (col as f32, row as f32);
-            let h = 30.0
-                + 14.0 * (x / 97.0).sin() * (y / 131.0).cos()
-                + 9.0 * ((x + 2.0 * y) / 41.0).sin()
-                + 5.0 * ((3.0 * x - y) / 13.0).cos()
-                + 2.0 * (x / 3.1).sin() * (y / 4.3).sin();
-            z.push(h);
-        }
-    }
-    let dem = Raster::new(n, n, 1, Samples::F32(z), "synthetic terrain").unwrap();
-    let params = HeightfieldParams {
-        cell: [1.0, 1.0],
-        height_scale: 1.0,
-        height_offset: 0.0,
-        nodata: None,
-    };
-    let mesh = heightfield_mesh(&dem, &params).unwrap();
     let mut g = Geometry::new();
-    g.add_object(
-        "terrain",
-        ObjectKind::Heightfield,
-        &mesh,
-        &Transform::IDENTITY,
-        &[],
-        Some(0),
-    )
-    .unwrap();
+    terrain::add_terrain(&mut g, CELLS, CELLS, &Transform::IDENTITY, |_, _| false);
     g
 }
 
+/// The benchmark camera: nadir orthographic, or with `MOTTLE_TRACE_VIEW=oblique` a pinhole 30°
+/// off nadir looking at the terrain's centre from 1.5 km.
 fn camera(tracer: &Tracer) -> Camera {
     let b = tracer.bounds();
     let side = CELLS as f64;
+    if std::env::var("MOTTLE_TRACE_VIEW").as_deref() == Ok("oblique") {
+        let centre = glam::DVec3::new(side / 2.0, side / 2.0, 30.0);
+        let off = 30f64.to_radians();
+        let position = centre + 1500.0 * glam::DVec3::new(0.0, -off.sin(), off.cos());
+        return Camera::pinhole(position, centre, None, 40.0, PIXELS, PIXELS)
+            .unwrap()
+            .with_sampling(RAYS_PER_PIXEL, 1)
+            .unwrap();
+    }
     Camera::orthographic(
         DVec2::new(side / 2.0, side / 2.0),
         DVec2::splat(side / PIXELS as f64),
@@ -165,6 +153,15 @@ fn cpu_seconds() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
+/// Runs a figure is the median of: `MOTTLE_TRACE_RUNS` (default 5).
+fn runs() -> usize {
+    std::env::var("MOTTLE_TRACE_RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .filter(|&r| r > 0)
+        .unwrap_or(5)
+}
+
 /// Median wall and CPU seconds of `runs` runs.
 fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
     let mut wall = Vec::with_capacity(runs);
@@ -183,26 +180,42 @@ fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
 fn summary() {
     let geometry = terrain_geometry();
     let n_tri = geometry.n_triangles();
-    let pools = [thread_pool(1).unwrap(), thread_pool(2).unwrap()];
+    // MOTTLE_TRACE_THREADS=1 measures one thread only (a shared machine's second core is noise).
+    let max_threads = match std::env::var("MOTTLE_TRACE_THREADS").as_deref() {
+        Ok("1") => 1,
+        _ => 2,
+    };
+    let pools: Vec<_> = (1..=max_threads).map(|k| thread_pool(k).unwrap()).collect();
     println!(
-        "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of 5 runs"
+        "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of {} runs",
+        runs()
     );
+    for mode in [HeightfieldTracing::Grid, HeightfieldTracing::Triangles] {
+        println!("--- heightfield as {mode:?}");
+        summary_of(&pools, &geometry, mode);
+    }
+}
+
+fn summary_of(pools: &[rayon::ThreadPool], geometry: &Geometry, mode: HeightfieldTracing) {
     for (k, pool) in pools.iter().enumerate() {
-        let (wall, cpu) = time(5, || {
-            pool.install(|| Tracer::new(geometry.clone()).unwrap())
+        let (wall, cpu) = time(runs(), || {
+            pool.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap())
         });
         println!(
-            "BVH build, {} thread(s): wall {wall:.3} s, cpu {cpu:.3} s (includes copying the geometry)",
+            "build, {} thread(s): wall {wall:.3} s, cpu {cpu:.3} s (includes copying the geometry)",
             k + 1
         );
     }
-    let tracer = pools[1].install(|| Tracer::new(geometry).unwrap());
+    let last = pools.last().expect("a pool");
+    let tracer = last.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap());
+    let (bvh_bytes, grid_bytes) = tracer.memory_bytes();
+    println!("memory: BVH and its triangles {bvh_bytes} bytes, grid pyramid {grid_bytes} bytes");
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
     let n = rays.len() as f64 / 1e6;
     for (k, pool) in pools.iter().enumerate() {
         let (hits, sum_t) = trace_rays(pool, &tracer, &rays);
-        let (wall, cpu) = time(5, || trace_rays(pool, &tracer, &rays));
+        let (wall, cpu) = time(runs(), || trace_rays(pool, &tracer, &rays));
         println!(
             "closest_hit of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
             k + 1,
@@ -211,7 +224,7 @@ fn summary() {
         );
     }
     for (k, pool) in pools.iter().enumerate() {
-        let (wall, cpu) = time(5, || trace_image(pool, &tracer, &cam));
+        let (wall, cpu) = time(runs(), || trace_image(pool, &tracer, &cam));
         println!(
             "render path (render_strips + pixel_rays + closest_hit), {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s",
             k + 1,
