@@ -1,5 +1,5 @@
 //! The demo scene renders to the same bytes whether its heightfield is traced on its DEM grid
-//! (the default) or as triangles in the BVH.
+//! or as triangles in the BVH (the default).
 
 use std::path::Path;
 

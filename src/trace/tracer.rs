@@ -62,11 +62,16 @@ pub struct Tracer {
 }
 
 impl Tracer {
-    /// Build the BVH (in parallel on the current rayon pool), heightfields on their grids.
-    /// Triangles of zero area are left out (they cannot be hit);
+    /// Build the BVH (in parallel on the current rayon pool) over every triangle, heightfields
+    /// included. Triangles of zero area are left out (they cannot be hit);
     /// [`Tracer::degenerate_triangles`] lists them.
+    ///
+    /// The grid walk ([`HeightfieldTracing::Grid`]) gives the same hits bit for bit and is
+    /// faster for nadir views, but slower than the BVH for oblique rays (docs/render.md,
+    /// "Heightfields traced on their grid"); until it is faster at every angle the BVH stays
+    /// the default.
     pub fn new(geometry: Geometry) -> Result<Tracer> {
-        Tracer::with_heightfields(geometry, HeightfieldTracing::Grid)
+        Tracer::with_heightfields(geometry, HeightfieldTracing::Triangles)
     }
 
     /// [`Tracer::new`] with a choice of heightfield intersector.
