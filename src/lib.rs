@@ -11,7 +11,8 @@
 //! 6. [`maps`] — material, texture, mixture and curve maps (SPEC §5);
 //! 7. [`scene`] and [`trace`] — the scene file, geometry and ray tracing;
 //! 8. [`render`] — the hyperspectral cube and its companions;
-//! 9. [`plot`] — figures of curve families (PNG).
+//! 9. [`plot`] — figures of curve families (PNG);
+//! 10. [`view`] — a local web page to look at a rendered folder (`mottle view`).
 
 pub mod error;
 pub mod io;
@@ -24,5 +25,6 @@ pub mod select;
 pub mod spectral;
 pub mod stats;
 pub mod trace;
+pub mod view;
 
 pub use error::{Error, Result};

@@ -16,6 +16,7 @@ mod render;
 mod select;
 mod signals;
 mod stats;
+mod view;
 
 /// Spatially varying spectral properties for synthetic remote-sensing scenes.
 ///
@@ -44,6 +45,7 @@ pub enum Command {
     Select(select::Args),
     Render(render::Args),
     Demo(demo::Args),
+    View(view::Args),
 }
 
 /// Options every subcommand sees.
@@ -87,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Select(a) => select::run(a, g),
         Command::Render(a) => render::run(a, g),
         Command::Demo(a) => demo::run(a, g),
+        Command::View(a) => view::run(a, g),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
