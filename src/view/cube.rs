@@ -96,11 +96,23 @@ impl MappedCube {
         if col >= self.width() || row >= self.height() {
             return None;
         }
-        Some(
-            (0..self.bands())
-                .map(|k| self.sample(self.index(k, col, row)))
-                .collect(),
-        )
+        let v = (0..self.bands())
+            .map(|k| self.sample(self.index(k, col, row)))
+            .collect();
+        self.release_pages();
+        Some(v)
+    }
+
+    /// Drop this process's mapping of the pages read so far (they stay in the page cache), so
+    /// the viewer's resident memory stays that of one request however many bands were served.
+    fn release_pages(&self) {
+        // SAFETY: the mapping is read-only and private and never written, so its pages are
+        // exactly the file's: after MADV_DONTNEED the next read faults the same bytes back in.
+        // No reference into the mapping outlives the calls that read it.
+        let _ = unsafe {
+            self.map
+                .unchecked_advise(memmap2::UncheckedAdvice::DontNeed)
+        };
     }
 
     /// The whole image of band `band`, row-major, top row first; `None` for a band out of range.
@@ -125,6 +137,7 @@ impl MappedCube {
                 }
             }
         }
+        self.release_pages();
         Some(out)
     }
 }

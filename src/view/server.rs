@@ -26,8 +26,12 @@ pub struct ViewServer {
 impl ViewServer {
     /// Listen on `127.0.0.1:port` (0: a free port the system picks).
     pub fn bind(folder: SceneFolder, port: u16) -> Result<ViewServer> {
-        let server = Server::http(("127.0.0.1", port))
-            .map_err(|e| Error::invalid(format!("cannot listen on 127.0.0.1:{port}: {e}")))?;
+        let cannot = |e: &dyn std::fmt::Display| {
+            Error::invalid(format!("cannot listen on 127.0.0.1:{port}: {e}"))
+        };
+        let listener = std::net::TcpListener::bind(("127.0.0.1", port)).map_err(|e| cannot(&e))?;
+        set_nodelay(&listener);
+        let server = Server::from_listener(listener, None).map_err(|e| cannot(&e))?;
         let port = server
             .server_addr()
             .to_ip()
@@ -110,6 +114,25 @@ impl ViewServer {
                 req.respond(Response::new(status.into(), headers, f, len, None))
             }
         };
+    }
+}
+
+/// Set `TCP_NODELAY` on the listening socket (Linux passes it on to accepted connections), so a
+/// small JSON answer is not held back by Nagle's algorithm waiting for the client's delayed ACK
+/// (a 40 ms stall per request otherwise). tiny_http has no option for it; a failure only costs
+/// speed and is ignored.
+fn set_nodelay(listener: &std::net::TcpListener) {
+    use std::os::fd::AsRawFd;
+    let one: libc::c_int = 1;
+    // SAFETY: a valid socket descriptor, a pointer to a c_int and its size, as setsockopt wants.
+    unsafe {
+        libc::setsockopt(
+            listener.as_raw_fd(),
+            libc::IPPROTO_TCP,
+            libc::TCP_NODELAY,
+            (&one as *const libc::c_int).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        );
     }
 }
 

@@ -11,7 +11,6 @@
 //! black and take no part in the percentiles.
 
 use crate::error::{Error, Result};
-use crate::io::raster::png_write::{PngPixels, encode_png};
 
 /// How a band's values become grey levels (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,7 +72,15 @@ impl Stretch {
         match *self {
             Stretch::Range(lo, hi) => Some((lo, hi)),
             Stretch::Percent(p) => {
-                let mut v: Vec<f32> = values.iter().copied().filter(|&x| valid(x)).collect();
+                // The percentiles of an even sample of at most 2²⁰ values (every k-th pixel),
+                // as ENVI and QGIS estimate theirs: a 2048² band costs a quarter of the time.
+                let step = values.len().div_ceil(1 << 20).max(1);
+                let mut v: Vec<f32> = values
+                    .iter()
+                    .step_by(step)
+                    .copied()
+                    .filter(|&x| valid(x))
+                    .collect();
                 if v.is_empty() {
                     return None;
                 }
@@ -125,13 +132,30 @@ pub fn band_png(
                 .collect()
         }
     };
-    let mut png = Vec::new();
-    encode_png(
-        &mut png,
-        std::path::Path::new("band.png"),
-        width,
-        height,
-        PngPixels::Gray8(&grey),
-    )?;
-    Ok(BandPng { png, limits })
+    Ok(BandPng {
+        png: encode_fast(&grey, width, height)?,
+        limits,
+    })
+}
+
+/// An 8-bit grey PNG with `png`'s fast (fdeflate) compression: the project's writer
+/// (`encode_png`) uses the default level, several times slower on a 2048² band, which matters
+/// for an image served while the user drags a slider and not at all for a file written once.
+fn encode_fast(grey: &[u8], width: usize, height: usize) -> Result<Vec<u8>> {
+    let err = |e: ::png::EncodingError| Error::invalid(format!("band PNG encoding failed: {e}"));
+    let (w, h) = (
+        u32::try_from(width).map_err(|_| Error::invalid("band too wide for a PNG"))?,
+        u32::try_from(height).map_err(|_| Error::invalid("band too tall for a PNG"))?,
+    );
+    let mut png = Vec::with_capacity(grey.len() / 2);
+    let mut enc = ::png::Encoder::new(&mut png, w, h);
+    enc.set_color(::png::ColorType::Grayscale);
+    enc.set_depth(::png::BitDepth::Eight);
+    enc.set_compression(::png::Compression::Fast);
+    // One fixed filter (Sub) instead of trying all five on every row.
+    enc.set_filter(::png::Filter::Sub);
+    let mut writer = enc.write_header().map_err(err)?;
+    writer.write_image_data(grey).map_err(err)?;
+    writer.finish().map_err(err)?;
+    Ok(png)
 }
