@@ -144,18 +144,20 @@ sun_azimuth = 135
     // Sensor: three Gaussian bands, 20 nm wide.
     assert_eq!(s.sensor.wavelengths().as_slice(), &[0.45, 0.55, 0.65]);
     assert_eq!(s.sensor.fwhm().unwrap(), &[0.02, 0.02, 0.02]);
-    // Materials: curves on the sensor bands; a Gaussian of a linear curve is the value at the
-    // centre (symmetric window well inside the range).
+    // Materials: curves at the files' own resolution (the sensor is applied after the maps
+    // choose); on the sensor bands, a Gaussian of a linear curve is the value at the centre
+    // (symmetric window well inside the range).
     assert_eq!(s.materials.len(), 3);
     let grass = &s.materials[0];
-    assert_eq!(grass.curves.n_bands(), 3);
+    assert!(grass.curves.n_bands() > 3, "{}", grass.curves.n_bands());
+    let seen = s.sensor.resample(&grass.curves).unwrap();
     for (b, w) in [0.45, 0.55, 0.65].iter().enumerate() {
         assert!(
-            (grass.curves.curve(0)[b] - (0.1 + 0.2 * w)).abs() < 1e-9,
+            (seen.curve(0)[b] - (0.1 + 0.2 * w)).abs() < 1e-9,
             "{}",
-            grass.curves.curve(0)[b]
+            seen.curve(0)[b]
         );
-        assert!((grass.curves.curve(1)[b] - 0.3).abs() < 1e-12);
+        assert!((seen.curve(1)[b] - 0.3).abs() < 1e-12);
     }
     assert_eq!(grass.expand.unwrap().count, 50);
     assert_eq!(

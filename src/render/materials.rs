@@ -1,8 +1,14 @@
-//! The materials as the renderer shades them: every family expanded (SPEC §2) and on the sensor
-//! bands, the property maps loaded against them, and an `f32` copy of every curve to sum.
+//! The materials as the renderer shades them: every family expanded (SPEC §2), the property maps
+//! loaded against them, and then — last — an `f32` copy of every curve on the sensor bands to
+//! sum.
 //!
 //! Order matters: an image-driven texture map chooses among the curves of the family it is
-//! attached to, so the families are expanded first and the maps loaded on the result.
+//! attached to, by the curves' bandpass means at their own measured resolution, so the families
+//! are expanded at that resolution first (as `mottle expand` does), the maps loaded on the
+//! result, and only then is every family resampled to the sensor, once. Neither the expansion
+//! nor the selection depends on the sensor: the curve of a texel is the curve `mottle select`
+//! chooses for the same family, texture, bandpass and seed. The full-resolution families live
+//! only while the maps are built.
 
 use std::sync::Arc;
 
@@ -20,7 +26,8 @@ pub const MAX_CURVES: usize = 65535;
 #[derive(Debug, Clone)]
 pub struct ShadingMaterial {
     pub name: String,
-    /// The curves the maps choose among: the measured ones, or the expansion of them.
+    /// The curves the maps choose among (the measured ones, or the expansion of them), on the
+    /// sensor bands.
     pub family: Arc<CurveFamily>,
     /// Measured curves before the expansion (equal to the family's size without one).
     pub measured_curves: usize,
@@ -52,12 +59,12 @@ pub struct ShadingMaterials {
 }
 
 impl ShadingMaterials {
-    /// Expand every family that asks for it, register the materials (slot i = id i), load the
-    /// maps and check that every object whose material reaches a UV-projected map has UVs.
+    /// Expand every family that asks for it (at the curves' own resolution), register the
+    /// materials (slot i = id i), load the maps, resample every family to the sensor and check
+    /// that every object whose material reaches a UV-projected map has UVs.
     pub fn prepare(scene: &Scene) -> Result<ShadingMaterials> {
         let n_bands = scene.sensor.n_bands();
         let mut registry = MaterialRegistry::new();
-        let mut materials = Vec::with_capacity(scene.materials.len());
         for m in &scene.materials {
             let family = match m.expand {
                 None => m.curves.clone(),
@@ -82,14 +89,7 @@ impl ShadingMaterials {
                     ),
                 ));
             }
-            let family = Arc::new(family);
-            registry.add_family(&m.name, Arc::clone(&family))?;
-            materials.push(ShadingMaterial {
-                name: m.name.clone(),
-                measured_curves: m.curves.n_curves(),
-                curves_f32: family.values().iter().map(|&v| v as f32).collect(),
-                family,
-            });
+            registry.add_family(&m.name, Arc::new(family))?;
         }
         let (configs, warnings) = map_configs(scene)?;
         let has_holes = configs.iter().any(|c| match c {
@@ -108,6 +108,26 @@ impl ShadingMaterials {
             .collect();
         let maps = load_maps(&configs, &registry, &scene.base_dir)
             .map_err(|e| e.context(scene.path.display()))?;
+        // The maps hold their choices (curve indices), not the curves: the sensor response is
+        // applied now, once per family, and the full-resolution family is dropped.
+        let mut materials = Vec::with_capacity(scene.materials.len());
+        for (m, id) in scene.materials.iter().zip(registry.ids()) {
+            let native = registry.family(id).expect("registered with its family");
+            let family = scene.sensor.resample(native).map_err(|err| {
+                Error::parse(
+                    &scene.path,
+                    Some(m.line),
+                    format!("material '{}': {err}", m.name),
+                )
+            })?;
+            materials.push(ShadingMaterial {
+                name: m.name.clone(),
+                measured_curves: m.curves.n_curves(),
+                curves_f32: family.values().iter().map(|&v| v as f32).collect(),
+                family: Arc::new(family),
+            });
+        }
+        drop(registry);
         let geometry = scene.geometry();
         for object in geometry.objects() {
             let range = object.first_triangle..object.first_triangle + object.n_triangles;

@@ -1,5 +1,5 @@
-//! Loading a scene file: every section checked, every file read, every material's curves on the
-//! sensor bands, every object in world space and the BVH built — so that the renderer starts
+//! Loading a scene file: every section checked, every file read, every material's curves read
+//! at their own resolution (and checked to cover the sensor bands), every object in world space and the BVH built — so that the renderer starts
 //! from a scene that is known to be consistent.
 
 use std::collections::HashMap;
@@ -24,7 +24,7 @@ use super::plane::plane_mesh;
 use super::sensor::Sensor;
 use super::transform::Transform;
 use crate::error::{Error, Result};
-use crate::io::curves::{ReadOptions, read_curves};
+use crate::io::curves::{ReadOptions, read_curve_set};
 use crate::io::raster::{BandSelection, read_raster};
 use crate::render::MAX_CURVES;
 use crate::spectral::Wavelengths;
@@ -35,9 +35,9 @@ const MAX_RANGE_BANDS: usize = 100_000;
 /// The most worker threads `[render] threads` may ask for (the loader starts them to build the
 /// BVH, so a claim of millions would exhaust the process before any render).
 const MAX_THREADS: usize = 1024;
-/// The most values (curves × sensor bands) an expanded family may have: the renderer draws
-/// `expand` curves on the sensor bands (8 bytes a value, plus a 4-byte copy), so this bounds
-/// what `expand` alone makes it allocate.
+/// The most values (curves × bands of the curve files) an expanded family may have: the
+/// renderer draws `expand` curves at the files' own resolution (8 bytes a value) before the
+/// sensor samples them, so this bounds what `expand` alone makes it allocate.
 const MAX_EXPANDED_VALUES: u64 = 1 << 27;
 /// Side of the grid of test rays that checks the camera sees something.
 const VIEW_CHECK_GRID: u32 = 32;
@@ -390,31 +390,35 @@ impl Loader<'_> {
                     format!("material '{name}': `curves` lists no file"),
                 ));
             }
-            let mut curves: Option<crate::spectral::CurveFamily> = None;
             let mut sources = Vec::with_capacity(files.len());
             for f in files {
                 let spanned = Spanned::new(c.curves.span(), f.clone());
-                let p = self.existing(&spanned, &format!("curve file of material '{name}'"))?;
-                let read = read_curves(
-                    &p,
-                    &ReadOptions {
-                        scale: c.scale,
-                        ..Default::default()
-                    },
-                )?;
-                let on_sensor = sensor.resample(&read.family).map_err(|e| {
-                    self.at(
-                        c.curves.span(),
-                        e.context(format!("material '{name}': curves {}", p.display())),
-                    )
-                })?;
-                curves = Some(match curves {
-                    None => on_sensor,
-                    Some(acc) => acc.concat(on_sensor)?,
-                });
-                sources.push(p);
+                sources.push(self.existing(&spanned, &format!("curve file of material '{name}'"))?);
             }
-            let curves = curves.expect("at least one file");
+            // The family at its own resolution (files on different grids joined on the first
+            // file's grid, as `mottle expand` joins them): expansion and the texture maps work
+            // on it; the renderer applies the sensor last, to the curves the maps choose.
+            let read = read_curve_set(
+                &sources,
+                &ReadOptions {
+                    scale: c.scale,
+                    ..Default::default()
+                },
+            )?;
+            // Its notes (units guessed, grids joined) are the reader's, not the scene's: a
+            // render reports what it made, as before.
+            let curves = read.family;
+            // Every sensor band must be computable from the family: checked now, on the
+            // measured curves (few), so that a band outside their range is reported at load.
+            sensor.resample(&curves).map_err(|e| {
+                self.at(
+                    c.curves.span(),
+                    e.context(format!(
+                        "material '{name}': curves {}",
+                        list_paths(&sources)
+                    )),
+                )
+            })?;
             let expand = match c.expand {
                 None => None,
                 Some(0) => {
@@ -441,13 +445,13 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                Some(n) if n as u64 * sensor.n_bands() as u64 > MAX_EXPANDED_VALUES => {
+                Some(n) if n as u64 * curves.n_bands() as u64 > MAX_EXPANDED_VALUES => {
                     return Err(self.src.error_at(
                         entry.span(),
                         format!(
-                            "material '{name}': expand = {n} curves × {} sensor bands = {} values: expected at most {MAX_EXPANDED_VALUES} (1 GiB); lower `expand` or the band count",
-                            sensor.n_bands(),
-                            n as u64 * sensor.n_bands() as u64
+                            "material '{name}': expand = {n} curves × {} bands of its curve files = {} values: expected at most {MAX_EXPANDED_VALUES} (1 GiB); lower `expand`",
+                            curves.n_bands(),
+                            n as u64 * curves.n_bands() as u64
                         ),
                     ));
                 }
@@ -810,6 +814,12 @@ fn pair(v: Option<&OneOrMany<f64>>, key: &str) -> std::result::Result<[f64; 2], 
         Some([a, b]) => Ok([*a, *b]),
         Some(v) => Err(format!("`{key}` has {} values: expected 1 or 2", v.len())),
     }
+}
+
+/// Paths for a message, joined with " + ".
+fn list_paths(paths: &[PathBuf]) -> String {
+    let v: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    v.join(" + ")
 }
 
 fn list_names<'a>(names: impl Iterator<Item = &'a str>) -> String {

@@ -1,5 +1,5 @@
-//! A scene material: its curves already resampled to the sensor bands, and what the renderer
-//! still has to do with them (expansion, maps).
+//! A scene material: its measured curves at their own resolution, and what the renderer still has
+//! to do with them (expansion, maps, then the sensor response).
 
 use std::path::PathBuf;
 
@@ -19,12 +19,14 @@ pub struct Expansion {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     pub name: String,
-    /// Every curve of every file, on the sensor bands (resampled once, at load time).
+    /// Every curve of every file at the files' own resolution (files on different grids joined
+    /// on the first file's grid). The sensor is applied only after expansion and the maps'
+    /// selection, so that neither depends on it (docs/render.md, "Spectral resolution").
     pub curves: CurveFamily,
     /// The curve files, resolved.
     pub sources: Vec<PathBuf>,
-    /// Expansion the renderer applies to `curves` before rendering, if asked. Expanding after
-    /// resampling gives the same distribution as before (resampling is linear) at lower cost.
+    /// Expansion the renderer applies to `curves` (at their own resolution, as `mottle expand`
+    /// does) before the maps choose among the result, if asked.
     pub expand: Option<Expansion>,
     /// Indices into the scene's `maps` applied to this material: first those its `maps` key
     /// names, in that order, then the `[[map]]` entries whose `attach_to` names it, in file order.
