@@ -7,9 +7,11 @@ mean and the 1/(N-1) covariance, draws COUNT curves with numpy's
 `check_valid="ignore"` because a rank-deficient covariance is expected), sets negatives to zero
 and writes them in mottle's CSV layout (a header row, one row per wavelength, one column per
 curve) with `np.savetxt(fmt="%.7f")` — the 7 decimals `mottle expand` writes by default — and
-fsyncs the file as mottle does. Prints one JSON line with the stage times in seconds.
+fsyncs the file as mottle does. With an OUT ending in `.f32` the curves are written instead as
+float32, curve after curve, with `ndarray.tofile` (the binary peer of an ENVI `.sli`). Prints one
+JSON line with the stage times in seconds.
 
-usage: expand_numpy.py IN.csv OUT.csv [--curves N] [--count M] [--seed S] [--fmt %.7f]
+usage: expand_numpy.py IN.csv OUT.csv|OUT.f32 [--curves N] [--count M] [--seed S] [--fmt %.7f]
 """
 import argparse
 import json
@@ -44,10 +46,13 @@ def main():
     np.maximum(y, 0.0, out=y)
     t2 = time.perf_counter()
 
-    names = ",".join(f"synthetic_{i + 1:05d}" for i in range(a.count))
-    table = np.column_stack([wl, y.T])
-    np.savetxt(a.output, table, delimiter=",", fmt=a.fmt, header="wavelength_um," + names,
-               comments="")
+    if a.output.endswith(".f32"):
+        y.astype(np.float32).tofile(a.output)
+    else:
+        names = ",".join(f"synthetic_{i + 1:05d}" for i in range(a.count))
+        table = np.column_stack([wl, y.T])
+        np.savetxt(a.output, table, delimiter=",", fmt=a.fmt, header="wavelength_um," + names,
+                   comments="")
     with open(a.output, "rb+") as f:
         os.fsync(f.fileno())
     t3 = time.perf_counter()

@@ -135,3 +135,51 @@ fn cli_plot_writes_png_and_refuses_bad_outputs() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(listing(dir.path()), before, "nothing new was written");
 }
+
+#[test]
+fn the_legend_calls_measured_curves_measured() {
+    use mottle::plot::FamilyKind;
+    let dir = tempfile::tempdir().unwrap();
+    let measured_csv = expand_support::data("spectra/earthlib/built_asphalt.csv");
+    assert_eq!(FamilyKind::of_file(&measured_csv), FamilyKind::Measured);
+    for ext in ["csv", "sli", "ems"] {
+        let out = dir.path().join(format!("family.{ext}"));
+        let o = mottle(
+            &[
+                "-q",
+                "expand",
+                measured_csv.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--count",
+                "20",
+            ],
+            &[],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(FamilyKind::of_file(&out), FamilyKind::Synthetic, "{ext}");
+    }
+    // A measured family plotted against itself: every entry says "measured".
+    let measured = spectra("earthlib/built_asphalt.csv");
+    let mut plot = FamilyPlot::new(&measured);
+    plot.kind = FamilyKind::of_file(&measured_csv);
+    plot.measured = Some(&measured);
+    let labels = plot.legend_labels();
+    assert_eq!(
+        labels,
+        [
+            "measured mean ± 2σ",
+            "measured (18 curves)",
+            "5 of the 18 measured curves",
+            "measured mean"
+        ],
+    );
+    assert!(
+        labels.iter().all(|l| !l.contains("synthetic")),
+        "{labels:?}"
+    );
+    // The labels are what is drawn: the picture of a synthetic family's legend differs.
+    let drawn = plot.render_png().unwrap();
+    plot.kind = FamilyKind::Synthetic;
+    assert_ne!(drawn, plot.render_png().unwrap());
+}

@@ -156,3 +156,32 @@ fn json_report_is_what_stats_computes_from_the_written_file() {
     assert_eq!(clipped["values"], 400 * 1856);
     assert!(clipped["raised_to_zero"].as_u64().unwrap() > 0);
 }
+
+#[test]
+fn streamed_sli_is_the_family_written_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    // 5 curves × 1856 bands → 500 curves: 8 blocks of whole curves, the last one partial.
+    let input = data("spectra/usgs_splib07/vegetation_conifer_needles.csv");
+    let input = input.to_str().unwrap();
+    for extra in [&[][..], &["--clip", "none"], &["--full-precision"]] {
+        let run = |name: &str, json: bool| {
+            let out = dir.path().join(name);
+            let mut args = vec!["-q", "expand", input, "-o", out.to_str().unwrap()];
+            args.extend(["--count", "500", "--seed", "11"]);
+            args.extend(extra);
+            if json {
+                args.push("--json");
+            }
+            let o = mottle(&args, &[]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let hdr = std::fs::read_to_string(out.with_extension("hdr")).unwrap();
+            (std::fs::read(&out).unwrap(), hdr)
+        };
+        // --json writes the family drawn in memory with write_sli: the reference bytes.
+        let (streamed, streamed_hdr) = run("streamed.sli", false);
+        let (whole, whole_hdr) = run("whole.sli", true);
+        assert_eq!(streamed.len(), 500 * 1856 * 4, "{extra:?}");
+        assert!(streamed == whole, "{extra:?}: the data differ");
+        assert_eq!(streamed_hdr, whole_hdr, "{extra:?}");
+    }
+}

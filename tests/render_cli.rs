@@ -53,7 +53,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 }
 
 #[test]
-fn a_good_scene_renders_and_a_blind_camera_only_warns() {
+fn a_good_scene_renders_and_a_blind_camera_fails_leaving_the_folder_alone() {
     let d = setup();
     let ok = run(&d, &[SENSOR, CAMERA, GROUND, PLANE].join("\n"));
     assert!(
@@ -69,10 +69,27 @@ fn a_good_scene_renders_and_a_blind_camera_only_warns() {
         PLANE,
     ]
     .join("\n");
+    let before: Vec<Vec<u8>> = {
+        let mut names = files_in(&d.path("out"));
+        names.sort();
+        names
+            .iter()
+            .map(|n| std::fs::read(d.path("out").join(n)).unwrap())
+            .collect()
+    };
     let out = run(&d, &blind);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
+    assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("warning: the camera sees nothing"), "{err}");
+    assert!(err.contains("nothing was written"), "{err}");
+    // The earlier render's outputs are untouched (--force replaces only on success).
+    let mut names = files_in(&d.path("out"));
+    names.sort();
+    let after: Vec<Vec<u8>> = names
+        .iter()
+        .map(|n| std::fs::read(d.path("out").join(n)).unwrap())
+        .collect();
+    assert!(before == after, "the earlier outputs changed");
 }
 
 #[test]

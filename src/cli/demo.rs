@@ -96,6 +96,7 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         threads: args.threads,
         json: args.json,
         force: args.force,
+        allow_empty: false,
     };
     let report = render_file(&scene, &args.output, &job, g)?;
     if !g.quiet {

@@ -140,11 +140,12 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     let format = CurveFormat::from_path(&args.output)?;
     let description = provenance(&args, &measured, &expansion, decimals);
     let names = Expansion::curve_names(args.count);
-    // The family of the written values, curve after curve: what the .sli and .ems writers take,
-    // and what --json reports on (a CSV with --json is then written from it too: the same bytes
-    // as the rows streamed below, drawn once). Drawn first, so a count too large for memory
-    // fails before any output exists.
-    let (family, mut clipped) = if format != CurveFormat::Csv || args.json {
+    // The family of the written values, curve after curve: what the .ems writer takes, and what
+    // --json reports on (a CSV or .sli with --json is then written from it too: the same bytes
+    // as the streamed rows or curves below, drawn once). Drawn first, so a count too large for
+    // memory fails before any output exists.
+    let streamed = !args.json && matches!(format, CurveFormat::Csv | CurveFormat::Sli);
+    let (family, mut clipped) = if !streamed {
         let bar = progress(g, args.count as u64, "drawing curves");
         let mut values = expansion.allocate(args.count)?;
         let b = measured.n_bands();
@@ -179,6 +180,33 @@ pub fn run(args: Args, g: Global) -> Result<()> {
             ));
         }
         bar.finish_and_clear();
+    } else if format == CurveFormat::Sli {
+        // An .sli without --json: a library is curve-major, so blocks of whole curves are drawn
+        // (in parallel) and written as they come — the bytes of the family written at once,
+        // without the family in memory.
+        let bar = progress(g, args.count as u64, "drawing and writing curves");
+        let b = measured.n_bands();
+        let mut total = ClipCounts::default();
+        mottle::io::envi::write_sli_blocks(
+            &args.output,
+            expansion.wavelengths(),
+            &names,
+            Some(&description),
+            args.count,
+            &mut |first, block| {
+                let c =
+                    expansion.draw_into(first as u64, args.seed, args.clip, block, &|vals| {
+                        if let Some(d) = decimals {
+                            vals.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+                        }
+                        bar.inc((vals.len() / b) as u64);
+                    })?;
+                total = total + c;
+                Ok(())
+            },
+        )?;
+        bar.finish_and_clear();
+        clipped = total;
     } else {
         // A CSV without --json: one row per band, drawn band by band and written as it is
         // formatted (no family in memory).

@@ -6,11 +6,15 @@ use std::path::PathBuf;
 use super::Global;
 use super::expand::{check_folder, load_class};
 use mottle::io::curves::{ReadOptions, read_curves};
-use mottle::plot::FamilyPlot;
+use mottle::plot::{FamilyKind, FamilyPlot};
 use mottle::{Error, Result};
 
-/// Plot a curve family as a PNG: measured curves, the synthetic mean with a ±2σ envelope and a
-/// few synthetic curves against wavelength (µm), with labelled axes and a legend.
+/// Plot a curve family as a PNG: measured curves, the family's mean with a ±2σ envelope and a
+/// few of its curves against wavelength (µm), with labelled axes and a legend.
+///
+/// The legend calls the family's curves "synthetic" when the file says `mottle expand` wrote it
+/// (the CSV's `#` comment, the .sli header's description, the .ems provenance sidecar), and
+/// "measured" otherwise.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The family to plot (.csv, .sli, .txt USGS splib07, .ems).
@@ -80,6 +84,7 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let mut plot = FamilyPlot::new(&fam.family);
+    plot.kind = FamilyKind::of_file(&args.family);
     plot.measured = measured.as_ref();
     plot.samples = args.curves;
     plot.size = args.size;

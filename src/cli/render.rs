@@ -25,7 +25,8 @@ use mottle::scene::Scene;
 /// renamed only when all are complete, report.json last: a report.json in DIR means DIR holds
 /// one render's complete outputs. Ctrl-C (SIGINT) or SIGTERM stops within a second, removes
 /// the temporary files and leaves DIR as it was (exit code 130 / 143). A DIR that already holds
-/// mottle outputs is refused unless --force; other files in DIR are never touched.
+/// mottle outputs is refused unless --force; other files in DIR are never touched. A render in
+/// which no ray hits a surface is an error (exit 1, nothing written) unless --allow-empty.
 ///
 /// Example: mottle render scene.toml -o out
 #[derive(clap::Args, Debug)]
@@ -51,6 +52,11 @@ pub struct Args {
     /// Print the render report (the content of report.json) as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+
+    /// Write the outputs even if no ray hits a surface (all nodata). Without it, a render
+    /// whose camera sees nothing is an error (exit 1) and writes nothing.
+    #[arg(long)]
+    pub allow_empty: bool,
 }
 
 pub fn run(args: Args, g: Global) -> Result<()> {
@@ -58,6 +64,7 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         threads: args.threads,
         json: args.json,
         force: args.force,
+        allow_empty: args.allow_empty,
     };
     render_file(&args.scene, &args.output, &job, g).map(|_| ())
 }
@@ -67,6 +74,7 @@ pub struct RenderJob {
     pub threads: Option<usize>,
     pub json: bool,
     pub force: bool,
+    pub allow_empty: bool,
 }
 
 /// Load, render and report: shared by `render` and `demo`.
@@ -97,6 +105,7 @@ pub fn render_file(
             threads: job.threads,
             load_seconds,
             force: job.force,
+            allow_empty: job.allow_empty,
             stop,
         },
         &mut |done, _| bar.set_position(done as u64),
@@ -129,17 +138,41 @@ pub fn render_file(
             serde_json::to_string(&report).expect("a report serialises")
         );
     }
+    let t = &report.timings_s;
+    let speed = |m: Option<f64>| {
+        m.map_or("too fast to measure".to_string(), |m| {
+            format!("{m:.1} Mrays/s")
+        })
+    };
     g.note(format!(
-        "rendered {}×{} pixels × {} bands, {} rays in {:.2} s ({:.1} Mrays/s); total {:.2} s",
+        "rendered {}×{} pixels × {} bands, {} rays: tracing {} s wall ({}), {} s of worker CPU \
+         on {} thread(s) ({} a core); writing {} s; total {:.2} s",
         report.width,
         report.height,
         report.bands,
         report.rays.total,
-        report.timings_s.trace_and_shade,
-        report.mrays_per_s,
-        report.timings_s.total
+        seconds(t.trace_and_shade),
+        speed(report.mrays_per_s),
+        seconds(t.trace_and_shade_cpu),
+        report.threads,
+        speed(report.mrays_per_cpu_s),
+        seconds(t.write),
+        t.total
     ));
     Ok(report)
+}
+
+/// A measured duration for a message: 3 significant digits (0.000123 s, not 0.00 s).
+fn seconds(s: f64) -> String {
+    if !s.is_finite() {
+        "unknown".to_string()
+    } else if s >= 1.0 {
+        format!("{s:.2}")
+    } else {
+        format!("{s:.3e}")
+            .parse::<f64>()
+            .map_or_else(|_| s.to_string(), |v| v.to_string())
+    }
 }
 
 fn spinner(g: Global, msg: &'static str) -> ProgressBar {

@@ -1,7 +1,8 @@
-//! `FamilyPlot`: a synthetic family against the measured curves it came from — the measured
-//! curves, the family's mean with a ±2σ envelope (σ per band, 1/(N−1)) and a few of its curves,
+//! `FamilyPlot`: a family (synthetic, or measured) against the measured curves it came from — the
+//! measured curves, the family's mean with a ±2σ envelope (σ per band, 1/(N−1)) and a few of its curves,
 //! against wavelength (µm) with labelled axes and a legend.
 
+use std::io::BufRead;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -9,6 +10,8 @@ use plotters::prelude::*;
 use super::font;
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
+use crate::io::curves::CurveFormat;
+use crate::io::envi::header_path_for;
 use crate::spectral::CurveFamily;
 use crate::stats::moments::{band_std, mean_vector};
 
@@ -25,11 +28,60 @@ const SAMPLES: [RGBColor; 6] = [
     RGBColor(240, 228, 66),
 ];
 
+/// Where the plotted family's curves come from: what its legend entries call them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FamilyKind {
+    /// Drawn by an expansion (`mottle expand`): "synthetic mean", "5 of the 200 synthetic curves".
+    Synthetic,
+    /// Measured spectra: "measured mean", "5 of the 39 measured curves".
+    Measured,
+}
+
+impl FamilyKind {
+    /// The kind of the family in `path`: synthetic when the provenance `mottle expand` writes
+    /// with a family is there (the first `#` comment lines of a CSV, the description of an
+    /// .sli's header, the `.provenance.txt` sidecar of an .ems), measured otherwise.
+    pub fn of_file(path: &Path) -> FamilyKind {
+        const MARK: &str = "mottle expand ";
+        let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
+        let synthetic = match CurveFormat::from_path(path) {
+            Ok(CurveFormat::Csv) => std::fs::File::open(path).is_ok_and(|f| {
+                std::io::BufReader::new(f)
+                    .lines()
+                    .map_while(|l| l.ok())
+                    .take_while(|l| l.trim_start().starts_with('#'))
+                    .any(|l| l.contains(MARK))
+            }),
+            Ok(CurveFormat::Sli) => read(&header_path_for(path)).contains(MARK),
+            Ok(CurveFormat::Ems) => {
+                let mut sidecar = path.as_os_str().to_owned();
+                sidecar.push(".provenance.txt");
+                read(Path::new(&sidecar)).contains(MARK)
+            }
+            _ => false,
+        };
+        if synthetic {
+            FamilyKind::Synthetic
+        } else {
+            FamilyKind::Measured
+        }
+    }
+
+    fn word(self) -> &'static str {
+        match self {
+            FamilyKind::Synthetic => "synthetic",
+            FamilyKind::Measured => "measured",
+        }
+    }
+}
+
 /// What to draw and how large.
 #[derive(Debug, Clone)]
 pub struct FamilyPlot<'a> {
-    /// The (synthetic) family: its mean, ±2σ envelope and `samples` of its curves are drawn.
+    /// The family: its mean, ±2σ envelope and `samples` of its curves are drawn.
     pub family: &'a CurveFamily,
+    /// What the legend calls the family's curves (synthetic by default).
+    pub kind: FamilyKind,
     /// Measured curves, each drawn as a thin dark line on its own grid.
     pub measured: Option<&'a CurveFamily>,
     /// How many of the family's curves to draw individually (evenly spaced indices).
@@ -45,11 +97,31 @@ impl<'a> FamilyPlot<'a> {
     pub fn new(family: &'a CurveFamily) -> Self {
         FamilyPlot {
             family,
+            kind: FamilyKind::Synthetic,
             measured: None,
             samples: 5,
             title: format!("{} curves × {} bands", family.n_curves(), family.n_bands()),
             size: (1200, 700),
         }
+    }
+
+    /// The legend's entries, top to bottom: the envelope, the `--against` curves (if any), the
+    /// drawn curves of the family and its mean.
+    pub fn legend_labels(&self) -> Vec<String> {
+        let word = self.kind.word();
+        let mut labels = vec![format!("{word} mean ± 2σ")];
+        if let Some(m) = self.measured {
+            labels.push(format!("measured ({} curves)", m.n_curves()));
+        }
+        let n = sample_indices(self.family.n_curves(), self.samples).len();
+        if n > 0 {
+            labels.push(format!(
+                "{n} of the {} {word} curves",
+                self.family.n_curves()
+            ));
+        }
+        labels.push(format!("{word} mean"));
+        labels
     }
 
     /// Draw into an RGB buffer (3 bytes a pixel, row after row).
@@ -95,6 +167,7 @@ impl<'a> FamilyPlot<'a> {
 
     fn draw(&self, buf: &mut [u8]) -> std::result::Result<(), Box<dyn std::error::Error + 'a>> {
         let fam = self.family;
+        let labels = self.legend_labels();
         let wl = fam.wavelengths().as_slice();
         let mean = mean_vector(fam);
         let sd = band_std(fam, &mean);
@@ -155,7 +228,7 @@ impl<'a> FamilyPlot<'a> {
                 outline,
                 ENVELOPE.mix(0.35).filled(),
             )))?
-            .label("synthetic mean ± 2σ")
+            .label(&labels[0])
             .legend(|(x, y)| {
                 Rectangle::new([(x, y - 6), (x + 20, y + 6)], ENVELOPE.mix(0.35).filled())
             });
@@ -168,10 +241,9 @@ impl<'a> FamilyPlot<'a> {
                     MEASURED.mix(0.8).stroke_width(1),
                 ))?;
                 if i == 0 {
-                    s.label(format!("measured ({} curves)", m.n_curves()))
-                        .legend(|(x, y)| {
-                            PathElement::new([(x, y), (x + 20, y)], MEASURED.stroke_width(1))
-                        });
+                    s.label(&labels[1]).legend(|(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], MEASURED.stroke_width(1))
+                    });
                 }
             }
         }
@@ -182,12 +254,7 @@ impl<'a> FamilyPlot<'a> {
                 colour.stroke_width(1),
             ))?;
             if k == 0 {
-                s.label(format!(
-                    "{} of the {} synthetic curves",
-                    picks.len(),
-                    fam.n_curves()
-                ))
-                .legend(move |(x, y)| {
+                s.label(&labels[labels.len() - 2]).legend(move |(x, y)| {
                     PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
             }
@@ -197,7 +264,7 @@ impl<'a> FamilyPlot<'a> {
                 wl.iter().copied().zip(mean.iter().copied()),
                 MEAN.stroke_width(3),
             ))?
-            .label("synthetic mean")
+            .label(&labels[labels.len() - 1])
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], MEAN.stroke_width(3)));
 
         chart

@@ -7,4 +7,4 @@
 pub mod family_plot;
 pub mod font;
 
-pub use family_plot::FamilyPlot;
+pub use family_plot::{FamilyKind, FamilyPlot};

@@ -28,6 +28,9 @@ pub struct RenderOptions {
     /// Replace the outputs of an earlier render in `out_dir` (`--force`); without it a folder
     /// holding any of them is refused. Other files in the folder are never touched.
     pub force: bool,
+    /// Write the outputs even when no ray hits a surface (`--allow-empty`); without it such a
+    /// render is an error and writes nothing (an all-nodata cube is a trap in batch jobs).
+    pub allow_empty: bool,
     /// Checked between pixels, strips and files: a request stops the render with
     /// [`Error::Interrupted`], leaving every final name as it was.
     pub stop: StopFlag,
@@ -112,6 +115,7 @@ pub fn render_scene(
     let prepare_seconds = start.elapsed().as_secs_f64();
     stop.check()?;
     // Created only now, so that a scene with bad maps leaves nothing behind.
+    let created_dir = !options.out_dir.is_dir();
     prepare_output_dir(&options.out_dir)?;
     let stale_temps_removed = remove_stale_temps(&options.out_dir, None);
 
@@ -133,8 +137,7 @@ pub fn render_scene(
     )?;
     let shader = PixelShader::for_scene(scene, &shading);
     let vpp = layout.values_per_pixel();
-    let traced = Instant::now();
-    render_strips(
+    let times = render_strips(
         &pool,
         w,
         h,
@@ -154,9 +157,16 @@ pub fn render_scene(
             stop.check()
         },
     )?;
-    let render_wall = traced.elapsed().as_secs_f64();
     let (tally, legend, staged) = out.finish(stop)?;
-    let trace_and_shade = (render_wall - tally.write_seconds).max(0.0);
+    if tally.pixels_hit + tally.pixels_partial == 0 && !options.allow_empty {
+        // Nothing is committed: the staged files are removed as they drop, and the folder
+        // too if this render created it and it is still empty.
+        drop(staged);
+        if created_dir {
+            let _ = std::fs::remove_dir(&options.out_dir);
+        }
+        return Err(nothing_seen(scene));
+    }
 
     let geometry = scene.geometry();
     let rays = RaySummary {
@@ -217,15 +227,13 @@ pub fn render_scene(
             load: (options.load_seconds - bvh).max(0.0),
             bvh_build: bvh,
             prepare: prepare_seconds,
-            trace_and_shade,
+            trace_and_shade: times.shade_wall,
+            trace_and_shade_cpu: times.shade_cpu,
             write: tally.write_seconds,
             total: options.load_seconds + start.elapsed().as_secs_f64(),
         },
-        mrays_per_s: if trace_and_shade > 0.0 {
-            rays.total as f64 / trace_and_shade / 1e6
-        } else {
-            0.0
-        },
+        mrays_per_s: per_second(rays.total, times.shade_wall),
+        mrays_per_cpu_s: per_second(rays.total, times.shade_cpu),
         rays,
         pixels: PixelSummary {
             full: tally.pixels_hit,
@@ -248,6 +256,30 @@ pub fn render_scene(
     )?;
     stop.commit(|| commit_set(&options.out_dir, staged, report_file))?;
     Ok(report)
+}
+
+/// Millions of `rays` per second of `seconds`; `None` when the time is not known or too short
+/// to measure (never a made-up zero).
+fn per_second(rays: u64, seconds: f64) -> Option<f64> {
+    (seconds.is_finite() && seconds > 0.0).then(|| rays as f64 / seconds / 1e6)
+}
+
+/// The error of a render in which no ray hit a surface.
+fn nothing_seen(scene: &Scene) -> Error {
+    let b = scene.tracer.bounds();
+    let (w, h) = (scene.camera.width(), scene.camera.height());
+    Error::invalid(format!(
+        "{}: the camera sees nothing: no ray of its {w}×{h} image hits a surface (scene bounds \
+         x {}…{}, y {}…{}, z {}…{}), so every pixel would be nodata; nothing was written. Check \
+         [camera], or pass --allow-empty to write the all-nodata outputs",
+        scene.path.display(),
+        b.min.x,
+        b.max.x,
+        b.min.y,
+        b.max.y,
+        b.min.z,
+        b.max.z
+    ))
 }
 
 /// The files of `inputs` that resolve outside `folder` (symbolic links and `..` followed),

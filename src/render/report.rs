@@ -22,8 +22,11 @@ pub struct RenderReport {
     pub sun: Option<SunSummary>,
     pub timings_s: Timings,
     pub rays: RaySummary,
-    /// Rays (camera, centre and shadow) per second of the trace-and-shade phase, millions.
-    pub mrays_per_s: f64,
+    /// Rays (camera, centre and shadow) per second of the trace-and-shade phase's wall time,
+    /// millions (`null` if that time was too short to measure).
+    pub mrays_per_s: Option<f64>,
+    /// The same rays per second of the workers' CPU time: the speed of one core.
+    pub mrays_per_cpu_s: Option<f64>,
     pub pixels: PixelSummary,
     /// Pixels per material (centre ray), with the `material.png` legend.
     pub legend: Vec<LegendEntry>,
@@ -55,7 +58,8 @@ pub struct SunSummary {
     pub sky_fraction: f64,
 }
 
-/// Wall-clock seconds per phase.
+/// Seconds per phase, each measured where it happens: wall-clock time, and for the tracing also
+/// the CPU time of the worker threads (never derived by subtraction).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Timings {
     /// Reading the scene file, curves and meshes, resampling to the sensor (BVH excluded).
@@ -64,9 +68,14 @@ pub struct Timings {
     pub bvh_build: f64,
     /// Expansion of the families and loading of the maps.
     pub prepare: f64,
-    /// Tracing and shading (map evaluation and spectral accumulation), writing excluded.
+    /// Tracing and shading (map evaluation and spectral accumulation), wall time of the
+    /// parallel phase, measured around it (writing excluded).
     pub trace_and_shade: f64,
-    /// Converting and writing the outputs.
+    /// CPU time the worker threads spent tracing and shading, summed over the threads
+    /// (per-thread CPU clock around every tile; `null` where the platform has none).
+    pub trace_and_shade_cpu: f64,
+    /// Converting and writing the outputs: wall time of the writer, measured around each
+    /// strip's write and the end-of-render files.
     pub write: f64,
     pub total: f64,
 }

@@ -1,6 +1,7 @@
 //! Ray tracing: the bounding-volume hierarchy over the scene triangles, closest-hit and
 //! occlusion queries, and the tiled parallel traversal the renderer drives.
 
+mod cpu_clock;
 mod hit;
 mod intersect;
 mod ray;
@@ -8,8 +9,9 @@ mod tiles;
 mod tracer;
 mod wide_bvh;
 
+pub use cpu_clock::thread_cpu_seconds;
 pub use hit::Hit;
 pub use intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 pub use ray::Ray;
-pub use tiles::{TileOrder, render_strips, thread_pool};
+pub use tiles::{StripTimes, TileOrder, render_strips, thread_pool};
 pub use tracer::Tracer;

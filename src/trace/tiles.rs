@@ -5,9 +5,25 @@
 //! Every pixel's values depend only on the pixel (the shading function gets its coordinates and
 //! nothing else that varies), so the output is identical on any number of threads.
 
+use std::sync::Mutex;
+use std::time::Instant;
+
 use rayon::prelude::*;
 
+use super::cpu_clock::thread_cpu_seconds;
 use crate::error::{Error, Result};
+
+/// Where the time of a traversal went, each part measured where it happens.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StripTimes {
+    /// Wall time of the parallel shading of the strips (the sink excluded), seconds.
+    pub shade_wall: f64,
+    /// CPU time the workers spent shading, summed over the threads (per-thread CPU clock around
+    /// every tile), seconds; NaN where the platform has no per-thread clock.
+    pub shade_cpu: f64,
+    /// Wall time spent in the sink (e.g. writing the strips), seconds.
+    pub sink_wall: f64,
+}
 
 /// How an image is cut into parallel work.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,7 +89,8 @@ pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
 ///   their values together (band-interleaved-by-pixel, what `CubeWriter::write_lines` takes).
 ///
 /// The first error in tile order stops the traversal after its strip and is returned (the same
-/// error whatever the thread count); nothing of that strip reaches the sink.
+/// error whatever the thread count); nothing of that strip reaches the sink. On success, the
+/// times of the shading (wall and the workers' CPU) and of the sink.
 #[allow(clippy::too_many_arguments)]
 pub fn render_strips<T, S, I, F, W>(
     pool: &rayon::ThreadPool,
@@ -84,7 +101,7 @@ pub fn render_strips<T, S, I, F, W>(
     init: I,
     shade: F,
     mut sink: W,
-) -> Result<()>
+) -> Result<StripTimes>
 where
     T: Copy + Default + Send + Sync,
     I: Fn() -> S + Sync + Send,
@@ -105,23 +122,33 @@ where
     let row_len = w * vpp;
     let mut buffer = vec![T::default(); order.rows_per_strip as usize * row_len];
     let mut first_row = 0u32;
+    let mut times = StripTimes::default();
+    // The workers add their CPU time here once per tile (a tile is thousands of rays).
+    let cpu = Mutex::new(0.0f64);
     while first_row < height {
         let rows = order.rows_per_strip.min(height - first_row);
         let tiles: Vec<_> = order.tiles(width, first_row, rows).collect();
+        let shading = Instant::now();
         // Each tile shades into its own buffer (tiles are not contiguous in the strip).
         let results: Vec<Result<Vec<T>>> = pool.install(|| {
             tiles
                 .par_iter()
                 .map_init(&init, |state, &(col0, row0, tw, th)| {
+                    let t0 = thread_cpu_seconds();
                     let mut out = vec![T::default(); (tw * th) as usize * vpp];
                     for (k, px) in out.chunks_mut(vpp).enumerate() {
                         let (c, r) = (k as u32 % tw, k as u32 / tw);
                         shade(state, col0 + c, row0 + r, px)?;
                     }
+                    let used = thread_cpu_seconds() - t0;
+                    if let Ok(mut total) = cpu.lock() {
+                        *total += used;
+                    }
                     Ok(out)
                 })
                 .collect()
         });
+        times.shade_wall += shading.elapsed().as_secs_f64();
         let strip = &mut buffer[..rows as usize * row_len];
         for (&(col0, row0, tw, th), result) in tiles.iter().zip(results) {
             let tile = result?;
@@ -132,8 +159,11 @@ where
                     .copy_from_slice(&tile[src..src + tw as usize * vpp]);
             }
         }
+        let sinking = Instant::now();
         sink(first_row, rows, strip)?;
+        times.sink_wall += sinking.elapsed().as_secs_f64();
         first_row += rows;
     }
-    Ok(())
+    times.shade_cpu = cpu.into_inner().unwrap_or(f64::NAN);
+    Ok(times)
 }

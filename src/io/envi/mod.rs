@@ -9,4 +9,4 @@ mod sli;
 pub use cube::{CubeWriter, header_path_for};
 pub use header::{DataType, EnviHeader, Interleave};
 pub use reader::{EnviImage, EnviLineReader, locate_envi_files, read_envi_image, read_envi_raster};
-pub use sli::{read_sli, write_sli};
+pub use sli::{read_sli, write_sli, write_sli_blocks};

@@ -123,6 +123,36 @@ pub fn read_sli(path: &Path) -> Result<CurveFamily> {
 ///
 /// Commas and braces in curve names would break the header's `{…}` list; they become `_`.
 pub fn write_sli(path: &Path, family: &CurveFamily, description: Option<&str>) -> Result<()> {
+    let b = family.n_bands();
+    write_sli_blocks(
+        path,
+        family.wavelengths(),
+        family.names(),
+        description,
+        family.n_curves(),
+        &mut |first, block| {
+            block.copy_from_slice(&family.values()[first * b..first * b + block.len()]);
+            Ok(())
+        },
+    )
+}
+
+/// Curves a block of [`write_sli_blocks`] holds at most: about 1 MiB of `f64` values.
+const BLOCK_VALUES: usize = 1 << 17;
+
+/// [`write_sli`] without the family in memory: `fill(first, block)` writes curves `first,
+/// first + 1, …` (curve after curve, `wavelengths.len()` values each) into `block`, and each block
+/// is converted and written as it comes. A library is curve-major (one curve's bands
+/// contiguous), so blocks of whole curves are written in order; memory is one block whatever
+/// `n_curves` is. The bytes are those of [`write_sli`] on the same values.
+pub fn write_sli_blocks(
+    path: &Path,
+    wavelengths: &Wavelengths,
+    names: &[String],
+    description: Option<&str>,
+    n_curves: usize,
+    fill: &mut dyn FnMut(usize, &mut [f64]) -> Result<()>,
+) -> Result<()> {
     let header_path = super::header_path_for(path);
     if header_path == path {
         return Err(Error::usage(format!(
@@ -130,39 +160,47 @@ pub fn write_sli(path: &Path, family: &CurveFamily, description: Option<&str>) -
             path.display()
         )));
     }
-    if let Some((i, v)) = family
-        .values()
-        .iter()
-        .enumerate()
-        .find(|(_, v)| v.abs() > f32::MAX as f64)
-    {
-        let b = family.n_bands();
+    let b = wavelengths.len();
+    if names.len() != n_curves {
         return Err(Error::invalid(format!(
-            "{}: curve '{}' has {v} at {} µm, which does not fit a float32 library",
+            "{}: {} curve names for {n_curves} curves",
             path.display(),
-            family.names()[i / b],
-            family.wavelengths().as_slice()[i % b]
+            names.len()
         )));
     }
-    let mut h = EnviHeader::new(
-        family.n_bands(),
-        family.n_curves(),
-        1,
-        DataType::F32,
-        Interleave::Bsq,
-    );
+    let mut h = EnviHeader::new(b, n_curves, 1, DataType::F32, Interleave::Bsq);
     h.file_type = "ENVI Spectral Library".into();
     h.wavelength_units = Some(WavelengthUnit::Micrometers);
-    h.wavelength = Some(family.wavelengths().as_slice().to_vec());
-    h.spectra_names = Some(family.names().to_vec());
+    h.wavelength = Some(wavelengths.as_slice().to_vec());
+    h.spectra_names = Some(names.to_vec());
     h.description = description.map(str::to_string);
 
-    let mut bytes = Vec::with_capacity(family.values().len() * 4);
-    for &v in family.values() {
-        bytes.extend_from_slice(&(v as f32).to_le_bytes());
-    }
+    let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
+    let mut values = vec![0.0f64; per_block * b];
+    let mut bytes = Vec::with_capacity(values.len() * 4);
     let mut data = AtomicFile::create(path)?;
-    data.write_all(&bytes)?;
+    let mut first = 0;
+    while first < n_curves {
+        let curves = per_block.min(n_curves - first);
+        let block = &mut values[..curves * b];
+        fill(first, block)?;
+        if let Some((i, v)) = block
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.abs() > f32::MAX as f64)
+        {
+            return Err(Error::invalid(format!(
+                "{}: curve '{}' has {v} at {} µm, which does not fit a float32 library",
+                path.display(),
+                names[first + i / b],
+                wavelengths.as_slice()[i % b]
+            )));
+        }
+        bytes.clear();
+        bytes.extend(block.iter().flat_map(|&v| (v as f32).to_le_bytes()));
+        data.write_all(&bytes)?;
+        first += curves;
+    }
     let mut hdr = AtomicFile::create(&header_path)?;
     hdr.write_all(h.to_text().as_bytes())?;
     data.commit()?;

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# `mottle expand` to CSV and to ENVI .sli against numpy, interleaved in the same run:
+#   20 curves × 2151 bands → 10 000 curves (first 20 of USGS splib07 mineral_feldspar.csv from the
+#   shared data folder; without it, the first 20 of the repository's vegetation_marsh_canopy.csv,
+#   1742 bands), each a whole process: read → compute → write → fsync.
+# Peers (bench/expand_numpy.py): `multivariate_normal` + `savetxt` (CSV) and + `tofile` float32.
+# Prints per job the median wall time, the peak RSS (GNU time's %M) and the ratio to numpy.
+#
+# usage: bench/run_expand_sli_bench.sh [RUNS]     (default 3)
+# env:   OUTDIR (default /dev/shm), PYTHON (default /tmp/venv-expand/bin/python, created if
+#        missing), MOTTLE_SHARED_DATA (default ../shared/data)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+RUNS=${1:-3}
+OUTDIR=${OUTDIR:-/dev/shm}
+SHARED=${MOTTLE_SHARED_DATA:-../shared/data}
+PYTHON=${PYTHON:-/tmp/venv-expand/bin/python}
+if [ ! -x "$PYTHON" ]; then
+  python3 -m venv /tmp/venv-expand && /tmp/venv-expand/bin/pip install -q numpy
+  PYTHON=/tmp/venv-expand/bin/python
+fi
+unset OPENBLAS_CORETYPE OPENBLAS_L2_SIZE
+cargo build --release -q
+MOTTLE=target/release/mottle
+WORK=$(mktemp -d "$OUTDIR/mottle-bench.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+if [ -f "$SHARED/spectra/usgs_splib07/mineral_feldspar.csv" ]; then
+  cut -d, -f1-21 "$SHARED/spectra/usgs_splib07/mineral_feldspar.csv" > "$WORK/in.csv"
+  echo "input: first 20 curves of mineral_feldspar.csv (2151 bands) → 10 000 curves"
+else
+  cut -d, -f1-21 data/spectra/usgs_splib07/vegetation_marsh_canopy.csv > "$WORK/in.csv"
+  echo "note: shared data not found; input: first 20 marsh-canopy curves (1742 bands)"
+fi
+echo "outputs in $OUTDIR; $RUNS runs each, interleaved; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+declare -A T R
+jobs="mottle_csv numpy_csv mottle_sli numpy_f32"
+for _ in $(seq "$RUNS"); do
+  for j in $jobs; do
+    case $j in
+      mottle_csv) cmd=("$MOTTLE" expand "$WORK/in.csv" -o "$WORK/m.csv" --count 10000 -q) ;;
+      mottle_sli) cmd=("$MOTTLE" expand "$WORK/in.csv" -o "$WORK/m.sli" --count 10000 -q) ;;
+      numpy_csv) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.csv" --count 10000) ;;
+      numpy_f32) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.f32" --count 10000) ;;
+    esac
+    t0=$(date +%s.%N)
+    /usr/bin/time -f %M -o "$WORK/rss" "${cmd[@]}" > /dev/null
+    t1=$(date +%s.%N)
+    T[$j]+="$(echo "$t1 - $t0" | bc -l) "
+    R[$j]+="$(tail -1 "$WORK/rss") "
+  done
+done
+for j in $jobs; do
+  t=$(printf '%s\n' ${T[$j]} | median); r=$(printf '%s\n' ${R[$j]} | median)
+  printf '%-11s median %6.2f s   peak %4d MB   runs: %s\n' "$j" "$t" "$((r / 1024))" "${T[$j]}"
+  declare "M_$j=$t"
+done
+printf 'numpy/mottle: CSV %.1fx, SLI (vs tofile float32) %.1fx; SLI/CSV time %.2f\n' \
+  "$(echo "$M_numpy_csv / $M_mottle_csv" | bc -l)" "$(echo "$M_numpy_f32 / $M_mottle_sli" | bc -l)" \
+  "$(echo "$M_mottle_sli / $M_mottle_csv" | bc -l)"
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
