@@ -96,6 +96,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         threads: args.threads,
         json: args.json,
         force: args.force,
+        window: None,
+        overrides: Vec::new(),
     };
     let report = render_file(&scene, &args.output, &job, g)?;
     if !g.quiet {

@@ -11,6 +11,7 @@ use mottle::Error;
 mod convert;
 mod demo;
 mod expand;
+mod mosaic;
 mod plot;
 mod render;
 mod select;
@@ -43,6 +44,7 @@ pub enum Command {
     Plot(plot::Args),
     Select(select::Args),
     Render(render::Args),
+    Mosaic(mosaic::Args),
     Demo(demo::Args),
 }
 
@@ -86,6 +88,7 @@ pub fn main() -> ExitCode {
         Command::Plot(a) => plot::run(a, g),
         Command::Select(a) => select::run(a, g),
         Command::Render(a) => render::run(a, g),
+        Command::Mosaic(a) => mosaic::run(a, g),
         Command::Demo(a) => demo::run(a, g),
     };
     match result {

@@ -9,8 +9,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use super::Global;
 use super::signals::{self, Watchdog};
 use mottle::Result;
-use mottle::render::{RenderOptions, RenderReport, check_output_dir, render_scene};
-use mottle::scene::Scene;
+use mottle::render::{RenderOptions, RenderReport, Window, check_output_dir, render_scene};
+use mottle::scene::{Override, Scene};
 
 /// Render a scene file (TOML, see docs/scene-format.md) into hyperspectral cubes.
 ///
@@ -27,7 +27,14 @@ use mottle::scene::Scene;
 /// the temporary files and leaves DIR as it was (exit code 130 / 143). A DIR that already holds
 /// mottle outputs is refused unless --force; other files in DIR are never touched.
 ///
+/// --window COL,ROW,W,H renders only that part of the image (window-sized outputs, the window in
+/// report.json); the pixels are exactly those of the same part of the full render, so windows
+/// rendered by separate jobs put together give the full image (`mottle mosaic`). --set KEY=VALUE
+/// changes one value of the scene by its dotted path (render.seed=7, illumination.sun_zenith=30,
+/// object.1.translate=[10,0,0]) before it is read, checked like the file.
+///
 /// Example: mottle render scene.toml -o out
+///          mottle render scene.toml -o tile-0-0 --window 0,0,256,256 --set render.seed=7
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The scene file (TOML).
@@ -51,6 +58,23 @@ pub struct Args {
     /// Print the render report (the content of report.json) as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+
+    /// Render only columns COL..COL+W and rows ROW..ROW+H of the image.
+    #[arg(long, value_name = "COL,ROW,W,H", value_parser = parse_window)]
+    pub window: Option<Window>,
+
+    /// Change one scene value by its dotted path, as if the file said so (repeatable; a TOML
+    /// value: 7, 30.5, true, "text", [1, 2, 3]; other text is a string).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+    pub set: Vec<Override>,
+}
+
+fn parse_window(s: &str) -> std::result::Result<Window, String> {
+    Window::parse(s).map_err(|e| e.to_string())
+}
+
+fn parse_override(s: &str) -> std::result::Result<Override, String> {
+    Override::parse(s).map_err(|e| e.to_string())
 }
 
 pub fn run(args: Args, g: Global) -> Result<()> {
@@ -58,6 +82,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         threads: args.threads,
         json: args.json,
         force: args.force,
+        window: args.window,
+        overrides: args.set,
     };
     render_file(&args.scene, &args.output, &job, g).map(|_| ())
 }
@@ -67,6 +93,8 @@ pub struct RenderJob {
     pub threads: Option<usize>,
     pub json: bool,
     pub force: bool,
+    pub window: Option<Window>,
+    pub overrides: Vec<Override>,
 }
 
 /// Load, render and report: shared by `render` and `demo`.
@@ -82,14 +110,17 @@ pub fn render_file(
     let _watchdog = Watchdog::start(stop.clone(), out_dir.to_path_buf());
     let start = Instant::now();
     let spinner = spinner(g, "loading the scene and building the BVH");
-    let scene = Scene::load(scene_path);
+    let scene = Scene::load_with(scene_path, &job.overrides);
     spinner.finish_and_clear();
     let scene = scene?;
     let load_seconds = start.elapsed().as_secs_f64();
     for w in &scene.warnings {
         g.warn(w);
     }
-    let bar = progress_bar(g, scene.camera.height() as u64);
+    let bar = progress_bar(
+        g,
+        job.window.map_or(scene.camera.height(), |w| w.height) as u64,
+    );
     let report = render_scene(
         &scene,
         &RenderOptions {
@@ -98,6 +129,7 @@ pub fn render_file(
             load_seconds,
             force: job.force,
             stop,
+            window: job.window,
         },
         &mut |done, _| bar.set_position(done as u64),
     );

@@ -11,12 +11,16 @@
 //! 4. [`Outputs`] — the files, streamed strip by strip; [`material_png`] and [`preview`] for
 //!    the two pictures;
 //! 5. [`render_scene`] — the whole render and its [`RenderReport`]; [`StopFlag`] stops it
-//!    cleanly (the CLI sets it from SIGINT/SIGTERM).
+//!    cleanly (the CLI sets it from SIGINT/SIGTERM);
+//! 6. [`Window`] and [`render_window`] — a part of the image, into files or into memory
+//!    ([`RenderArrays`]); both are [`PixelSink`]s of [`shade_window`]; [`mosaic`] puts the
+//!    files of window renders together.
 //!
 //! User documentation: `docs/render.md`.
 
 pub mod material_png;
 mod materials;
+mod mosaic;
 mod outputs;
 mod pixel;
 pub mod preview;
@@ -24,8 +28,10 @@ mod renderer;
 mod report;
 mod stop;
 mod surface;
+mod window;
 
 pub use materials::{MAX_CURVES, ShadingMaterial, ShadingMaterials};
+pub use mosaic::{MOSAIC_CUBES, MosaicReport, mosaic};
 pub use outputs::{
     ALL_OUTPUTS, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT,
     SHADED, Tally,
@@ -38,3 +44,4 @@ pub use renderer::{
 pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 pub use stop::{CommitState, StopFlag, signal_name};
 pub use surface::{SurfaceHit, Surfaces};
+pub use window::{PixelSink, RenderArrays, Window, render_window, shade_window};

@@ -8,13 +8,14 @@ use std::time::Instant;
 
 use super::materials::ShadingMaterials;
 use super::outputs::{self, Outputs};
-use super::pixel::{PixelLayout, PixelScratch, PixelShader};
+use super::pixel::PixelLayout;
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
+use super::window::{Window, shade_window};
 use crate::error::{Error, Result};
 use crate::io::atomic::{Staged, stage_atomic};
 use crate::scene::Scene;
-use crate::trace::{TileOrder, render_strips, thread_pool};
+use crate::trace::thread_pool;
 
 /// How to run a render.
 #[derive(Debug, Clone, Default)]
@@ -31,6 +32,8 @@ pub struct RenderOptions {
     /// Checked between pixels, strips and files: a request stops the render with
     /// [`Error::Interrupted`], leaving every final name as it was.
     pub stop: StopFlag,
+    /// Render only this part of the image (the outputs are window-sized; `None` = the whole).
+    pub window: Option<Window>,
 }
 
 /// Create `dir` if it is missing (not its parents); refuse a path that is not a folder.
@@ -108,6 +111,11 @@ pub fn render_scene(
     let start = Instant::now();
     let stop = &options.stop;
     check_output_dir(&options.out_dir, options.force)?;
+    let camera = &scene.camera;
+    let window = options
+        .window
+        .unwrap_or(Window::full(camera.width(), camera.height()))
+        .inside(camera.width(), camera.height())?;
     let shading = ShadingMaterials::prepare(scene)?;
     let prepare_seconds = start.elapsed().as_secs_f64();
     stop.check()?;
@@ -115,8 +123,7 @@ pub fn render_scene(
     prepare_output_dir(&options.out_dir)?;
     let stale_temps_removed = remove_stale_temps(&options.out_dir, None);
 
-    let camera = &scene.camera;
-    let (w, h) = (camera.width(), camera.height());
+    let (w, h) = (window.width, window.height);
     let layout = PixelLayout::for_scene(scene);
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
@@ -131,28 +138,15 @@ pub fn render_scene(
         scene.render.nodata,
         names,
     )?;
-    let shader = PixelShader::for_scene(scene, &shading);
-    let vpp = layout.values_per_pixel();
     let traced = Instant::now();
-    render_strips(
+    shade_window(
+        scene,
+        &shading,
         &pool,
-        w,
-        h,
-        vpp,
-        TileOrder::for_image(w, vpp, 4),
-        PixelScratch::default,
-        |scratch, col, row, px| {
-            // One relaxed load a pixel (a pixel takes microseconds): a stop is seen within
-            // the pixels already in flight, however large the tiles and strips.
-            stop.check()?;
-            shader.shade(scratch, col, row, px);
-            Ok(())
-        },
-        |first_row, rows, values| {
-            out.write_strip(rows as usize, values)?;
-            progress(first_row + rows, h);
-            stop.check()
-        },
+        window,
+        stop,
+        &mut out,
+        &mut |done, _| progress(done, h),
     )?;
     let render_wall = traced.elapsed().as_secs_f64();
     let (tally, legend, staged) = out.finish(stop)?;
@@ -180,6 +174,7 @@ pub fn render_scene(
         output_dir: options.out_dir.display().to_string(),
         width: w,
         height: h,
+        window: options.window.map(|_| window),
         bands: layout.n_bands,
         wavelength_range_um: [wl.first(), wl.last()],
         rays_per_pixel: camera.rays_per_pixel(),

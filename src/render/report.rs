@@ -11,6 +11,9 @@ pub struct RenderReport {
     pub output_dir: String,
     pub width: u32,
     pub height: u32,
+    /// The part of the camera's image rendered (`--window`); absent for the whole image.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<super::window::Window>,
     pub bands: usize,
     pub wavelength_range_um: [f64; 2],
     pub rays_per_pixel: u32,

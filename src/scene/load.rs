@@ -20,6 +20,7 @@ use super::heightfield::{HeightfieldParams, heightfield_mesh};
 use super::illumination::Illumination;
 use super::material::{Expansion, MapEntry, Material, NULL_MATERIAL};
 use super::obj::read_obj;
+use super::overrides::{Override, apply_overrides};
 use super::plane::plane_mesh;
 use super::sensor::Sensor;
 use super::transform::Transform;
@@ -41,6 +42,9 @@ const MAX_THREADS: usize = 1024;
 const MAX_EXPANDED_VALUES: u64 = 1 << 27;
 /// Side of the grid of test rays that checks the camera sees something.
 const VIEW_CHECK_GRID: u32 = 32;
+
+/// The name [`Scene::from_toml`] gives scene text in messages (inside its base folder).
+pub const SCENE_TEXT_NAME: &str = "<scene text>";
 
 /// `[render]` after loading.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +85,20 @@ impl Scene {
         let path = path.as_ref();
         let text = crate::io::text::read_text(path)?;
         Scene::from_text(&text, path)
+    }
+
+    /// Read a scene file, apply `overrides` (`--set`, see [`apply_overrides`]) and load it.
+    pub fn load_with(path: impl AsRef<Path>, overrides: &[Override]) -> Result<Scene> {
+        let path = path.as_ref();
+        let text = crate::io::text::read_text(path)?;
+        Scene::from_text(&apply_overrides(&text, path, overrides)?, path)
+    }
+
+    /// Load scene text that has no file of its own (built in memory, or sent to another
+    /// process): its relative paths resolve against `base_dir`, and messages name it
+    /// `BASE_DIR/<scene text>` with its line numbers.
+    pub fn from_toml(text: &str, base_dir: impl AsRef<Path>) -> Result<Scene> {
+        Scene::from_text(text, &base_dir.as_ref().join(SCENE_TEXT_NAME))
     }
 
     /// Load scene text; `path` names it in messages and anchors its relative paths.

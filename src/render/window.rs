@@ -1,0 +1,216 @@
+//! Rendering a window of the image — a rectangle `(col, row, width, height)` of the camera's
+//! pixels — and where its strips of pixel records go ([`PixelSink`]): the output files
+//! ([`Outputs`](super::Outputs)) or arrays in memory ([`RenderArrays`]).
+//!
+//! A pixel depends on (seed, pixel, sample) only, so a window's pixels are exactly the same part
+//! of the full image: windows rendered in any order, in any process, put together give the full
+//! render bit for bit. That is what tiled renders (`mottle render --window`, the Python
+//! package's Dask tiles) rest on.
+
+use super::materials::ShadingMaterials;
+use super::pixel::{PixelLayout, PixelScratch, PixelShader};
+use super::stop::StopFlag;
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+use crate::trace::{TileOrder, render_strips, thread_pool};
+
+/// A rectangle of the image, in pixels: columns `col..col + width`, rows `row..row + height`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Window {
+    pub col: u32,
+    pub row: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Window {
+    /// The whole `width` × `height` image.
+    pub fn full(width: u32, height: u32) -> Window {
+        Window {
+            col: 0,
+            row: 0,
+            width,
+            height,
+        }
+    }
+
+    /// Parse `COL,ROW,WIDTH,HEIGHT` (the CLI's `--window`).
+    pub fn parse(text: &str) -> Result<Window> {
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        let numbers: Option<Vec<u32>> = parts.iter().map(|p| p.parse().ok()).collect();
+        match numbers.as_deref() {
+            Some(&[col, row, width, height]) => Ok(Window {
+                col,
+                row,
+                width,
+                height,
+            }),
+            _ => Err(Error::usage(format!(
+                "window '{text}': expected COL,ROW,WIDTH,HEIGHT as four whole numbers ≥ 0, such as 0,0,256,256"
+            ))),
+        }
+    }
+
+    /// This window if it is not empty and lies inside a `width` × `height` image.
+    pub fn inside(self, width: u32, height: u32) -> Result<Window> {
+        let shown = format!(
+            "window {},{},{},{} (col,row,width,height)",
+            self.col, self.row, self.width, self.height
+        );
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::usage(format!(
+                "{shown} is empty: expected a width and height of at least 1"
+            )));
+        }
+        let right = self.col as u64 + self.width as u64;
+        let bottom = self.row as u64 + self.height as u64;
+        if right > width as u64 || bottom > height as u64 {
+            return Err(Error::usage(format!(
+                "{shown} reaches column {right} and row {bottom}, outside the {width}×{height} image: expected col + width ≤ {width} and row + height ≤ {height}"
+            )));
+        }
+        Ok(self)
+    }
+
+    /// Number of pixels.
+    pub fn pixels(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+}
+
+/// Where the renderer's strips go: `rows` whole rows of the window, each pixel a record of
+/// [`PixelLayout::values_per_pixel`] values, top to bottom.
+pub trait PixelSink {
+    fn write_strip(&mut self, rows: usize, values: &[f32]) -> Result<()>;
+}
+
+/// Trace and shade `window` of `scene` on `pool`, handing its strips in order to `sink`;
+/// `progress(rows_done, rows)` after each. `stop` is checked at every pixel and strip.
+#[allow(clippy::too_many_arguments)]
+pub fn shade_window(
+    scene: &Scene,
+    shading: &ShadingMaterials,
+    pool: &rayon::ThreadPool,
+    window: Window,
+    stop: &StopFlag,
+    sink: &mut dyn PixelSink,
+    progress: &mut dyn FnMut(u32, u32),
+) -> Result<()> {
+    let layout = PixelLayout::for_scene(scene);
+    let shader = PixelShader::for_scene(scene, shading);
+    let vpp = layout.values_per_pixel();
+    let (w, h) = (window.width, window.height);
+    render_strips(
+        pool,
+        w,
+        h,
+        vpp,
+        TileOrder::for_image(w, vpp, 4),
+        PixelScratch::default,
+        |scratch, col, row, px| {
+            // One relaxed load a pixel (a pixel takes microseconds): a stop is seen within
+            // the pixels already in flight, however large the tiles and strips.
+            stop.check()?;
+            shader.shade(scratch, window.col + col, window.row + row, px);
+            Ok(())
+        },
+        |first_row, rows, values| {
+            sink.write_strip(rows as usize, values)?;
+            progress(first_row + rows, h);
+            stop.check()
+        },
+    )
+}
+
+/// A rendered window in memory, row-major (row, column, band): the same values as the output
+/// files of `mottle render` over that window (see `docs/render.md` for each product).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderArrays {
+    pub window: Window,
+    pub n_bands: usize,
+    /// Reflectance, height × width × bands (the `reflectance` cube).
+    pub reflectance: Vec<f32>,
+    /// Shaded reflectance factor, height × width × bands, when the scene has a sun.
+    pub shaded: Option<Vec<f32>>,
+    /// Curve of the centre ray's material ([`NO_CURVE`](super::NO_CURVE) where none).
+    pub curve_index: Vec<u16>,
+    /// 1 where at least one ray hit a surface.
+    pub mask: Vec<u8>,
+    /// Material of the centre ray: slot + 1 in the scene's material list, 0 = none (the values
+    /// of `material.png`).
+    pub material: Vec<u16>,
+    /// Number of the pixel's rays that hit a surface.
+    pub hits: Vec<u32>,
+    layout: PixelLayout,
+}
+
+impl RenderArrays {
+    fn new(layout: PixelLayout, window: Window) -> RenderArrays {
+        let (px, n) = (window.pixels(), layout.n_bands);
+        RenderArrays {
+            window,
+            n_bands: n,
+            reflectance: Vec::with_capacity(px * n),
+            shaded: layout.shaded.then(|| Vec::with_capacity(px * n)),
+            curve_index: Vec::with_capacity(px),
+            mask: Vec::with_capacity(px),
+            material: Vec::with_capacity(px),
+            hits: Vec::with_capacity(px),
+            layout,
+        }
+    }
+}
+
+impl PixelSink for RenderArrays {
+    fn write_strip(&mut self, _rows: usize, values: &[f32]) -> Result<()> {
+        let l = self.layout;
+        let n = l.n_bands;
+        for p in values.chunks_exact(l.values_per_pixel()) {
+            self.reflectance.extend_from_slice(&p[..n]);
+            if let Some(s) = self.shaded.as_mut() {
+                s.extend_from_slice(&p[l.shaded_at()..l.shaded_at() + n]);
+            }
+            let hits = p[l.hits_at()] as u32;
+            self.curve_index.push(p[l.curve_at()] as u16);
+            self.mask.push(u8::from(hits > 0));
+            self.material.push(p[l.material_at()] as u16);
+            self.hits.push(hits);
+        }
+        Ok(())
+    }
+}
+
+/// Render `window` of `scene` (the whole image when `None`) into memory on `threads` worker
+/// threads (`None` = the scene's `[render] threads`).
+pub fn render_window(
+    scene: &Scene,
+    window: Option<Window>,
+    threads: Option<usize>,
+    stop: &StopFlag,
+) -> Result<RenderArrays> {
+    let camera = &scene.camera;
+    let window = window
+        .unwrap_or(Window::full(camera.width(), camera.height()))
+        .inside(camera.width(), camera.height())?;
+    let shading = ShadingMaterials::prepare(scene)?;
+    stop.check()?;
+    let pool = thread_pool(threads.unwrap_or(scene.render.threads))?;
+    let mut arrays = RenderArrays::new(PixelLayout::for_scene(scene), window);
+    shade_window(
+        scene,
+        &shading,
+        &pool,
+        window,
+        stop,
+        &mut arrays,
+        &mut |_, _| {},
+    )?;
+    Ok(arrays)
+}
+
+/// The files are the other sink.
+impl PixelSink for super::Outputs {
+    fn write_strip(&mut self, rows: usize, values: &[f32]) -> Result<()> {
+        super::Outputs::write_strip(self, rows, values)
+    }
+}
