@@ -1,0 +1,77 @@
+"""Speed of the Python package against the CLI, and of Dask tiles against one process.
+
+    python bench/python_speed.py [--runs 5] [--mottle target/release/mottle]
+
+Interleaved in one run, medians reported:
+1. `mottle render demo/demo.toml` (the process, load + render + files in /dev/shm) against
+   `Scene.load` + `scene.render()` in this process (load + render into numpy);
+2. `mottle.dask.render(scene, chunks)` computed on a LocalCluster of 2 worker processes (1
+   thread each) against `scene.render(threads=2)` in this process, for tiles of 128² to 512²;
+3. per-tile scheduling overhead: 256 tiles of 2 × 2 pixels (of a 32 × 32 image at 1 ray a pixel,
+   so rendering is negligible), wall time per tile.
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+DEMO = REPO / "demo" / "demo.toml"
+
+
+def timed(f):
+    t = time.perf_counter()
+    f()
+    return time.perf_counter() - t
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--mottle", default=str(REPO / "target" / "release" / "mottle"))
+    args = ap.parse_args()
+
+    import mottle
+    import mottle.dask
+    from dask.distributed import Client, LocalCluster
+
+    out = Path(tempfile.mkdtemp(dir="/dev/shm" if os.path.isdir("/dev/shm") else None))
+    cli = lambda: subprocess.run(  # noqa: E731
+        [args.mottle, "render", str(DEMO), "-o", str(out / "cli"), "--force", "--quiet", "--threads", "2"],
+        check=True,
+    )
+    py = lambda: mottle.Scene.load(DEMO).render(threads=2)  # noqa: E731
+    times = {"cli": [], "python": []}
+    for _ in range(args.runs):
+        times["cli"].append(timed(cli))
+        times["python"].append(timed(py))
+    m = {k: statistics.median(v) for k, v in times.items()}
+    print(f"demo, load + render: CLI {m['cli']:.3f} s, Python {m['python']:.3f} s, ratio {m['python'] / m['cli']:.3f}")
+
+    scene = mottle.Scene.load(DEMO)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+        # Warm the workers (their scene cache) once, as a long-running cluster would be.
+        mottle.dask.render(scene, chunks=(512, 512)).compute()
+        for chunk in (128, 256, 512):
+            single, dist = [], []
+            for _ in range(args.runs):
+                single.append(timed(lambda: scene.render(threads=2)))
+                dist.append(timed(lambda: mottle.dask.render(scene, chunks=(chunk, chunk)).compute()))
+            s, d = statistics.median(single), statistics.median(dist)
+            tiles = -(-512 // chunk) ** 2
+            print(f"demo on Dask, {tiles} tiles of {chunk}²: {d:.3f} s against one process {s:.3f} s, ratio {d / s:.3f}")
+        tiny = scene.replace({"camera.width": 32, "camera.height": 32, "render.rays_per_pixel": 1})
+        mottle.dask.render(tiny, chunks=(32, 32)).compute()
+        walls = [timed(lambda: mottle.dask.render(tiny, chunks=(2, 2)).compute()) for _ in range(args.runs)]
+        w = statistics.median(walls)
+        print(f"scheduling overhead: 256 tiny tiles in {w:.3f} s, {1e3 * w / 256:.2f} ms a tile (2 workers)")
+    print("load average:", os.getloadavg())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

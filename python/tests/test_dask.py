@@ -1,0 +1,53 @@
+"""mottle.dask on a LocalCluster of two worker processes: bit-for-bit the single-process render."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dask.distributed")
+xr = pytest.importorskip("xarray")
+
+import mottle
+import mottle.dask
+from dask.distributed import Client, LocalCluster
+
+
+@pytest.fixture(scope="module")
+def client():
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as c:
+            yield c
+
+
+def test_tile_windows_cover_the_image_once():
+    tiles = list(mottle.dask.tile_windows(45, 38, (16, 20)))
+    cover = np.zeros((38, 45), int)
+    for _, _, (col, row, w, h) in tiles:
+        cover[row : row + h, col : col + w] += 1
+    assert (cover == 1).all() and len(tiles) == 3 * 3
+    with pytest.raises(ValueError, match="at least 1 pixel"):
+        list(mottle.dask.tile_windows(4, 4, (0, 4)))
+
+
+def test_distributed_render_equals_the_single_process_render(client, small_scene, small_render):
+    ds = mottle.dask.render(small_scene, chunks=(16, 20))
+    assert ds.reflectance.data.chunks == ((16, 16, 6), (20, 20, 5), (199,))
+    assert sorted(ds.data_vars) == sorted(small_render)
+    got = ds.compute()
+    for name, want in small_render.items():
+        a = got[name].values
+        assert a.dtype == want.dtype and a.tobytes() == want.tobytes(), name
+    assert np.array_equal(got.wavelength.values, small_scene.wavelengths)
+
+
+def test_to_zarr_writes_the_same_cube(client, small_scene, small_render, tmp_path):
+    store = tmp_path / "scene.zarr"
+    mottle.dask.to_zarr(small_scene, store, chunks=(16, 16), products=["reflectance", "mask"])
+    back = xr.open_zarr(store)
+    assert back.reflectance.values.tobytes() == small_render["reflectance"].tobytes()
+    assert back.mask.values.tobytes() == small_render["mask"].tobytes()
+    assert back.attrs["seed"] == small_scene.seed
+
+
+def test_unknown_product_is_refused(small_scene):
+    with pytest.raises(ValueError, match="no product 'albedo'"):
+        mottle.dask.render(small_scene, products=["albedo"])
