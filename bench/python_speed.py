@@ -63,7 +63,7 @@ def main():
                 single.append(timed(lambda: scene.render(threads=2)))
                 dist.append(timed(lambda: mottle.dask.render(scene, chunks=(chunk, chunk)).compute()))
             s, d = statistics.median(single), statistics.median(dist)
-            tiles = -(-512 // chunk) ** 2
+            tiles = (-(-512 // chunk)) ** 2
             print(f"demo on Dask, {tiles} tiles of {chunk}²: {d:.3f} s against one process {s:.3f} s, ratio {d / s:.3f}")
         tiny = scene.replace({"camera.width": 32, "camera.height": 32, "render.rays_per_pixel": 1})
         mottle.dask.render(tiny, chunks=(32, 32)).compute()
