@@ -116,6 +116,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         json: args.json,
         force: args.force,
         allow_empty: false,
+        window: None,
+        overrides: Vec::new(),
     };
     let report = render_file(&scene, &args.output, &job, g)?;
     if !g.quiet {

@@ -11,6 +11,7 @@ use mottle::Error;
 mod convert;
 mod demo;
 mod expand;
+mod mosaic;
 mod plot;
 mod render;
 mod select;
@@ -44,6 +45,7 @@ pub enum Command {
     Plot(plot::Args),
     Select(select::Args),
     Render(render::Args),
+    Mosaic(mosaic::Args),
     Demo(demo::Args),
     View(view::Args),
 }
@@ -96,6 +98,7 @@ pub fn main() -> ExitCode {
         Command::Plot(a) => plot::run(a, g),
         Command::Select(a) => select::run(a, g),
         Command::Render(a) => render::run(a, g),
+        Command::Mosaic(a) => mosaic::run(a, g),
         Command::Demo(a) => demo::run(a, g),
         Command::View(a) => view::run(a, g),
     };

@@ -8,13 +8,14 @@ use std::time::Instant;
 
 use super::materials::ShadingMaterials;
 use super::outputs::{self, Outputs};
-use super::pixel::{PixelLayout, PixelScratch, PixelShader};
+use super::pixel::PixelLayout;
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
+use super::window::{Window, shade_window};
 use crate::error::{Error, Result};
 use crate::io::atomic::{Staged, stage_atomic};
 use crate::scene::Scene;
-use crate::trace::{TileOrder, render_strips, thread_pool};
+use crate::trace::thread_pool;
 
 /// How to run a render.
 #[derive(Debug, Clone, Default)]
@@ -34,6 +35,8 @@ pub struct RenderOptions {
     /// Checked between pixels, strips and files: a request stops the render with
     /// [`Error::Interrupted`], leaving every final name as it was.
     pub stop: StopFlag,
+    /// Render only this part of the image (the outputs are window-sized; `None` = the whole).
+    pub window: Option<Window>,
 }
 
 /// Create `dir` if it is missing (not its parents); refuse a path that is not a folder.
@@ -111,6 +114,11 @@ pub fn render_scene(
     let start = Instant::now();
     let stop = &options.stop;
     check_output_dir(&options.out_dir, options.force)?;
+    let camera = &scene.camera;
+    let window = options
+        .window
+        .unwrap_or(Window::full(camera.width(), camera.height()))
+        .inside(camera.width(), camera.height())?;
     let shading = ShadingMaterials::prepare(scene)?;
     let prepare_seconds = start.elapsed().as_secs_f64();
     stop.check()?;
@@ -119,8 +127,7 @@ pub fn render_scene(
     prepare_output_dir(&options.out_dir)?;
     let stale_temps_removed = remove_stale_temps(&options.out_dir, None);
 
-    let camera = &scene.camera;
-    let (w, h) = (camera.width(), camera.height());
+    let (w, h) = (window.width, window.height);
     let layout = PixelLayout::for_scene(scene);
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
@@ -136,32 +143,21 @@ pub fn render_scene(
         names,
     )?;
     if let Some(georef) = scene.registration() {
-        out.set_georef(&georef);
+        out.set_georef(&georef.window(window.col, window.row));
     }
-    let shader = PixelShader::for_scene(scene, &shading);
-    let vpp = layout.values_per_pixel();
-    let times = render_strips(
+    let times = shade_window(
+        scene,
+        &shading,
         &pool,
-        w,
-        h,
-        vpp,
-        TileOrder::for_image(w, vpp, 4),
-        PixelScratch::default,
-        |scratch, col, row, px| {
-            // One relaxed load a pixel (a pixel takes microseconds): a stop is seen within
-            // the pixels already in flight, however large the tiles and strips.
-            stop.check()?;
-            shader.shade(scratch, col, row, px);
-            Ok(())
-        },
-        |first_row, rows, values| {
-            out.write_strip(rows as usize, values)?;
-            progress(first_row + rows, h);
-            stop.check()
-        },
+        window,
+        stop,
+        &mut out,
+        &mut |done, _| progress(done, h),
     )?;
     let (tally, legend, staged) = out.finish(stop)?;
-    if tally.pixels_hit + tally.pixels_partial == 0 && !options.allow_empty {
+    // A window of a larger image (a tile) may rightly see nothing; a whole image may not.
+    let whole_image = options.window.is_none();
+    if tally.pixels_hit + tally.pixels_partial == 0 && !options.allow_empty && whole_image {
         // Nothing is committed: the staged files are removed as they drop, and the folder
         // too if this render created it and it is still empty.
         drop(staged);
@@ -193,6 +189,7 @@ pub fn render_scene(
         output_dir: options.out_dir.display().to_string(),
         width: w,
         height: h,
+        window: options.window.map(|_| window),
         bands: layout.n_bands,
         wavelength_range_um: [wl.first(), wl.last()],
         rays_per_pixel: camera.rays_per_pixel(),

@@ -192,6 +192,23 @@ pub struct Georef {
     pub crs: Crs,
 }
 
+impl Georef {
+    /// The registration of the sub-image whose upper-left texel is (col, row) of this one.
+    pub fn window(&self, col: u32, row: u32) -> Georef {
+        let t = &self.transform;
+        Georef {
+            transform: GeoTransform {
+                origin: [
+                    t.origin[0] + col as f64 * t.pixel_size[0],
+                    t.origin[1] - row as f64 * t.pixel_size[1],
+                ],
+                pixel_size: t.pixel_size,
+            },
+            crs: self.crs,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
