@@ -27,7 +27,7 @@ fn the_documented_example_loads() {
             .all(|&f| (f - 0.012).abs() < 1e-12)
     );
     let sand = &s.materials[0];
-    assert_eq!(sand.curves.n_bands(), 196);
+    assert_eq!(sand.curves.as_ref().unwrap().n_bands(), 196);
     assert_eq!(sand.expand.unwrap().count, 100);
     assert_eq!(sand.expand.unwrap().seed, 7);
     assert_eq!(s.materials[1].maps, vec![0]);

@@ -148,14 +148,14 @@ sun_azimuth = 135
     // centre (symmetric window well inside the range).
     assert_eq!(s.materials.len(), 3);
     let grass = &s.materials[0];
-    assert_eq!(grass.curves.n_bands(), 3);
+    assert_eq!(grass.curves.as_ref().unwrap().n_bands(), 3);
     for (b, w) in [0.45, 0.55, 0.65].iter().enumerate() {
         assert!(
-            (grass.curves.curve(0)[b] - (0.1 + 0.2 * w)).abs() < 1e-9,
+            (grass.curves.as_ref().unwrap().curve(0)[b] - (0.1 + 0.2 * w)).abs() < 1e-9,
             "{}",
-            grass.curves.curve(0)[b]
+            grass.curves.as_ref().unwrap().curve(0)[b]
         );
-        assert!((grass.curves.curve(1)[b] - 0.3).abs() < 1e-12);
+        assert!((grass.curves.as_ref().unwrap().curve(1)[b] - 0.3).abs() < 1e-12);
     }
     assert_eq!(grass.expand.unwrap().count, 50);
     assert_eq!(
@@ -169,7 +169,11 @@ sun_azimuth = 135
         vec![1],
         "attached by the map's attach_to"
     );
-    assert_eq!(s.materials[1].curves.n_curves(), 2, "two files joined");
+    assert_eq!(
+        s.materials[1].curves.as_ref().unwrap().n_curves(),
+        2,
+        "two files joined"
+    );
     assert_eq!(s.maps[0].name.as_deref(), Some("grass_texture"));
     assert_eq!(
         s.maps[0].table.get("kind").unwrap().as_str(),

@@ -11,6 +11,7 @@ use mottle::Error;
 mod convert;
 mod demo;
 mod expand;
+mod import;
 mod plot;
 mod render;
 mod select;
@@ -44,6 +45,7 @@ pub enum Command {
     Select(select::Args),
     Render(render::Args),
     Demo(demo::Args),
+    Import(import::Args),
 }
 
 /// Options every subcommand sees.
@@ -87,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Select(a) => select::run(a, g),
         Command::Render(a) => render::run(a, g),
         Command::Demo(a) => demo::run(a, g),
+        Command::Import(a) => import::run(a, g),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

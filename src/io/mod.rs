@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod curves;
+pub mod dirsig;
 pub mod envi;
 pub mod raster;
 pub mod text;

@@ -59,9 +59,15 @@ impl ShadingMaterials {
         let mut registry = MaterialRegistry::new();
         let mut materials = Vec::with_capacity(scene.materials.len());
         for m in &scene.materials {
-            let family = match m.expand {
-                None => m.curves.clone(),
-                Some(e) => Expansion::from_family(&m.curves)
+            let family = match (&m.curves, m.expand) {
+                // Never shaded (checked below): its maps assign other materials everywhere.
+                (None, _) => CurveFamily::new(
+                    scene.sensor.wavelengths().clone(),
+                    vec![format!("{} (no curves)", m.name)],
+                    vec![0.0; n_bands],
+                )?,
+                (Some(c), None) => c.clone(),
+                (Some(c), Some(e)) => Expansion::from_family(c)
                     .and_then(|x| x.draw(e.count, e.seed, Clip::Zero))
                     .map_err(|err| {
                         Error::parse(
@@ -86,12 +92,13 @@ impl ShadingMaterials {
             registry.add_family(&m.name, Arc::clone(&family))?;
             materials.push(ShadingMaterial {
                 name: m.name.clone(),
-                measured_curves: m.curves.n_curves(),
+                measured_curves: m.curves.as_ref().map_or(0, CurveFamily::n_curves),
                 curves_f32: family.values().iter().map(|&v| v as f32).collect(),
                 family,
             });
         }
         let (configs, warnings) = map_configs(scene)?;
+        check_curveless(scene, &configs)?;
         let has_holes = configs.iter().any(|c| match c {
             MapConfig::Material(m) => m.lut.iter().any(|e| e.material == NULL_MATERIAL),
             _ => false,
@@ -146,4 +153,98 @@ impl ShadingMaterials {
             }
         }
     }
+}
+
+/// A material without curves (`docs/scene-format.md`) is never shaded itself: it must carry a
+/// material map that assigns another material (or a hole) at every point — no LUT entry naming
+/// it, `unlisted` other than `keep`, `extend` other than `none` — unless nothing uses it (no
+/// object, no map assigning it). Curve-level maps (texture, curve) cannot apply to it.
+fn check_curveless(scene: &Scene, configs: &[MapConfig]) -> Result<()> {
+    use crate::maps::UnlistedRule;
+    use crate::project::{Extend, ProjectorConfig};
+    let geometry = scene.geometry();
+    for (slot, m) in scene.materials.iter().enumerate() {
+        if m.curves.is_some() {
+            continue;
+        }
+        let err = |msg: String| {
+            Error::parse(
+                &scene.path,
+                Some(m.line),
+                format!("material '{}' has no `curves`: {msg}", m.name),
+            )
+        };
+        let mut complete = false;
+        for c in configs {
+            match c {
+                MapConfig::Material(mm) if mm.attach_to.contains(&m.name) => {
+                    let (x, y) = match &mm.projector {
+                        ProjectorConfig::Drape(d) => {
+                            (d.extend_x.or(d.extend), d.extend_y.or(d.extend))
+                        }
+                        ProjectorConfig::Uv(u) => {
+                            (u.extend_x.or(u.extend), u.extend_y.or(u.extend))
+                        }
+                    };
+                    let names_itself = mm.lut.iter().any(|e| e.material == m.name);
+                    if names_itself
+                        || mm.unlisted == UnlistedRule::Keep
+                        || x == Some(Extend::None)
+                        || y == Some(Extend::None)
+                    {
+                        return Err(err(format!(
+                            "its material map '{}' can leave it in place (a LUT entry naming it, unlisted = \"keep\" or extend = \"none\"), and it has no curves to show there",
+                            mm.name.as_deref().unwrap_or("?")
+                        )));
+                    }
+                    complete = true;
+                }
+                MapConfig::Mixture(mm) if mm.attach_to.contains(&m.name) => {
+                    return Err(err(format!(
+                        "a mixture map ('{}') keeps a material's own curves where its abundances are 0; give it a material map instead",
+                        mm.name.as_deref().unwrap_or("?")
+                    )));
+                }
+                MapConfig::Texture(t) if t.attach_to.contains(&m.name) => {
+                    return Err(err(format!(
+                        "texture map '{}' has no curves to choose among",
+                        t.name.as_deref().unwrap_or("?")
+                    )));
+                }
+                MapConfig::Curve(t) if t.attach_to.contains(&m.name) => {
+                    return Err(err(format!(
+                        "curve map '{}' has no curves to choose among",
+                        t.name.as_deref().unwrap_or("?")
+                    )));
+                }
+                _ => {}
+            }
+        }
+        if complete {
+            continue;
+        }
+        let on_object = geometry
+            .triangles()
+            .iter()
+            .find(|t| t.material as usize == slot)
+            .map(|t| geometry.objects()[t.object as usize].name.clone());
+        let assigned_by = configs.iter().find_map(|c| match c {
+            MapConfig::Material(mm) if mm.lut.iter().any(|e| e.material == m.name) => {
+                mm.name.clone()
+            }
+            MapConfig::Mixture(mm) if mm.materials.contains(&m.name) => mm.name.clone(),
+            _ => None,
+        });
+        if let Some(o) = on_object {
+            return Err(err(format!(
+                "object '{o}' uses it, and no material map attached to it assigns other materials"
+            )));
+        }
+        if let Some(map) = assigned_by {
+            return Err(err(format!(
+                "map '{map}' assigns it, and no material map attached to it assigns other materials"
+            )));
+        }
+    }
+    Ok(())
 }

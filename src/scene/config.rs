@@ -81,8 +81,10 @@ pub enum CameraKind {
 #[serde(deny_unknown_fields)]
 pub struct MaterialConfig {
     pub name: Spanned<String>,
-    /// One curve file or a list of them (their curves are joined).
-    pub curves: Spanned<OneOrMany<String>>,
+    /// One curve file or a list of them (their curves are joined). None: a material that only
+    /// material maps fill (a DIRSIG parent material that a material map re-maps).
+    #[serde(default)]
+    pub curves: Option<Spanned<OneOrMany<String>>>,
     /// Reflectance scale factor (0.01 for percent files).
     pub scale: Option<f64>,
     /// Expand the curves into this many (SPEC §2) before rendering.

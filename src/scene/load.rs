@@ -383,17 +383,24 @@ impl Loader<'_> {
                     prev.line
                 )));
             }
-            let files = &c.curves.get_ref().0;
-            if files.is_empty() {
+            let curves_span = c.curves.as_ref().map_or(entry.span(), |s| s.span());
+            let files: &[String] = c.curves.as_ref().map_or(&[], |s| &s.get_ref().0);
+            if files.is_empty() && c.curves.is_some() {
                 return Err(self.src.error_at(
-                    c.curves.span(),
+                    curves_span.clone(),
                     format!("material '{name}': `curves` lists no file"),
+                ));
+            }
+            if c.curves.is_none() && c.scale.is_some() {
+                return Err(self.src.error_at(
+                    entry.span(),
+                    format!("material '{name}': `scale` without `curves`"),
                 ));
             }
             let mut curves: Option<crate::spectral::CurveFamily> = None;
             let mut sources = Vec::with_capacity(files.len());
             for f in files {
-                let spanned = Spanned::new(c.curves.span(), f.clone());
+                let spanned = Spanned::new(curves_span.clone(), f.clone());
                 let p = self.existing(&spanned, &format!("curve file of material '{name}'"))?;
                 let read = read_curves(
                     &p,
@@ -404,7 +411,7 @@ impl Loader<'_> {
                 )?;
                 let on_sensor = sensor.resample(&read.family).map_err(|e| {
                     self.at(
-                        c.curves.span(),
+                        curves_span.clone(),
                         e.context(format!("material '{name}': curves {}", p.display())),
                     )
                 })?;
@@ -414,7 +421,8 @@ impl Loader<'_> {
                 });
                 sources.push(p);
             }
-            let curves = curves.expect("at least one file");
+            // `None`: no `curves` key, a material that only material maps fill.
+            let n_measured = curves.as_ref().map_or(0, |f| f.n_curves());
             let expand = match c.expand {
                 None => None,
                 Some(0) => {
@@ -423,12 +431,11 @@ impl Loader<'_> {
                         format!("material '{name}': expand = 0: expected at least 1 curve"),
                     ));
                 }
-                Some(n) if curves.n_curves() < 2 => {
+                Some(n) if n_measured < 2 => {
                     return Err(self.src.error_at(
                         entry.span(),
                         format!(
-                            "material '{name}': expand = {n} needs at least 2 measured curves, the files give {}",
-                            curves.n_curves()
+                            "material '{name}': expand = {n} needs at least 2 measured curves, the files give {n_measured}"
                         ),
                     ));
                 }

@@ -19,8 +19,9 @@ pub struct Expansion {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     pub name: String,
-    /// Every curve of every file, on the sensor bands (resampled once, at load time).
-    pub curves: CurveFamily,
+    /// Every curve of every file, on the sensor bands (resampled once, at load time); `None`
+    /// for a material without `curves`, which only material maps fill (`docs/scene-format.md`).
+    pub curves: Option<CurveFamily>,
     /// The curve files, resolved.
     pub sources: Vec<PathBuf>,
     /// Expansion the renderer applies to `curves` before rendering, if asked. Expanding after
