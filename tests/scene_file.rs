@@ -149,8 +149,9 @@ sun_azimuth = 135
     // (symmetric window well inside the range).
     assert_eq!(s.materials.len(), 3);
     let grass = &s.materials[0];
-    assert!(grass.curves.n_bands() > 3, "{}", grass.curves.n_bands());
-    let seen = s.sensor.resample(&grass.curves).unwrap();
+    let curves = grass.curves.as_ref().unwrap();
+    assert!(curves.n_bands() > 3, "{}", curves.n_bands());
+    let seen = s.sensor.resample(curves).unwrap();
     for (b, w) in [0.45, 0.55, 0.65].iter().enumerate() {
         assert!(
             (seen.curve(0)[b] - (0.1 + 0.2 * w)).abs() < 1e-9,
@@ -171,7 +172,11 @@ sun_azimuth = 135
         vec![1],
         "attached by the map's attach_to"
     );
-    assert_eq!(s.materials[1].curves.n_curves(), 2, "two files joined");
+    assert_eq!(
+        s.materials[1].curves.as_ref().unwrap().n_curves(),
+        2,
+        "two files joined"
+    );
     assert_eq!(s.maps[0].name.as_deref(), Some("grass_texture"));
     assert_eq!(
         s.maps[0].table.get("kind").unwrap().as_str(),

@@ -11,6 +11,7 @@ use mottle::Error;
 mod convert;
 mod demo;
 mod expand;
+mod import;
 mod mosaic;
 mod plot;
 mod render;
@@ -48,6 +49,7 @@ pub enum Command {
     Mosaic(mosaic::Args),
     Demo(demo::Args),
     View(view::Args),
+    Import(import::Args),
 }
 
 /// Options every subcommand sees.
@@ -101,6 +103,7 @@ pub fn main() -> ExitCode {
         Command::Mosaic(a) => mosaic::run(a, g),
         Command::Demo(a) => demo::run(a, g),
         Command::View(a) => view::run(a, g),
+        Command::Import(a) => import::run(a, g),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -437,42 +437,57 @@ impl Loader<'_> {
                     prev.line
                 )));
             }
-            let files = &c.curves.get_ref().0;
-            if files.is_empty() {
+            let curves_span = c.curves.as_ref().map_or(entry.span(), |s| s.span());
+            let files: &[String] = c.curves.as_ref().map_or(&[], |s| &s.get_ref().0);
+            if files.is_empty() && c.curves.is_some() {
                 return Err(self.src.error_at(
-                    c.curves.span(),
+                    curves_span.clone(),
                     format!("material '{name}': `curves` lists no file"),
+                ));
+            }
+            if c.curves.is_none() && c.scale.is_some() {
+                return Err(self.src.error_at(
+                    entry.span(),
+                    format!("material '{name}': `scale` without `curves`"),
                 ));
             }
             let mut sources = Vec::with_capacity(files.len());
             for f in files {
-                let spanned = Spanned::new(c.curves.span(), f.clone());
+                let spanned = Spanned::new(curves_span.clone(), f.clone());
                 sources.push(self.existing(&spanned, &format!("curve file of material '{name}'"))?);
             }
             // The family at its own resolution (files on different grids joined on the first
             // file's grid, as `mottle expand` joins them): expansion and the texture maps work
             // on it; the renderer applies the sensor last, to the curves the maps choose.
-            let read = read_curve_set(
-                &sources,
-                &ReadOptions {
-                    scale: c.scale,
-                    ..Default::default()
-                },
-            )?;
-            // Its notes (units guessed, grids joined) are the reader's, not the scene's: a
-            // render reports what it made, as before.
-            let curves = read.family;
-            // Every sensor band must be computable from the family: checked now, on the
-            // measured curves (few), so that a band outside their range is reported at load.
-            sensor.resample(&curves).map_err(|e| {
-                self.at(
-                    c.curves.span(),
-                    e.context(format!(
-                        "material '{name}': curves {}",
-                        list_paths(&sources)
-                    )),
-                )
-            })?;
+            // `None`: no `curves` key, a material that only material maps fill.
+            let curves = if sources.is_empty() {
+                None
+            } else {
+                let read = read_curve_set(
+                    &sources,
+                    &ReadOptions {
+                        scale: c.scale,
+                        ..Default::default()
+                    },
+                )?;
+                // Its notes (units guessed, grids joined) are the reader's, not the scene's: a
+                // render reports what it made, as before.
+                let curves = read.family;
+                // Every sensor band must be computable from the family: checked now, on the
+                // measured curves (few), so that a band outside their range is reported at load.
+                sensor.resample(&curves).map_err(|e| {
+                    self.at(
+                        curves_span.clone(),
+                        e.context(format!(
+                            "material '{name}': curves {}",
+                            list_paths(&sources)
+                        )),
+                    )
+                })?;
+                Some(curves)
+            };
+            let n_measured = curves.as_ref().map_or(0, |f| f.n_curves());
+            let n_bands = curves.as_ref().map_or(0, |f| f.n_bands());
             let expand = match c.expand {
                 None => None,
                 Some(0) => {
@@ -481,12 +496,11 @@ impl Loader<'_> {
                         format!("material '{name}': expand = 0: expected at least 1 curve"),
                     ));
                 }
-                Some(n) if curves.n_curves() < 2 => {
+                Some(n) if n_measured < 2 => {
                     return Err(self.src.error_at(
                         entry.span(),
                         format!(
-                            "material '{name}': expand = {n} needs at least 2 measured curves, the files give {}",
-                            curves.n_curves()
+                            "material '{name}': expand = {n} needs at least 2 measured curves, the files give {n_measured}"
                         ),
                     ));
                 }
@@ -499,13 +513,13 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                Some(n) if n as u64 * curves.n_bands() as u64 > MAX_EXPANDED_VALUES => {
+                Some(n) if n as u64 * n_bands as u64 > MAX_EXPANDED_VALUES => {
                     return Err(self.src.error_at(
                         entry.span(),
                         format!(
                             "material '{name}': expand = {n} curves × {} bands of its curve files = {} values: expected at most {MAX_EXPANDED_VALUES} (1 GiB); lower `expand`",
-                            curves.n_bands(),
-                            n as u64 * curves.n_bands() as u64
+                            n_bands,
+                            n as u64 * n_bands as u64
                         ),
                     ));
                 }

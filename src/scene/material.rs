@@ -20,9 +20,10 @@ pub struct Expansion {
 pub struct Material {
     pub name: String,
     /// Every curve of every file at the files' own resolution (files on different grids joined
-    /// on the first file's grid). The sensor is applied only after expansion and the maps'
-    /// selection, so that neither depends on it (docs/render.md, "Spectral resolution").
-    pub curves: CurveFamily,
+    /// on the first file's grid); `None` for a material without `curves`, which only material
+    /// maps fill (`docs/scene-format.md`). The sensor is applied only after expansion and the
+    /// maps' selection, so that neither depends on it (docs/render.md, "Spectral resolution").
+    pub curves: Option<CurveFamily>,
     /// The curve files, resolved.
     pub sources: Vec<PathBuf>,
     /// Expansion the renderer applies to `curves` (at their own resolution, as `mottle expand`
