@@ -24,7 +24,8 @@ fn the_documented_example_loads() {
             .all(|&f| (f - 0.012).abs() < 1e-12)
     );
     let sand = &s.materials[0];
-    assert_eq!(sand.curves.as_ref().unwrap().n_bands(), 196);
+    // Kept at the curve file's own resolution (180 earthlib bands); the sensor comes last.
+    assert_eq!(sand.curves.as_ref().unwrap().n_bands(), 180);
     assert_eq!(sand.expand.unwrap().count, 100);
     assert_eq!(sand.expand.unwrap().seed, 7);
     assert_eq!(s.materials[1].maps, vec![0]);

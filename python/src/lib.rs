@@ -13,7 +13,7 @@ use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
-use mottle::render::{RenderArrays, StopFlag, Window, render_window};
+use mottle::render::{RenderArrays, ShadingMaterials, StopFlag, Window, render_window_prepared};
 use mottle::scene::{Override, apply_overrides};
 
 create_exception!(
@@ -68,6 +68,9 @@ struct Scene {
     name: PathBuf,
     base_dir: PathBuf,
     inner: mottle::scene::Scene,
+    /// The materials prepared for shading (families expanded, maps loaded), made by the first
+    /// render and kept: the windows of one scene (Dask tiles) share them.
+    shading: std::sync::OnceLock<ShadingMaterials>,
 }
 
 /// `path` made absolute against the current folder (so a scene keeps its inputs when it is
@@ -84,6 +87,7 @@ impl Scene {
             name,
             base_dir,
             inner,
+            shading: std::sync::OnceLock::new(),
         })
     }
 }
@@ -313,7 +317,17 @@ impl Scene {
             width,
             height,
         });
-        let arrays = render_interruptibly(py, &self.inner, window, threads)?;
+        let shading = match self.shading.get() {
+            Some(s) => s,
+            None => {
+                let prepared = py
+                    .detach(|| ShadingMaterials::prepare(&self.inner))
+                    .map_err(to_py)?;
+                let _ = self.shading.set(prepared);
+                self.shading.get().expect("just set")
+            }
+        };
+        let arrays = render_interruptibly(py, &self.inner, shading, window, threads)?;
         let wanted = |name: &str| {
             products
                 .as_ref()
@@ -355,6 +369,7 @@ impl Scene {
 fn render_interruptibly(
     py: Python<'_>,
     scene: &mottle::scene::Scene,
+    shading: &ShadingMaterials,
     window: Option<Window>,
     threads: Option<usize>,
 ) -> PyResult<RenderArrays> {
@@ -362,7 +377,7 @@ fn render_interruptibly(
     let mut interrupt: Option<PyErr> = None;
     let result = py.detach(|| {
         std::thread::scope(|s| {
-            let worker = s.spawn(|| render_window(scene, window, threads, &stop));
+            let worker = s.spawn(|| render_window_prepared(scene, shading, window, threads, &stop));
             while !worker.is_finished() {
                 std::thread::sleep(Duration::from_millis(50));
                 if interrupt.is_none()

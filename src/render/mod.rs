@@ -44,4 +44,6 @@ pub use renderer::{
 pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 pub use stop::{CommitState, StopFlag, signal_name};
 pub use surface::{SurfaceHit, Surfaces};
-pub use window::{PixelSink, RenderArrays, Window, render_window, shade_window};
+pub use window::{
+    PixelSink, RenderArrays, Window, render_window, render_window_prepared, shade_window,
+};

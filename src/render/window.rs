@@ -188,17 +188,29 @@ pub fn render_window(
     threads: Option<usize>,
     stop: &StopFlag,
 ) -> Result<RenderArrays> {
+    let shading = ShadingMaterials::prepare(scene)?;
+    render_window_prepared(scene, &shading, window, threads, stop)
+}
+
+/// [`render_window`] with the materials already prepared: a caller that renders many windows
+/// of one scene (tiles on a Dask worker) expands the families and loads the maps once.
+pub fn render_window_prepared(
+    scene: &Scene,
+    shading: &ShadingMaterials,
+    window: Option<Window>,
+    threads: Option<usize>,
+    stop: &StopFlag,
+) -> Result<RenderArrays> {
     let camera = &scene.camera;
     let window = window
         .unwrap_or(Window::full(camera.width(), camera.height()))
         .inside(camera.width(), camera.height())?;
-    let shading = ShadingMaterials::prepare(scene)?;
     stop.check()?;
     let pool = thread_pool(threads.unwrap_or(scene.render.threads))?;
     let mut arrays = RenderArrays::new(PixelLayout::for_scene(scene), window);
     shade_window(
         scene,
-        &shading,
+        shading,
         &pool,
         window,
         stop,
