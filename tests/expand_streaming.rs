@@ -185,3 +185,50 @@ fn streamed_sli_is_the_family_written_at_once() {
         assert_eq!(streamed_hdr, whole_hdr, "{extra:?}");
     }
 }
+
+#[test]
+fn streamed_ems_is_the_family_of_the_streamed_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    // 5 curves × 1856 bands → 500 curves: several blocks of whole curves, the last one partial.
+    let input = data("spectra/usgs_splib07/vegetation_conifer_needles.csv");
+    let input = input.to_str().unwrap();
+    for extra in [
+        &[][..],
+        &["--clip", "none"],
+        &["--full-precision"],
+        &["--decimals", "3"],
+    ] {
+        let run = |name: &str| {
+            let out = dir.path().join(name);
+            let mut args = vec!["-q", "expand", input, "-o", out.to_str().unwrap()];
+            args.extend(["--count", "500", "--seed", "11"]);
+            args.extend(extra);
+            let o = mottle(&args, &[]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            out
+        };
+        let csv = read_curves(&run("f.csv"), &ReadOptions::default())
+            .unwrap()
+            .family;
+        let ems = run("f.ems");
+        let text = std::fs::read_to_string(&ems).unwrap();
+        // The bytes of the in-memory writer on the same values …
+        assert!(
+            text == mottle::io::curves::ems::format_ems(&csv),
+            "{extra:?}: the .ems text differs from format_ems"
+        );
+        // … which read back as exactly those values (emissivity = exact decimal complement;
+        // the reader refuses emissivities outside [0, 1], which `--clip none` makes).
+        if extra.contains(&"none") {
+            continue;
+        }
+        let back = mottle::io::curves::ems::parse_ems(&text, &ems)
+            .unwrap()
+            .family;
+        assert_eq!(back.values(), csv.values(), "{extra:?}");
+        assert!(
+            dir.path().join("f.ems.provenance.txt").exists(),
+            "{extra:?}: no sidecar"
+        );
+    }
+}

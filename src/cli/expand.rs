@@ -144,7 +144,11 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     // --json reports on (a CSV or .sli with --json is then written from it too: the same bytes
     // as the streamed rows or curves below, drawn once). Drawn first, so a count too large for
     // memory fails before any output exists.
-    let streamed = !args.json && matches!(format, CurveFormat::Csv | CurveFormat::Sli);
+    let streamed = !args.json
+        && matches!(
+            format,
+            CurveFormat::Csv | CurveFormat::Sli | CurveFormat::Ems
+        );
     let (family, mut clipped) = if !streamed {
         let bar = progress(g, args.count as u64, "drawing curves");
         let mut values = expansion.allocate(args.count)?;
@@ -171,42 +175,48 @@ pub fn run(args: Args, g: Global) -> Result<()> {
             },
         )?;
         if format == CurveFormat::Ems {
-            // .ems files hold numbers only: the provenance goes into a sidecar.
-            let sidecar = provenance_sidecar(&args.output);
-            mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
-            g.note(format!(
-                "provenance (seed …) written to {}",
-                sidecar.display()
-            ));
+            write_ems_provenance(g, &args.output, &description)?;
         }
         bar.finish_and_clear();
-    } else if format == CurveFormat::Sli {
-        // An .sli without --json: a library is curve-major, so blocks of whole curves are drawn
-        // (in parallel) and written as they come — the bytes of the family written at once,
-        // without the family in memory.
+    } else if matches!(format, CurveFormat::Sli | CurveFormat::Ems) {
+        // An .sli or .ems without --json: both are curve-major, so blocks of whole curves are
+        // drawn (in parallel) and written as they come — the bytes of the family written at
+        // once, without the family in memory.
         let bar = progress(g, args.count as u64, "drawing and writing curves");
         let b = measured.n_bands();
         let mut total = ClipCounts::default();
-        mottle::io::envi::write_sli_blocks(
-            &args.output,
-            expansion.wavelengths(),
-            &names,
-            Some(&description),
-            args.count,
-            &mut |first, block| {
-                let c =
-                    expansion.draw_into(first as u64, args.seed, args.clip, block, &|vals| {
-                        if let Some(d) = decimals {
-                            vals.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
-                        }
-                        bar.inc((vals.len() / b) as u64);
-                    })?;
-                total = total + c;
-                Ok(())
-            },
-        )?;
+        let mut fill = |first: usize, block: &mut [f64]| -> mottle::Result<()> {
+            let c = expansion.draw_into(first as u64, args.seed, args.clip, block, &|vals| {
+                if let Some(d) = decimals {
+                    vals.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+                }
+                bar.inc((vals.len() / b) as u64);
+            })?;
+            total = total + c;
+            Ok(())
+        };
+        if format == CurveFormat::Sli {
+            mottle::io::envi::write_sli_blocks(
+                &args.output,
+                expansion.wavelengths(),
+                &names,
+                Some(&description),
+                args.count,
+                &mut fill,
+            )?;
+        } else {
+            mottle::io::curves::ems::write_ems_blocks(
+                &args.output,
+                expansion.wavelengths(),
+                args.count,
+                &mut fill,
+            )?;
+        }
         bar.finish_and_clear();
         clipped = total;
+        if format == CurveFormat::Ems {
+            write_ems_provenance(g, &args.output, &description)?;
+        }
     } else {
         // A CSV without --json: one row per band, drawn band by band and written as it is
         // formatted (no family in memory).
@@ -320,6 +330,17 @@ pub(super) fn load_class(
 }
 
 /// `family.ems` → `family.ems.provenance.txt`.
+/// `.ems` files hold numbers only: the provenance goes into a sidecar.
+fn write_ems_provenance(g: Global, output: &Path, description: &str) -> Result<()> {
+    let sidecar = provenance_sidecar(output);
+    mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
+    g.note(format!(
+        "provenance (seed …) written to {}",
+        sidecar.display()
+    ));
+    Ok(())
+}
+
 fn provenance_sidecar(output: &Path) -> PathBuf {
     let mut name = output.as_os_str().to_owned();
     name.push(".provenance.txt");

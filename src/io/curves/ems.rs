@@ -362,27 +362,137 @@ fn build_family(
 /// and `wavelength_um<TAB>emissivity` rows. Emissivity is the exact decimal complement of the
 /// shortest text of each reflectance, so [`parse_ems`] gives the family's values back exactly.
 pub fn format_ems(family: &CurveFamily) -> String {
-    let wl = family.wavelengths().as_slice();
+    let rows = row_prefixes(family.wavelengths());
     let mut s = String::with_capacity(family.values().len() * 16 + 512);
-    let _ = writeln!(s, "{}", family.n_curves());
-    for _ in 0..ANGULAR_WEIGHTS {
-        s.push_str("1.0\n");
-    }
+    push_header(&mut s, family.n_curves());
     for i in 0..family.n_curves() {
-        s.push_str("CURVE_BEGIN\n");
-        for (w, r) in wl.iter().zip(family.curve(i)) {
-            let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
-            let _ = writeln!(s, "{w}\t{e}");
-        }
+        push_curve(&mut s, &rows, family.curve(i));
     }
     s
 }
 
 /// Write a family as a `CURVE_BEGIN` `.ems` file (emissivity = 1 − reflectance), atomically.
 pub fn write_ems(path: &Path, family: &CurveFamily) -> Result<()> {
+    let b = family.n_bands();
+    write_ems_blocks(
+        path,
+        family.wavelengths(),
+        family.n_curves(),
+        &mut |first, block| {
+            block.copy_from_slice(&family.values()[first * b..first * b + block.len()]);
+            Ok(())
+        },
+    )
+}
+
+/// Values per block of [`write_ems_blocks`] (whole curves; 1 MiB of `f64`).
+const BLOCK_VALUES: usize = 1 << 17;
+
+/// [`write_ems`] without the family in memory: `fill(first, block)` writes curves `first,
+/// first + 1, …` (curve after curve, `wavelengths.len()` values each) into `block`, and each block
+/// is formatted and written as it comes, so memory is one block whatever `n_curves` is. The
+/// bytes are those of [`format_ems`] on the same values.
+pub fn write_ems_blocks(
+    path: &Path,
+    wavelengths: &Wavelengths,
+    n_curves: usize,
+    fill: &mut dyn FnMut(usize, &mut [f64]) -> Result<()>,
+) -> Result<()> {
+    let b = wavelengths.len();
+    let rows = row_prefixes(wavelengths);
+    let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
+    let mut values = vec![0.0f64; per_block * b];
+    let mut text = String::with_capacity(per_block * b * 20 + 512);
     let mut f = AtomicFile::create(path)?;
-    f.write_all(format_ems(family).as_bytes())?;
+    push_header(&mut text, n_curves);
+    let mut first = 0;
+    while first < n_curves {
+        let curves = per_block.min(n_curves - first);
+        let block = &mut values[..curves * b];
+        fill(first, block)?;
+        if let Some(v) = block.iter().find(|v| !v.is_finite()) {
+            return Err(Error::invalid(format!(
+                "{}: reflectance {v} cannot be written as an emissivity: expected finite values",
+                path.display()
+            )));
+        }
+        for curve in block.chunks_exact(b) {
+            push_curve(&mut text, &rows, curve);
+        }
+        f.write_all(text.as_bytes())?;
+        text.clear();
+        first += curves;
+    }
+    f.write_all(text.as_bytes())?;
     f.commit()
+}
+
+/// `"{wavelength}\t"` of every band, formatted once for all curves.
+fn row_prefixes(wavelengths: &Wavelengths) -> Vec<String> {
+    wavelengths
+        .as_slice()
+        .iter()
+        .map(|w| format!("{w}\t"))
+        .collect()
+}
+
+fn push_header(s: &mut String, n_curves: usize) {
+    let _ = writeln!(s, "{n_curves}");
+    for _ in 0..ANGULAR_WEIGHTS {
+        s.push_str("1.0\n");
+    }
+}
+
+/// One `CURVE_BEGIN` section: a row per band, the emissivity of each reflectance.
+fn push_curve(s: &mut String, rows: &[String], curve: &[f64]) {
+    s.push_str("CURVE_BEGIN\n");
+    for (prefix, &r) in rows.iter().zip(curve) {
+        s.push_str(prefix);
+        push_emissivity(s, r);
+        s.push('\n');
+    }
+}
+
+/// 10⁷: values with at most 7 decimals (mottle's default `--decimals`) take the integer path.
+const SEVEN: i64 = 10_000_000;
+
+/// Append `complement(shortest text of r)` (see [`complement`]).
+///
+/// Fast path, for the values `mottle expand` writes (rounded to at most 7 decimals): when
+/// r is the `f64` nearest to k·10⁻⁷ for an integer |k| < 10¹⁵, its shortest text is the
+/// decimal k·10⁻⁷ itself (any other numeral of at most 15 significant digits lies at least
+/// 10⁻⁷·|r|/10¹⁵ away, far beyond half an ulp), so the complement is (10⁷ − k)·10⁻⁷, printed
+/// from the integer with trailing zeros dropped, as [`complement`] prints it. Every other value
+/// takes the text path. `tests` check both paths agree.
+fn push_emissivity(s: &mut String, r: f64) {
+    let x = r * SEVEN as f64;
+    if x.abs() < 1e15 {
+        let k = x.round() as i64;
+        if k as f64 / SEVEN as f64 == r {
+            push_scaled(s, SEVEN - k);
+            return;
+        }
+    }
+    let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
+    s.push_str(&e);
+}
+
+/// Append e·10⁻⁷ as `[-]int[.frac]`, `frac` without trailing zeros, `0` for zero.
+fn push_scaled(s: &mut String, e: i64) {
+    if e < 0 {
+        s.push('-');
+    }
+    let m = e.unsigned_abs();
+    let (int, mut frac) = (m / SEVEN as u64, m % SEVEN as u64);
+    let _ = write!(s, "{int}");
+    if frac != 0 {
+        let mut digits = 7;
+        while frac % 10 == 0 {
+            frac /= 10;
+            digits -= 1;
+        }
+        let _ = write!(s, ".{frac:0digits$}");
+    }
 }
 
 #[cfg(test)]
@@ -391,6 +501,59 @@ mod tests {
 
     fn header(count: &str) -> String {
         format!("{count}\n{}", "1.0\n".repeat(ANGULAR_WEIGHTS))
+    }
+
+    #[test]
+    fn the_integer_path_prints_what_the_text_path_prints() {
+        let slow = |r: f64| complement(&format!("{r}")).unwrap();
+        let fast = |r: f64| {
+            let mut s = String::new();
+            push_emissivity(&mut s, r);
+            s
+        };
+        // Every 7-decimal value in [−0.01, 1.01], and rounded values at 1 to 6 decimals.
+        for k in -100_000i64..=10_100_000 {
+            let r = k as f64 / 1e7;
+            assert_eq!(fast(r), slow(r), "k = {k}");
+        }
+        for d in 1..7 {
+            let scale = 10f64.powi(d);
+            for k in -1000i64..=(scale as i64 + 1000).min(1_000_000) {
+                let r = k as f64 / scale;
+                assert_eq!(fast(r), slow(r), "{k} / 10^{d}");
+            }
+        }
+        // Far values, full-precision values and signed zero.
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let r = (x >> 11) as f64 / (1u64 << 53) as f64 * 3.0 - 1.0;
+            assert_eq!(fast(r), slow(r), "{r}");
+            let big = r * 1e9;
+            assert_eq!(fast(big), slow(big), "{big}");
+            let rounded = (r * 1e7).round() / 1e7;
+            assert_eq!(fast(rounded), slow(rounded), "{rounded}");
+        }
+        for r in [0.0, -0.0, 1.0, 2.0, -1.0, 1e-7, 5e-8, 123456.7654321] {
+            assert_eq!(fast(r), slow(r), "{r}");
+        }
+    }
+
+    #[test]
+    fn blocks_write_the_bytes_of_format_ems() {
+        let wl = Wavelengths::new((0..300).map(|i| 0.4 + 0.005 * i as f64).collect()).unwrap();
+        let n = 1000; // several blocks of 436 curves
+        let values: Vec<f64> = (0..n * 300)
+            .map(|i| ((i * 7919 % 10_000_019) as f64 / 1e7 * 1e7).round() / 1e7)
+            .collect();
+        let names = (0..n).map(|i| format!("c{i}")).collect();
+        let family = CurveFamily::new(wl, names, values).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.ems");
+        write_ems(&path, &family).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), format_ems(&family));
     }
 
     #[test]
