@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `mottle expand` to CSV and to ENVI .sli against numpy, interleaved in the same run:
+# `mottle expand` to CSV, to ENVI .sli and to DIRSIG .ems against numpy, interleaved in the same run:
 #   20 curves × 2151 bands → 10 000 curves (first 20 of USGS splib07 mineral_feldspar.csv from the
 #   shared data folder; without it, the first 20 of the repository's vegetation_marsh_canopy.csv,
 #   1742 bands), each a whole process: read → compute → write → fsync.
@@ -7,6 +7,7 @@
 # Prints per job the median wall time, the peak RSS (GNU time's %M) and the ratio to numpy.
 #
 # usage: bench/run_expand_sli_bench.sh [RUNS]     (default 3)
+#        JOBS="mottle_csv mottle_ems …" to run some jobs only
 # env:   OUTDIR (default /dev/shm), PYTHON (default /tmp/venv-expand/bin/python, created if
 #        missing), MOTTLE_SHARED_DATA (default ../shared/data)
 set -euo pipefail
@@ -35,12 +36,13 @@ echo "outputs in $OUTDIR; $RUNS runs each, interleaved; load average: $(cut -d' 
 
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 declare -A T R
-jobs="mottle_csv numpy_csv mottle_sli numpy_f32"
+jobs=${JOBS:-"mottle_csv numpy_csv mottle_sli mottle_ems numpy_f32"}
 for _ in $(seq "$RUNS"); do
   for j in $jobs; do
     case $j in
       mottle_csv) cmd=("$MOTTLE" expand "$WORK/in.csv" -o "$WORK/m.csv" --count 10000 -q) ;;
       mottle_sli) cmd=("$MOTTLE" expand "$WORK/in.csv" -o "$WORK/m.sli" --count 10000 -q) ;;
+      mottle_ems) cmd=("$MOTTLE" expand "$WORK/in.csv" -o "$WORK/m.ems" --count 10000 -q) ;;
       numpy_csv) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.csv" --count 10000) ;;
       numpy_f32) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.f32" --count 10000) ;;
     esac
@@ -56,7 +58,7 @@ for j in $jobs; do
   printf '%-11s median %6.2f s   peak %4d MB   runs: %s\n' "$j" "$t" "$((r / 1024))" "${T[$j]}"
   declare "M_$j=$t"
 done
-printf 'numpy/mottle: CSV %.1fx, SLI (vs tofile float32) %.1fx; SLI/CSV time %.2f\n' \
-  "$(echo "$M_numpy_csv / $M_mottle_csv" | bc -l)" "$(echo "$M_numpy_f32 / $M_mottle_sli" | bc -l)" \
-  "$(echo "$M_mottle_sli / $M_mottle_csv" | bc -l)"
+ratio() { [[ -n "${!1:-}" && -n "${!2:-}" ]] && printf '%.2f' "$(echo "${!1} / ${!2}" | bc -l)" || printf -- '-'; }
+echo "numpy/mottle: CSV $(ratio M_numpy_csv M_mottle_csv)x, SLI (vs tofile float32) $(ratio M_numpy_f32 M_mottle_sli)x, EMS (vs tofile float32) $(ratio M_numpy_f32 M_mottle_ems)x"
+echo "time relative to CSV: SLI $(ratio M_mottle_sli M_mottle_csv), EMS $(ratio M_mottle_ems M_mottle_csv)"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -23,7 +23,7 @@
 //! `.ems → CSV → .ems → CSV` is byte-identical. Wavelengths are printed with Rust's shortest
 //! round-trip formatting, which is exact too.
 
-use std::fmt::Write as _;
+use rayon::prelude::*;
 use std::path::Path;
 
 use super::CurveFile;
@@ -363,12 +363,12 @@ fn build_family(
 /// shortest text of each reflectance, so [`parse_ems`] gives the family's values back exactly.
 pub fn format_ems(family: &CurveFamily) -> String {
     let rows = row_prefixes(family.wavelengths());
-    let mut s = String::with_capacity(family.values().len() * 16 + 512);
+    let mut s = Vec::with_capacity(family.values().len() * 16 + 512);
     push_header(&mut s, family.n_curves());
     for i in 0..family.n_curves() {
         push_curve(&mut s, &rows, family.curve(i));
     }
-    s
+    String::from_utf8(s).expect("an .ems text is ASCII")
 }
 
 /// Write a family as a `CURVE_BEGIN` `.ems` file (emissivity = 1 − reflectance), atomically.
@@ -402,9 +402,10 @@ pub fn write_ems_blocks(
     let rows = row_prefixes(wavelengths);
     let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
     let mut values = vec![0.0f64; per_block * b];
-    let mut text = String::with_capacity(per_block * b * 20 + 512);
+    let mut header = Vec::new();
     let mut f = AtomicFile::create(path)?;
-    push_header(&mut text, n_curves);
+    push_header(&mut header, n_curves);
+    f.write_all(&header)?;
     let mut first = 0;
     while first < n_curves {
         let curves = per_block.min(n_curves - first);
@@ -416,14 +417,20 @@ pub fn write_ems_blocks(
                 path.display()
             )));
         }
-        for curve in block.chunks_exact(b) {
-            push_curve(&mut text, &rows, curve);
+        // Curves are formatted in parallel, each into its own text, and written in order.
+        let texts: Vec<Vec<u8>> = block
+            .par_chunks_exact(b)
+            .map(|curve| {
+                let mut t = Vec::with_capacity(b * 20 + 16);
+                push_curve(&mut t, &rows, curve);
+                t
+            })
+            .collect();
+        for t in &texts {
+            f.write_all(t)?;
         }
-        f.write_all(text.as_bytes())?;
-        text.clear();
         first += curves;
     }
-    f.write_all(text.as_bytes())?;
     f.commit()
 }
 
@@ -436,20 +443,20 @@ fn row_prefixes(wavelengths: &Wavelengths) -> Vec<String> {
         .collect()
 }
 
-fn push_header(s: &mut String, n_curves: usize) {
-    let _ = writeln!(s, "{n_curves}");
+fn push_header(s: &mut Vec<u8>, n_curves: usize) {
+    s.extend_from_slice(format!("{n_curves}\n").as_bytes());
     for _ in 0..ANGULAR_WEIGHTS {
-        s.push_str("1.0\n");
+        s.extend_from_slice(b"1.0\n");
     }
 }
 
 /// One `CURVE_BEGIN` section: a row per band, the emissivity of each reflectance.
-fn push_curve(s: &mut String, rows: &[String], curve: &[f64]) {
-    s.push_str("CURVE_BEGIN\n");
+fn push_curve(s: &mut Vec<u8>, rows: &[String], curve: &[f64]) {
+    s.extend_from_slice(b"CURVE_BEGIN\n");
     for (prefix, &r) in rows.iter().zip(curve) {
-        s.push_str(prefix);
+        s.extend_from_slice(prefix.as_bytes());
         push_emissivity(s, r);
-        s.push('\n');
+        s.push(b'\n');
     }
 }
 
@@ -464,7 +471,7 @@ const SEVEN: i64 = 10_000_000;
 /// 10⁻⁷·|r|/10¹⁵ away, far beyond half an ulp), so the complement is (10⁷ − k)·10⁻⁷, printed
 /// from the integer with trailing zeros dropped, as [`complement`] prints it. Every other value
 /// takes the text path. `tests` check both paths agree.
-fn push_emissivity(s: &mut String, r: f64) {
+fn push_emissivity(s: &mut Vec<u8>, r: f64) {
     let x = r * SEVEN as f64;
     if x.abs() < 1e15 {
         let k = x.round() as i64;
@@ -474,25 +481,50 @@ fn push_emissivity(s: &mut String, r: f64) {
         }
     }
     let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
-    s.push_str(&e);
+    s.extend_from_slice(e.as_bytes());
 }
 
-/// Append e·10⁻⁷ as `[-]int[.frac]`, `frac` without trailing zeros, `0` for zero.
-fn push_scaled(s: &mut String, e: i64) {
+/// Append e·10⁻⁷ as `[-]int[.frac]`, `frac` without trailing zeros, `0` for zero. Digits are
+/// made by hand into a stack buffer: `write!` costs more than the rest of a row.
+fn push_scaled(s: &mut Vec<u8>, e: i64) {
+    let mut buf = [0u8; 40];
+    let mut n = 0;
     if e < 0 {
-        s.push('-');
+        buf[n] = b'-';
+        n += 1;
     }
     let m = e.unsigned_abs();
-    let (int, mut frac) = (m / SEVEN as u64, m % SEVEN as u64);
-    let _ = write!(s, "{int}");
-    if frac != 0 {
-        let mut digits = 7;
-        while frac % 10 == 0 {
-            frac /= 10;
-            digits -= 1;
+    let (mut int, frac) = (m / SEVEN as u64, m % SEVEN as u64);
+    let mut digits = [0u8; 20];
+    let mut k = digits.len();
+    loop {
+        k -= 1;
+        digits[k] = b'0' + (int % 10) as u8;
+        int /= 10;
+        if int == 0 {
+            break;
         }
-        let _ = write!(s, ".{frac:0digits$}");
     }
+    let len = digits.len() - k;
+    buf[n..n + len].copy_from_slice(&digits[k..]);
+    n += len;
+    if frac != 0 {
+        buf[n] = b'.';
+        n += 1;
+        let mut f = frac;
+        let mut d = [0u8; 7];
+        for slot in d.iter_mut().rev() {
+            *slot = b'0' + (f % 10) as u8;
+            f /= 10;
+        }
+        let mut len = 7;
+        while d[len - 1] == b'0' {
+            len -= 1;
+        }
+        buf[n..n + len].copy_from_slice(&d[..len]);
+        n += len;
+    }
+    s.extend_from_slice(&buf[..n]);
 }
 
 #[cfg(test)]
@@ -507,9 +539,9 @@ mod tests {
     fn the_integer_path_prints_what_the_text_path_prints() {
         let slow = |r: f64| complement(&format!("{r}")).unwrap();
         let fast = |r: f64| {
-            let mut s = String::new();
+            let mut s = Vec::new();
             push_emissivity(&mut s, r);
-            s
+            String::from_utf8(s).unwrap()
         };
         // Every 7-decimal value in [−0.01, 1.01], and rounded values at 1 to 6 decimals.
         for k in -100_000i64..=10_100_000 {
