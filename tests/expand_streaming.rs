@@ -207,7 +207,7 @@ fn streamed_ems_is_the_family_of_the_streamed_csv() {
             assert!(o.status.success(), "{}", stderr(&o));
             out
         };
-        let csv = read_curves(&run("f.csv"), &ReadOptions::default())
+        let csv = read_curves(run("f.csv"), &ReadOptions::default())
             .unwrap()
             .family;
         let ems = run("f.ems");
