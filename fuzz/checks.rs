@@ -1,5 +1,5 @@
 //! What every fuzz target checks, one function per target, shared by the fuzz targets
-//! (`fuzz_targets/*.rs`) and the main crate's `tests/fuzz_regressions.rs`, which replays the
+//! (`fuzz_targets/*.rs`) and the main crate's `tests/it/cli/fuzz_regressions.rs`, which replays the
 //! crashers found and the committed corpora through the very same code on every `cargo test`.
 //!
 //! Each function feeds one input to a parser's byte-level entry point and panics only when mottle

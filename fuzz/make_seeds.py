@@ -18,7 +18,7 @@ down to a few kilobytes while keeping their structure (the fuzzer's inputs stay 
                 reads (8/16-bit, gray/RGB/alpha/palette, P2/P5, strips/tiles, planar, deflate,
                 big endian);
 - scene_toml:   the demo scene, the docs/scene-format.md example and the scenes of
-                tests/scene_file.rs, their paths pointed at fuzz/scene_assets/ (make_scene_assets.py)
+                tests/it/scene/scene_file.rs, their paths pointed at fuzz/scene_assets/ (make_scene_assets.py)
                 and their images made small (16×16 pixels), plus a few written for the other keys;
 - obj_mesh:     the demo pole, the cut UV sphere of scene_assets and hand-written meshes (negative
                 indices, i/t, i/t/n and i//n references, quads and n-gons, usemtl, g and o,

@@ -2,6 +2,7 @@
 //! while hits go through the benchmark's chain (drape → material map → image and random texture
 //! maps) and through a chain that takes the general walk (`mix` rule, mixture map).
 
+#[path = "it/support/maps.rs"]
 mod maps_support;
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -1,5 +1,5 @@
 //! The benchmark terrain of benches/trace.rs, shared with the equality tests
-//! (tests/trace_heightfield.rs): a smooth synthetic relief of about 0–60 m on 1 m cells.
+//! (tests/it/trace/heightfield.rs): a smooth synthetic relief of about 0–60 m on 1 m cells.
 
 use mottle::io::raster::{Raster, Samples};
 use mottle::scene::{

@@ -1,5 +1,5 @@
 //! USGS splib07 ASCII: `record NUL wavelengths`.
-//! The checks live in `fuzz/checks.rs`, shared with `tests/fuzz_regressions.rs`.
+//! The checks live in `fuzz/checks.rs`, shared with `tests/it/cli/fuzz_regressions.rs`.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -1,7 +1,7 @@
 //! Which request gets what: the page and its assets, the API ([`super::api`]) and the files of
 //! the folder — and nothing else.
 //!
-//! Security rules (each tested in `tests/view_server.rs`):
+//! Security rules (each tested in `tests/it/view/server.rs`):
 //! - only `GET` and `HEAD` are answered (405 otherwise): no request writes anything;
 //! - `/files/REL` serves REL only when, once percent-decoded, it is a relative path of plain
 //!   names (no `..`, `.`, root, backslash or NUL) that resolves, symlinks followed, to a regular

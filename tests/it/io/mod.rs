@@ -1,0 +1,7 @@
+mod convert_cli;
+mod curve_formats;
+mod envi_errors;
+mod envi_roundtrip;
+mod raster_errors;
+mod raster_formats;
+mod raster_photos;

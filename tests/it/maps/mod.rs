@@ -1,0 +1,4 @@
+mod load;
+mod material;
+mod mixture;
+mod texture;

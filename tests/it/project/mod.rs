@@ -1,0 +1,3 @@
+mod drape;
+mod sampling;
+mod uv;

@@ -1,0 +1,12 @@
+mod batch_safety;
+mod dem_formats;
+mod georef;
+mod heightfield;
+mod labels;
+mod outputs;
+mod outputs_folder;
+mod preview;
+mod render_cli;
+mod sensor_independence;
+mod threads;
+mod window;

@@ -1,0 +1,3 @@
+mod docs_example;
+mod scene_file;
+mod sensor;

@@ -1,0 +1,4 @@
+mod handworked;
+mod random;
+mod real;
+mod select_cli;

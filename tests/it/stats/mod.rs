@@ -1,0 +1,9 @@
+mod expand_cli;
+mod expand_determinism;
+mod expand_errors;
+mod expand_lognormal;
+mod expand_moments;
+mod expand_paths;
+mod expand_plot;
+mod expand_span;
+mod expand_streaming;

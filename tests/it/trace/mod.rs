@@ -1,0 +1,3 @@
+mod heightfield;
+mod queries;
+mod tiles;
