@@ -14,12 +14,14 @@ use std::sync::Arc;
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
+use mottle::geometry::MaterialId;
 use mottle::io::curves::{ReadOptions, read_curves};
 use mottle::io::raster::{BandSelection, read_raster};
 use mottle::maps::*;
-use mottle::project::{DrapeProjector, Hit, Origin, Projector, TexelFrame};
+use mottle::project::{DrapeProjector, Origin, Projector, TexelFrame};
 use mottle::select::splitmix64;
-use mottle::select::{TextureBand, TextureSelector};
+use mottle::select::{TextureBand, TextureSelector, material_key};
+use mottle::trace::Hit;
 
 const HITS: u64 = 10_000_000;
 const X0: f64 = 500_000.0;

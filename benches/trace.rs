@@ -19,7 +19,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
-use mottle::scene::{Camera, Geometry, Transform};
+use mottle::geometry::{Geometry, Transform};
+use mottle::scene::Camera;
 use mottle::trace::{HeightfieldTracing, Ray, TileOrder, Tracer, render_strips, thread_pool};
 use rayon::prelude::*;
 

@@ -17,13 +17,14 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use glam::{DVec3, Vec3A};
+use mottle::geometry::{Geometry, ObjectKind, Transform, parse_obj};
 use mottle::io::curves::csv::parse_csv;
 use mottle::io::curves::ems::{format_ems, parse_ems};
 use mottle::io::curves::usgs::parse_usgs;
 use mottle::io::envi::{EnviHeader, read_envi_image, read_envi_raster, read_sli};
 use mottle::io::raster::{pgm, png, tiff};
 use mottle::render::{PixelScratch, PixelShader, ShadingMaterials};
-use mottle::scene::{Geometry, ObjectKind, Scene, Transform, parse_obj};
+use mottle::scene::Scene;
 use mottle::trace::{Hit, Ray, ShearedRay, Tracer, intersect, local_triangle};
 
 fn message<T>(r: mottle::Result<T>) -> Option<String> {

@@ -6,8 +6,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use mottle::import::dirsig::{ImportOptions, import_dirsig};
 use mottle::io::curves::{ReadOptions, read_curves};
-use mottle::io::dirsig::{ImportOptions, import_dirsig};
 use mottle::maps::{DcSpec, MapConfig, UnlistedRule, WavelengthSpec};
 use mottle::project::{Extend, Origin, ProjectorConfig};
 use mottle::render::{RenderOptions, render_scene};
@@ -25,7 +25,11 @@ fn real_mat() -> PathBuf {
     Path::new(DATA).join("anadirsig.mat")
 }
 
-fn import(inputs: &[PathBuf], out: &Path, gap: bool) -> mottle::Result<mottle::io::dirsig::Import> {
+fn import(
+    inputs: &[PathBuf],
+    out: &Path,
+    gap: bool,
+) -> mottle::Result<mottle::import::dirsig::Import> {
     import_dirsig(
         inputs,
         &ImportOptions {

@@ -6,6 +6,7 @@ mod maps_support;
 use std::path::Path;
 
 use maps_support::*;
+use mottle::geometry::MaterialId;
 use mottle::maps::*;
 
 #[derive(serde::Deserialize)]
@@ -89,7 +90,7 @@ fn a_good_material_map_loads() {
         dir.path(),
     )
     .unwrap();
-    let hit = mottle::project::Hit::at_point(glam::DVec3::new(1.5, -0.5, 0.0), MaterialId(0));
+    let hit = mottle::trace::Hit::at_point(glam::DVec3::new(1.5, -0.5, 0.0), MaterialId(0));
     assert_eq!(set.evaluate(&hit).single(), Some((MaterialId(2), 0)));
 }
 
@@ -368,7 +369,7 @@ fn curve_map_dcs_must_index_the_family() {
     let scene: Scene = toml::from_str(&m("library31")).unwrap();
     let set = load_maps(&scene.maps, &reg, dir.path()).unwrap();
     let id = reg.id("library31").unwrap();
-    let hit = mottle::project::Hit::at_point(glam::DVec3::new(2.5, -1.5, 0.0), id);
+    let hit = mottle::trace::Hit::at_point(glam::DVec3::new(2.5, -1.5, 0.0), id);
     assert_eq!(set.evaluate(&hit).single(), Some((id, 20)));
 }
 
@@ -513,7 +514,7 @@ fn the_documented_example_loads_and_behaves_as_described() {
                 4_200_000.0 - row as f64 * 30.0 - 15.0,
                 0.0,
             );
-            let e = set.evaluate(&mottle::project::Hit::at_point(p, island));
+            let e = set.evaluate(&mottle::trace::Hit::at_point(p, island));
             let (kind, ok) = match classes.value(0, col, row) as u8 {
                 0 => (0, e.single().map(|s| s.0) == Some(water)),
                 85 => (

@@ -5,10 +5,12 @@ mod maps_support;
 
 use glam::{DVec2, DVec3};
 use maps_support::*;
+use mottle::geometry::MaterialId;
 use mottle::io::raster::Samples;
 use mottle::maps::*;
-use mottle::project::{DrapeProjector, Hit, Origin, Projector, TexelFrame};
-use mottle::select::{TextureBand, TextureSelector};
+use mottle::project::{DrapeProjector, Origin, Projector, TexelFrame};
+use mottle::select::{TextureBand, TextureSelector, material_key, random_curve};
+use mottle::trace::Hit;
 
 /// The classification PNG in `data/maps/` is exactly the thresholded Landsat image, so its
 /// derivation (documented in `data/SOURCES.md`) can be checked and repeated.

@@ -5,8 +5,11 @@ mod maps_support;
 
 use glam::{DVec2, DVec3};
 use maps_support::*;
+use mottle::geometry::MaterialId;
 use mottle::maps::*;
-use mottle::project::{DrapeProjector, Hit, Origin, Projector, Sampling, TexelFrame};
+use mottle::project::{DrapeProjector, Origin, Projector, Sampling, TexelFrame};
+use mottle::select::{material_key, random_curve};
+use mottle::trace::Hit;
 use proptest::prelude::*;
 
 /// A 3 × 1 strip of 3-band abundances (band-sequential): texel 0 = (2, 1, 1), texel 1 = (0, 0, 0),

@@ -9,9 +9,11 @@ use std::cell::Cell;
 
 use glam::{DVec2, DVec3};
 use maps_support::*;
+use mottle::geometry::MaterialId;
 use mottle::maps::*;
-use mottle::project::{DrapeProjector, Extend, Hit, Origin, Projector, Sampling, TexelFrame};
-use mottle::select::{TextureBand, TextureSelector, splitmix64};
+use mottle::project::{DrapeProjector, Extend, Origin, Projector, Sampling, TexelFrame};
+use mottle::select::{TextureBand, TextureSelector, material_key, splitmix64};
+use mottle::trace::Hit;
 
 /// The system allocator, counting the allocations made by each thread.
 struct Counting;

@@ -4,9 +4,11 @@ mod maps_support;
 
 use glam::{DVec2, DVec3};
 use maps_support::*;
+use mottle::geometry::MaterialId;
 use mottle::maps::*;
-use mottle::project::{DrapeProjector, Hit, Origin, Projector, TexelFrame};
-use mottle::select::{TextureBand, TextureSelector};
+use mottle::project::{DrapeProjector, Origin, Projector, TexelFrame};
+use mottle::select::{TextureBand, TextureSelector, material_key, random_curve};
+use mottle::trace::Hit;
 
 fn random_map(seed: u64, key: u64, n: usize, w: usize, h: usize, gsd: f64) -> TextureMap {
     let p = DrapeProjector::new(

@@ -5,8 +5,10 @@ mod maps_support;
 
 use glam::{DVec2, DVec3};
 use maps_support::*;
+use mottle::geometry::MaterialId;
 use mottle::maps::*;
-use mottle::project::{Extend, Hit, Projector, ProjectorConfig, Texel, TexelFrame, UvProjector};
+use mottle::project::{Extend, Projector, ProjectorConfig, Texel, TexelFrame, UvProjector};
+use mottle::trace::Hit;
 
 /// A world (or UV) point and the grid texel it must land on.
 type Case = ((f64, f64), (i64, i64));

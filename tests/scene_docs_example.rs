@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use mottle::scene::{ObjectKind, Scene};
+use mottle::geometry::ObjectKind;
+use mottle::scene::Scene;
 
 #[test]
 fn the_documented_example_loads() {

@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use mottle::scene::{ObjectKind, Scene};
+use mottle::geometry::ObjectKind;
+use mottle::scene::Scene;
 
 /// A scratch folder with small input files.
 struct Dir(tempfile::TempDir);

@@ -5,7 +5,8 @@
 //! vertices; on a rotated, scaled heightfield; and beside other objects.
 
 use glam::DVec3;
-use mottle::scene::{Camera, Geometry, ObjectKind, Transform, plane_mesh};
+use mottle::geometry::{Geometry, ObjectKind, Transform, plane_mesh};
+use mottle::scene::Camera;
 use mottle::trace::{HeightfieldTracing, Ray, Tracer};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};

@@ -3,11 +3,11 @@
 //! points keep f64 precision far from the origin.
 
 use glam::{DVec2, DVec3};
-use mottle::io::raster::{Raster, Samples};
-use mottle::scene::{
-    Geometry, HeightfieldParams, Mesh, MeshTriangle, ObjectKind, Transform, heightfield_mesh,
-    plane_mesh,
+use mottle::geometry::{
+    Geometry, HeightfieldParams, MaterialId, Mesh, MeshTriangle, ObjectKind, Transform,
+    heightfield_mesh, plane_mesh,
 };
+use mottle::io::raster::{Raster, Samples};
 use mottle::trace::{Ray, Tracer};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -231,12 +231,12 @@ fn holes_let_rays_and_light_through() {
     .unwrap();
     let tracer = Tracer::new(g).unwrap();
     // A hole wherever the canopy's u < 0.5 (its western half).
-    let keep = |h: &mottle::trace::Hit| !(h.object == 0 && h.uv.unwrap().x < 0.5);
+    let keep = |h: &mottle::trace::Hit| !(h.object == 0 && h.uv().unwrap().x < 0.5);
     let west = Ray::new(DVec3::new(-2.0, 0.0, 10.0), DVec3::NEG_Z);
     let east = Ray::new(DVec3::new(2.0, 0.0, 10.0), DVec3::NEG_Z);
     assert_eq!(tracer.closest_hit(&west).unwrap().object, 0);
     let through = tracer.closest_hit_where(&west, keep).unwrap();
-    assert_eq!((through.object, through.material), (1, 1));
+    assert_eq!((through.object, through.material), (1, MaterialId(1)));
     assert!((through.t - 10.0).abs() < 1e-9 && (through.point.z).abs() < 1e-9);
     assert_eq!(tracer.closest_hit_where(&east, keep).unwrap().object, 0);
     // Shadow rays from the ground straight up: blocked under the east half only.
@@ -324,11 +324,11 @@ fn hit_records_carry_barycentrics_uvs_and_a_facing_normal() {
     let h = tracer
         .closest_hit(&Ray::new(DVec3::new(101.0, 200.5, 10.0), DVec3::NEG_Z))
         .unwrap();
-    assert_eq!(h.material, 7);
-    let uv = h.uv.unwrap();
+    assert_eq!(h.material, MaterialId(7));
+    let uv = h.uv().unwrap();
     assert!((uv - DVec2::new(0.75, 0.75)).length() < 1e-12, "{uv}");
-    assert!((h.barycentric.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-    assert!(h.barycentric.iter().all(|&b| b >= 0.0));
+    assert!((h.barycentric.element_sum() - 1.0).abs() < 1e-12);
+    assert!(h.barycentric.to_array().iter().all(|&b| b >= 0.0));
     let [p0, p1, p2] = tracer.geometry().vertices(h.triangle);
     let p = p0 * h.barycentric[0] + p1 * h.barycentric[1] + p2 * h.barycentric[2];
     assert!((p - h.point).length() < 1e-12);

@@ -3,10 +3,11 @@
 
 use glam::{DVec2, DVec3};
 use mottle::Error;
-use mottle::io::raster::{Raster, Samples};
-use mottle::scene::{
-    Camera, Geometry, HeightfieldParams, ObjectKind, Transform, heightfield_mesh, plane_mesh,
+use mottle::geometry::{
+    Geometry, HeightfieldParams, ObjectKind, Transform, heightfield_mesh, plane_mesh,
 };
+use mottle::io::raster::{Raster, Samples};
+use mottle::scene::Camera;
 use mottle::trace::{Ray, TileOrder, Tracer, render_strips, thread_pool};
 
 #[test]
@@ -151,8 +152,8 @@ fn render(tracer: &Tracer, camera: &Camera, threads: usize, order: TileOrder) ->
             for (k, r) in rays.iter().enumerate() {
                 let v = match tracer.closest_hit(r) {
                     Some(h) => {
-                        let uv = h.uv.unwrap_or_default();
-                        [h.t, h.triangle as f64, h.material as f64, uv.x, uv.y]
+                        let uv = h.uv().unwrap_or_default();
+                        [h.t, h.triangle as f64, h.material.0 as f64, uv.x, uv.y]
                     }
                     None => [-1.0; 5],
                 };

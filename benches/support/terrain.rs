@@ -1,10 +1,10 @@
 //! The benchmark terrain of benches/trace.rs, shared with the equality tests
 //! (tests/trace_heightfield.rs): a smooth synthetic relief of about 0–60 m on 1 m cells.
 
-use mottle::io::raster::{Raster, Samples};
-use mottle::scene::{
+use mottle::geometry::{
     Geometry, HeightfieldGrid, HeightfieldParams, ObjectKind, Transform, heightfield_mesh,
 };
+use mottle::io::raster::{Raster, Samples};
 
 /// Height of the relief at sample (col, row).
 pub fn relief(col: usize, row: usize) -> f32 {

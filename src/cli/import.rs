@@ -1,10 +1,10 @@
 //! `mottle import dirsig FILE... -o scene.toml`: a DIRSIG material database (and a scene file's
-//! `<maplist>`) as a mottle scene file. The library does the work (`mottle::io::dirsig`).
+//! `<maplist>`) as a mottle scene file. The library does the work (`mottle::import::dirsig`).
 
 use std::path::PathBuf;
 
 use super::Global;
-use mottle::io::dirsig::{ImportOptions, import_dirsig};
+use mottle::import::dirsig::{ImportOptions, import_dirsig};
 use mottle::{Error, Result};
 
 /// Convert another simulator's input files into a mottle scene.

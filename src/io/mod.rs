@@ -3,7 +3,6 @@
 
 pub mod atomic;
 pub mod curves;
-pub mod dirsig;
 pub mod envi;
 pub mod georef;
 pub mod raster;

@@ -24,10 +24,12 @@ use super::evaluation::{Evaluation, MAX_CONTRIBUTIONS};
 use super::lut::{Assignment, Target};
 use super::material_map::MaterialMap;
 use super::mixture_map::MixtureMap;
-use super::registry::{MaterialId, MaterialRegistry};
+use super::registry::MaterialRegistry;
 use super::texture_map::TextureMap;
 use crate::error::{Error, Result};
-use crate::project::{Extend, Hit, Projector};
+use crate::geometry::MaterialId;
+use crate::project::{Extend, Projector};
+use crate::trace::Hit;
 
 /// The most material-level maps one hit may pass through.
 pub const MAX_CHAIN_DEPTH: usize = 8;

@@ -4,7 +4,8 @@
 use super::material_map::{check_categorical, dcs};
 use crate::error::{Error, Result};
 use crate::io::raster::Raster;
-use crate::project::{Hit, Projector, Texel};
+use crate::project::{Projector, Texel};
+use crate::trace::Hit;
 
 /// A curve map: texel DC `d` → curve `d` of the family.
 #[derive(Debug, Clone)]

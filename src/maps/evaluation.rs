@@ -1,7 +1,7 @@
 //! `Evaluation`: what the maps make of one hit — a hole, or a short weighted list of
 //! (material, curve index) the renderer sums, without copying any curve.
 
-use super::registry::MaterialId;
+use crate::geometry::MaterialId;
 
 /// The most entries one hit can produce. A map chain that could produce more is refused when
 /// the maps are loaded.

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::registry::MaterialId;
 use crate::error::{Error, Result};
+use crate::geometry::MaterialId;
 
 /// What a material map does with a DC its table does not list.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

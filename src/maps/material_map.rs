@@ -4,7 +4,8 @@
 use super::lut::{Assignment, DcLut};
 use crate::error::{Error, Result};
 use crate::io::raster::{Raster, Samples};
-use crate::project::{Hit, Projector, Texel};
+use crate::project::{Projector, Texel};
+use crate::trace::Hit;
 
 /// A material map: image DC → [`DcLut`] → material, hole, blend or "keep".
 ///

@@ -2,10 +2,11 @@
 //! eq. 24, DIRSIG's mixture or "fraction" map).
 
 use super::evaluation::MAX_CONTRIBUTIONS;
-use super::registry::MaterialId;
 use crate::error::{Error, Result};
+use crate::geometry::MaterialId;
 use crate::io::raster::Raster;
-use crate::project::{Hit, Projector, Sampling, Texel};
+use crate::project::{Projector, Sampling, Texel};
+use crate::trace::Hit;
 
 /// The materials of one hit of a mixture map and their weights, plus the weight that stays with
 /// the surface's own material (texels whose abundances are all 0).

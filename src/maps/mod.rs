@@ -8,7 +8,7 @@
 //!    (material, curve) pairs;
 //! 3. [`DcLut`] and [`MaterialMap`] — classification DCs → materials (exact DCs, ranges, the
 //!    unlisted-DC rule, `null` holes);
-//! 4. [`TextureMap`] (with [`random_curve`]), [`MixtureMap`], [`CurveMap`];
+//! 4. [`TextureMap`] (with [`random_curve`](crate::select::random_curve)), [`MixtureMap`], [`CurveMap`];
 //! 5. [`MapSet`] — the maps attached to materials, the chaining rule and its load-time checks;
 //! 6. [`MapConfig`] and [`load_maps`] — the scene file's form and how it is loaded.
 //!
@@ -25,7 +25,6 @@ mod mixture_map;
 mod registry;
 mod texture_map;
 
-pub use crate::select::{material_key, random_curve};
 pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
 pub use config::{
     CurveMapConfig, DcSpec, LutEntryConfig, MapConfig, MaterialMapConfig, MixtureMapConfig,
@@ -37,5 +36,7 @@ pub use load::load_maps;
 pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 pub use material_map::MaterialMap;
 pub use mixture_map::{Blend, MixtureMap};
-pub use registry::{MaterialId, MaterialRegistry, NULL_MATERIAL};
+// moved to geometry; old path kept until the maps refactor merges
+pub use crate::geometry::MaterialId;
+pub use registry::{MaterialRegistry, NULL_MATERIAL};
 pub use texture_map::{TexelCurves, TextureMap, TextureMode};

@@ -7,22 +7,12 @@
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
+use crate::geometry::MaterialId;
 use crate::spectral::CurveFamily;
 
 /// The reserved material name that cuts a hole in a surface (docs/theory.md §5, DIRSIG's "null"
 /// material).
 pub const NULL_MATERIAL: &str = "null";
-
-/// A material's index in its [`MaterialRegistry`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct MaterialId(pub u16);
-
-impl MaterialId {
-    #[inline]
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
 
 #[derive(Debug, Clone)]
 struct Entry {

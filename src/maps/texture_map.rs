@@ -3,9 +3,10 @@
 //! eq. 17).
 
 use crate::error::{Error, Result};
-use crate::project::{Hit, Projector, Texel};
+use crate::project::{Projector, Texel};
 use crate::select::TextureSelector;
 use crate::select::{material_stream, texel_hash_in, uniform_index};
+use crate::trace::Hit;
 
 /// How a texture map picks the curve of a texel.
 #[derive(Debug, Clone)]

@@ -2,7 +2,8 @@
 //!
 //! Read in this order:
 //!
-//! 1. [`Hit`] — what the ray tracer hands over (world point, barycentric weights, vertex UVs …);
+//! 1. [`Hit`](crate::trace::Hit) — what the ray tracer hands over (world point, barycentric
+//!    weights, UV, normals, tangents …), read as it is;
 //! 2. [`Extend`] — what lies beyond the image edge on one axis (repeat, mirror, clamp, none);
 //! 3. [`TexelFrame`] — an image of W × H texels with its flips and extends: continuous grid
 //!    coordinates → a [`Texel`], including the border rule;
@@ -19,7 +20,6 @@ mod config;
 mod drape;
 mod extend;
 mod frame;
-mod hit;
 mod projector;
 mod sample;
 mod uv;
@@ -28,7 +28,8 @@ pub use config::{DrapeConfig, ProjectorConfig, UvConfig};
 pub use drape::{DrapeProjector, Origin};
 pub use extend::Extend;
 pub use frame::{Texel, TexelFrame};
-pub use hit::Hit;
+// moved to trace::Hit; old path kept until the maps refactor merges
+pub use crate::trace::Hit;
 pub use projector::Projector;
 pub use sample::{Bilinear, Sampling};
 pub use uv::UvProjector;

@@ -4,9 +4,9 @@ use glam::DVec2;
 
 use super::drape::DrapeProjector;
 use super::frame::{Texel, TexelFrame};
-use super::hit::Hit;
 use super::sample::Bilinear;
 use super::uv::UvProjector;
+use crate::trace::Hit;
 
 /// The projector of one map, bound to the map image's size.
 #[derive(Debug, Clone, Copy, PartialEq)]

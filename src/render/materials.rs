@@ -14,13 +14,9 @@ use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::maps::{Evaluation, MapConfig, MapSet, MaterialRegistry, NULL_MATERIAL, load_maps};
-use crate::scene::{Scene, map_configs};
+use crate::scene::{MAX_CURVES, Scene, map_configs};
 use crate::spectral::CurveFamily;
 use crate::stats::{Clip, Expansion};
-
-/// The largest family a material may have: `curve-index` is a uint16 image whose value 65535
-/// means "no curve".
-pub const MAX_CURVES: usize = 65535;
 
 /// One material ready to shade.
 #[derive(Debug, Clone)]

@@ -30,7 +30,7 @@ mod stop;
 mod surface;
 mod window;
 
-pub use materials::{MAX_CURVES, ShadingMaterial, ShadingMaterials};
+pub use materials::{ShadingMaterial, ShadingMaterials};
 pub use mosaic::{MOSAIC_CUBES, MosaicReport, mosaic};
 pub use outputs::{
     ALL_OUTPUTS, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT,

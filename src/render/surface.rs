@@ -1,12 +1,10 @@
 //! What a ray sees: the closest surface that is really there (holes cut by `null` materials are
 //! passed through, docs/theory.md §5) with its map evaluation, and whether the sun reaches a point.
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 
 use super::materials::ShadingMaterials;
-use crate::maps::{Evaluation, MaterialId};
-use crate::project;
-use crate::scene::Geometry;
+use crate::maps::Evaluation;
 use crate::trace::{Hit, Ray, Tracer};
 
 /// A surface hit and what the maps make of it (never a hole).
@@ -23,30 +21,10 @@ pub struct Surfaces<'a> {
 }
 
 impl Surfaces<'_> {
-    /// The maps' view of a tracer hit.
-    #[inline]
-    pub fn map_hit(geometry: &Geometry, hit: &Hit) -> project::Hit {
-        let [b0, b1, b2] = hit.barycentric;
-        let (uvs, has_uvs) = match geometry.vertex_uvs(hit.triangle) {
-            Some(uvs) => (uvs, true),
-            None => ([DVec2::ZERO; 3], false),
-        };
-        project::Hit {
-            point: hit.point,
-            triangle: hit.triangle,
-            barycentric: DVec3::new(b0, b1, b2),
-            uvs,
-            has_uvs,
-            object: hit.object,
-            material: MaterialId(hit.material as u16),
-        }
-    }
-
+    /// The maps read the tracer's hit record as it is.
     #[inline]
     fn evaluate(&self, hit: &Hit) -> Evaluation {
-        self.shading
-            .maps
-            .evaluate(&Self::map_hit(self.tracer.geometry(), hit))
+        self.shading.maps.evaluate(hit)
     }
 
     /// The closest surface along `ray` that is not a hole.

@@ -15,21 +15,20 @@ use super::config::{
     CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
     OneOrMany, SceneFile, SceneSource, SensorConfig,
 };
-use super::geometry::{Geometry, HeightfieldGrid, ObjectKind};
-use super::heightfield::{HeightfieldParams, heightfield_mesh};
 use super::illumination::Illumination;
 use super::map_frame::MapFrame;
-use super::material::{Expansion, MapEntry, Material, NULL_MATERIAL};
-use super::obj::read_obj;
+use super::material::{Expansion, MAX_CURVES, MapEntry, Material};
 use super::overrides::{Override, apply_overrides};
-use super::plane::plane_mesh;
 use super::sensor::Sensor;
-use super::transform::Transform;
 use crate::error::{Error, Result};
+use crate::geometry::{
+    Geometry, HeightfieldGrid, HeightfieldParams, ObjectKind, Transform, heightfield_mesh,
+    plane_mesh, read_obj,
+};
 use crate::io::curves::{ReadOptions, read_curve_set};
 use crate::io::georef::{Crs, GeoTransform, Georef};
 use crate::io::raster::{BandSelection, Raster, read_raster};
-use crate::render::MAX_CURVES;
+use crate::maps::NULL_MATERIAL;
 use crate::spectral::Wavelengths;
 use crate::trace::{Tracer, thread_pool};
 

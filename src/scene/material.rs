@@ -5,8 +5,10 @@ use std::path::PathBuf;
 
 use crate::spectral::CurveFamily;
 
-/// The material name that cuts holes (docs/theory.md §5). It cannot be defined as a `[[material]]`.
-pub const NULL_MATERIAL: &str = "null";
+/// The largest family a material may have: `curve-index` is a uint16 image whose value 65535
+/// means "no curve". The scene loader checks `expand` against it; the renderer checks the
+/// families it builds.
+pub const MAX_CURVES: usize = 65535;
 
 /// Expansion of a material's curves into a larger family (docs/theory.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

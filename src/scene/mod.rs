@@ -3,25 +3,19 @@
 //! [`Scene::load`] reads a scene file (format: `docs/scene-format.md`) into everything the
 //! renderer needs: the [`Sensor`] bands, the [`Camera`] with its pixel sampling, the
 //! [`Material`]s with their curves on the sensor bands, the `[[map]]` tables, the world-space
-//! [`Geometry`] inside a [`Tracer`](crate::trace::Tracer), and the optional [`Illumination`].
+//! [`Geometry`](crate::geometry::Geometry) inside a [`Tracer`](crate::trace::Tracer), and the optional [`Illumination`].
 
 mod bands;
 mod camera;
 mod config;
-mod geometry;
-mod heightfield;
 mod illumination;
 mod load;
 mod map_frame;
 mod map_tables;
 mod material;
-mod mesh;
-mod obj;
 mod overrides;
-mod plane;
 mod sampling;
 mod sensor;
-mod transform;
 
 pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
@@ -29,16 +23,10 @@ pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
     OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
 };
-pub use geometry::{Bounds, Geometry, HeightfieldGrid, ObjectInfo, ObjectKind, Triangle};
-pub use heightfield::{HeightfieldParams, heightfield_mesh};
 pub use illumination::Illumination;
 pub use load::{RenderSettings, SCENE_TEXT_NAME, Scene};
 pub use map_tables::map_configs;
-pub use material::{Expansion, MapEntry, Material, NULL_MATERIAL};
-pub use mesh::{MaterialGroup, Mesh, MeshTriangle};
-pub use obj::{parse_obj, read_obj};
+pub use material::{Expansion, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
-pub use plane::plane_mesh;
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};
-pub use transform::Transform;

@@ -22,7 +22,7 @@ use glam::{DMat3, DVec3, Vec3A};
 
 use super::intersect::{LocalTriangle, ShearedRay};
 use super::wide_bvh::Box3;
-use crate::scene::{Geometry, HeightfieldGrid, ObjectInfo};
+use crate::geometry::{Geometry, HeightfieldGrid, ObjectInfo};
 
 /// Cells per side of a level-0 block.
 const BLOCK: u32 = 4;

@@ -8,7 +8,7 @@ use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray};
 use crate::error::{Error, Result};
-use crate::scene::{Bounds, Geometry};
+use crate::geometry::{Bounds, Geometry};
 use glam::{DVec3, Vec3A};
 
 /// The largest distance of a vertex from the scene's centre (world units): squares of local
@@ -437,7 +437,7 @@ struct Prepared {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{ObjectKind, Transform, plane_mesh};
+    use crate::geometry::{ObjectKind, Transform, plane_mesh};
 
     fn plane(scale: f64) -> Result<Tracer> {
         let mut g = Geometry::new();
