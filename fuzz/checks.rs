@@ -253,17 +253,17 @@ pub fn scene_toml(data: &[u8]) -> Option<String> {
         for i in 0..4u32 {
             let (col, row) = (i * (w - 1) / 3, j * (h - 1) / 3);
             shader.shade(&mut scratch, col, row, &mut out);
-            let bands = n_bands * (1 + layout.shaded as usize);
-            for (k, v) in out[..bands].iter().enumerate() {
+            let px = layout.pixel(&out);
+            let spectra = px.reflectance.iter().chain(px.shaded.into_iter().flatten());
+            for (k, v) in spectra.enumerate() {
                 assert!(
                     v.is_finite() || v.to_bits() == nodata.to_bits(),
                     "pixel ({col}, {row}) band {k} is {v}"
                 );
             }
-            let material = out[layout.material_at()];
-            assert!(material >= 0.0 && material as usize <= scene.materials.len());
-            let hits = out[layout.hits_at()];
-            assert!(hits >= 0.0 && hits as u32 <= camera.rays_per_pixel());
+            let labels = px.labels;
+            assert!(labels.material as usize <= scene.materials.len());
+            assert!(labels.hits <= camera.rays_per_pixel());
         }
     }
     None

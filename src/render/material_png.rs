@@ -50,12 +50,9 @@ pub fn colour(value: usize) -> [u8; 3] {
     }
 }
 
-/// The legend: index 0 ("none") then one entry per material, with pixel counts from `codes`.
-pub fn legend(names: &[String], codes: &[u16]) -> Vec<LegendEntry> {
-    let mut counts = vec![0u64; names.len() + 1];
-    for &c in codes {
-        counts[c as usize] += 1;
-    }
+/// The legend: index 0 ("none") then one entry per material, with `counts[value]` pixels
+/// each (0 beyond the slice).
+pub fn legend(names: &[String], counts: &[u64]) -> Vec<LegendEntry> {
     std::iter::once("none".to_string())
         .chain(names.iter().cloned())
         .enumerate()
@@ -63,7 +60,7 @@ pub fn legend(names: &[String], codes: &[u16]) -> Vec<LegendEntry> {
             value: i as u16,
             name,
             colour: colour(i),
-            pixels: counts[i],
+            pixels: counts.get(i).copied().unwrap_or(0),
         })
         .collect()
 }

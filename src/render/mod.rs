@@ -8,8 +8,9 @@
 //!    evaluation, and whether the sun reaches it;
 //! 3. [`PixelShader`] — one pixel: the mean of its rays' weighted curves, the sunlit version,
 //!    the centre ray's labels;
-//! 4. [`Outputs`] — the files, streamed strip by strip; [`material_png`] and [`preview`] for
-//!    the two pictures;
+//! 4. [`Outputs`] — the files, streamed strip by strip: every [`Product`] of the table
+//!    [`PRODUCTS`] (one file each under `products/`); [`material_png`] and [`preview`] for the
+//!    two pictures;
 //! 5. [`render_scene`] — the whole render and its [`RenderReport`]; [`StopFlag`] stops it
 //!    cleanly (the CLI sets it from SIGINT/SIGTERM);
 //! 6. [`Window`] and [`render_window`] — a part of the image, into files or into memory
@@ -24,6 +25,8 @@ mod mosaic;
 mod outputs;
 mod pixel;
 pub mod preview;
+mod product;
+mod products;
 mod renderer;
 mod report;
 mod stop;
@@ -31,12 +34,14 @@ mod surface;
 mod window;
 
 pub use materials::{MAX_CURVES, ShadingMaterial, ShadingMaterials};
-pub use mosaic::{MOSAIC_CUBES, MosaicReport, mosaic};
-pub use outputs::{
-    ALL_OUTPUTS, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, Outputs, PREVIEW, REFLECTANCE, REPORT,
-    SHADED, Tally,
+pub use mosaic::{MosaicReport, mosaic};
+pub use outputs::{Outputs, Tally};
+pub use pixel::{NO_CURVE, Pixel, PixelLabels, PixelLayout, PixelMut, PixelScratch, PixelShader};
+pub use product::{Commit, OutputFile, OutputSpec, Product, ProductKind, Strip};
+pub use products::{
+    CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, PREVIEW, PRODUCTS, REFLECTANCE, REPORT, SHADED,
+    all_outputs, envi_data_files, products_help,
 };
-pub use pixel::{NO_CURVE, PixelLayout, PixelScratch, PixelShader};
 pub use renderer::{
     RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,
     render_scene,

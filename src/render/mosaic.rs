@@ -12,13 +12,9 @@ use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
 use super::window::Window;
-use super::{CURVE_INDEX, MASK, REFLECTANCE, SHADED};
 use crate::error::{Error, Result};
 use crate::io::atomic::Staged;
 use crate::io::envi::{CubeWriter, EnviHeader, Interleave};
-
-/// The cubes a mosaic assembles, in commit order (data before headers is kept per cube).
-pub const MOSAIC_CUBES: [&str; 4] = [REFLECTANCE, SHADED, CURVE_INDEX, MASK];
 
 /// One tile: its folder and its window of the full image.
 #[derive(Debug, Clone)]
@@ -153,7 +149,8 @@ pub fn mosaic(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MosaicReport>
         .max()
         .unwrap_or(0);
     check_cover(&tiles, width, height)?;
-    let names: Vec<&str> = MOSAIC_CUBES
+    // Every ENVI product of the table (data before headers is kept per cube).
+    let names: Vec<&str> = super::envi_data_files()
         .into_iter()
         .filter(|n| tiles[0].dir.join(n).is_file())
         .collect();

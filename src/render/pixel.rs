@@ -11,9 +11,49 @@ use crate::trace::Ray;
 /// `curve-index` value where the centre ray hit nothing.
 pub const NO_CURVE: u16 = u16::MAX;
 
-/// Where the values of one pixel sit in the renderer's per-pixel record (all `f32`, so that one
-/// tiled traversal carries everything): the reflectance bands, the shaded bands when there is a
-/// sun, then four labels stored as exact small integers.
+/// What the renderer computes for one pixel, as the products read it: the spectra (`f32`
+/// per sensor band) and the labels of its rays. One pixel is one record of `f32` slots (so that
+/// one tiled traversal, [`render_strips`](crate::trace::render_strips), carries everything);
+/// [`PixelLayout::pixel`] and [`PixelLayout::pixel_mut`] are the only code that knows where in
+/// the record each part sits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pixel<'r> {
+    /// Mean over the rays that hit of their weighted curves (`nodata` where none hit).
+    pub reflectance: &'r [f32],
+    /// The shaded reflectance factor, when the scene has a sun.
+    pub shaded: Option<&'r [f32]>,
+    pub labels: &'r PixelLabels,
+}
+
+/// [`Pixel`], being filled by the shader.
+#[derive(Debug)]
+pub struct PixelMut<'r> {
+    pub reflectance: &'r mut [f32],
+    pub shaded: Option<&'r mut [f32]>,
+    pub labels: &'r mut PixelLabels,
+}
+
+/// The whole-number values of a pixel: its centre ray's labels and its ray counts. Stored in
+/// the record's last four slots as `u32` bit patterns (`bytemuck`: same size and alignment).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PixelLabels {
+    /// Material slot + 1 of the centre ray (0: none) — the value of `material.png`.
+    pub material: u32,
+    /// Curve index of the centre ray ([`NO_CURVE`]: none).
+    pub curve: u32,
+    /// Number of the pixel's rays that hit a surface.
+    pub hits: u32,
+    /// Number of shadow rays the pixel traced.
+    pub shadow_rays: u32,
+}
+
+/// Record slots of the labels.
+const LABEL_SLOTS: usize = std::mem::size_of::<PixelLabels>() / std::mem::size_of::<f32>();
+
+/// The shape of the per-pixel record: how many bands its spectra have and which spectra it
+/// carries. The record is the reflectance bands, the shaded bands when there is a sun, then
+/// the [`PixelLabels`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PixelLayout {
     pub n_bands: usize,
@@ -29,28 +69,53 @@ impl PixelLayout {
         }
     }
 
+    /// Length of one record, in `f32` slots.
     pub fn values_per_pixel(&self) -> usize {
-        self.n_bands * (1 + self.shaded as usize) + 4
+        self.n_bands * (1 + self.shaded as usize) + LABEL_SLOTS
     }
-    /// Offset of the shaded bands.
-    pub fn shaded_at(&self) -> usize {
-        self.n_bands
+
+    /// The parts of one `record` (of [`values_per_pixel`](Self::values_per_pixel) slots).
+    #[inline]
+    pub fn pixel<'r>(&self, record: &'r [f32]) -> Pixel<'r> {
+        let (reflectance, rest) = record.split_at(self.n_bands);
+        let (shaded, rest) = if self.shaded {
+            let (s, rest) = rest.split_at(self.n_bands);
+            (Some(s), rest)
+        } else {
+            (None, rest)
+        };
+        let labels: &[f32; LABEL_SLOTS] = rest.try_into().expect("a whole pixel record");
+        Pixel {
+            reflectance,
+            shaded,
+            labels: bytemuck::cast_ref(labels),
+        }
     }
-    /// Material slot + 1 of the centre ray (0: none).
-    pub fn material_at(&self) -> usize {
-        self.values_per_pixel() - 4
+
+    /// The parts of one `record`, to fill.
+    #[inline]
+    pub fn pixel_mut<'r>(&self, record: &'r mut [f32]) -> PixelMut<'r> {
+        let (reflectance, rest) = record.split_at_mut(self.n_bands);
+        let (shaded, rest) = if self.shaded {
+            let (s, rest) = rest.split_at_mut(self.n_bands);
+            (Some(s), rest)
+        } else {
+            (None, rest)
+        };
+        let labels: &mut [f32; LABEL_SLOTS] = rest.try_into().expect("a whole pixel record");
+        PixelMut {
+            reflectance,
+            shaded,
+            labels: bytemuck::cast_mut(labels),
+        }
     }
-    /// Curve index of the centre ray ([`NO_CURVE`]: none).
-    pub fn curve_at(&self) -> usize {
-        self.values_per_pixel() - 3
-    }
-    /// Number of the pixel's rays that hit a surface.
-    pub fn hits_at(&self) -> usize {
-        self.values_per_pixel() - 2
-    }
-    /// Number of shadow rays the pixel traced.
-    pub fn shadow_rays_at(&self) -> usize {
-        self.values_per_pixel() - 1
+
+    /// The pixels of a strip of whole records, in order.
+    pub fn pixels<'r>(&self, records: &'r [f32]) -> impl ExactSizeIterator<Item = Pixel<'r>> {
+        let layout = *self;
+        records
+            .chunks_exact(self.values_per_pixel())
+            .map(move |r| layout.pixel(r))
     }
 }
 
@@ -84,7 +149,8 @@ impl<'a> PixelShader<'a> {
         }
     }
 
-    /// Fill `out` (`layout.values_per_pixel()` values) for pixel (`col`, `row`).
+    /// Fill the record `out` (`layout.values_per_pixel()` slots, see [`PixelLayout`]) for
+    /// pixel (`col`, `row`).
     ///
     /// Reflectance = (1/n) Σ over the n rays that hit of Σₖ wₖ·curveₖ (the map evaluation's
     /// weighted curves). With a sun at unit vector s and sky fraction f, each ray's term is also
@@ -92,8 +158,12 @@ impl<'a> PixelShader<'a> {
     /// camera and `visible` the shadow ray's verdict, for the shaded reflectance factor. A pixel
     /// no ray of which hits anything is `nodata` in every band.
     pub fn shade(&self, scratch: &mut PixelScratch, col: u32, row: u32, out: &mut [f32]) {
-        let n = self.layout.n_bands;
         out.fill(0.0);
+        let PixelMut {
+            reflectance,
+            mut shaded,
+            labels,
+        } = self.layout.pixel_mut(out);
         self.camera.pixel_rays(col, row, &mut scratch.rays);
         let to_sun = self.illumination.map(|i| i.sun_direction());
         let sky = self.illumination.map_or(0.0, |i| i.sky_fraction as f32);
@@ -108,23 +178,25 @@ impl<'a> PixelShader<'a> {
                 first = Some(surface);
             }
             hits += 1;
-            let (refl, rest) = out.split_at_mut(n);
             self.surfaces
                 .shading
-                .accumulate(&surface.evaluation, 1.0, refl);
+                .accumulate(&surface.evaluation, 1.0, reflectance);
             if let Some(to_sun) = to_sun {
                 let factor = self.sun_factor(&surface, to_sun, &mut shadow_rays) + sky;
-                self.surfaces
-                    .shading
-                    .accumulate(&surface.evaluation, factor, &mut rest[..n]);
+                if let Some(shaded) = shaded.as_deref_mut() {
+                    self.surfaces
+                        .shading
+                        .accumulate(&surface.evaluation, factor, shaded);
+                }
             }
         }
-        let bands = n * (1 + self.layout.shaded as usize);
-        if hits == 0 {
-            out[..bands].fill(self.nodata);
-        } else {
-            let inv = 1.0 / hits as f32;
-            out[..bands].iter_mut().for_each(|v| *v *= inv);
+        for spectrum in std::iter::once(reflectance).chain(shaded) {
+            if hits == 0 {
+                spectrum.fill(self.nodata);
+            } else {
+                let inv = 1.0 / hits as f32;
+                spectrum.iter_mut().for_each(|v| *v *= inv);
+            }
         }
         // The centre ray: the first ray itself when a pixel has one ray (it is the centre).
         let centre = if scratch.rays.len() == 1 {
@@ -134,13 +206,15 @@ impl<'a> PixelShader<'a> {
             self.surfaces.closest(&ray)
         };
         let (material, curve) = match centre.and_then(|c| dominant(&c)) {
-            Some((m, c)) => ((m + 1) as f32, c.min(NO_CURVE as u32 - 1) as f32),
-            None => (0.0, NO_CURVE as f32),
+            Some((m, c)) => (m as u32 + 1, c.min(NO_CURVE as u32 - 1)),
+            None => (0, NO_CURVE as u32),
         };
-        out[self.layout.material_at()] = material;
-        out[self.layout.curve_at()] = curve;
-        out[self.layout.hits_at()] = hits as f32;
-        out[self.layout.shadow_rays_at()] = shadow_rays as f32;
+        *labels = PixelLabels {
+            material,
+            curve,
+            hits,
+            shadow_rays,
+        };
     }
 
     /// cos θᵢ · visible for one hit.

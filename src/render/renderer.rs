@@ -7,8 +7,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::materials::ShadingMaterials;
-use super::outputs::{self, Outputs};
+use super::outputs::Outputs;
 use super::pixel::PixelLayout;
+use super::product::OutputSpec;
+use super::products::{REPORT, all_outputs};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
 use super::window::{Window, shade_window};
@@ -50,13 +52,13 @@ pub fn prepare_output_dir(dir: &Path) -> Result<()> {
 
 /// Check that `dir` is a folder or can be created as one (its parent exists), creating nothing;
 /// unless `force`, refuse a folder that already holds an output of a render
-/// ([`outputs::ALL_OUTPUTS`] or `report.json`).
+/// ([`all_outputs`] or `report.json`).
 pub fn check_output_dir(dir: &Path, force: bool) -> Result<()> {
     if dir.is_dir() {
         if force {
             return Ok(());
         }
-        return refuse_existing(dir, outputs::ALL_OUTPUTS.iter().chain([&outputs::REPORT]));
+        return refuse_existing(dir, all_outputs().into_iter().chain([REPORT]));
     }
     if dir.exists() {
         return Err(Error::usage(format!(
@@ -98,9 +100,10 @@ pub fn refuse_existing<S: AsRef<Path>>(
 /// Remove the temporary files of a killed render from `dir` (only mottle's temporary names of
 /// render outputs whose process is gone, and `own_pid`'s when given). Returns their names.
 pub fn remove_stale_temps(dir: &Path, own_pid: Option<u32>) -> Vec<String> {
+    let names = all_outputs();
     crate::io::atomic::remove_stale_temps(
         dir,
-        |name| name == outputs::REPORT || outputs::ALL_OUTPUTS.contains(&name),
+        |name| name == REPORT || names.contains(&name),
         own_pid,
     )
 }
@@ -132,16 +135,16 @@ pub fn render_scene(
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
     let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
-    let mut out = Outputs::create(
-        &options.out_dir,
+    let mut out = Outputs::create(&OutputSpec {
+        dir: &options.out_dir,
         layout,
-        &scene.sensor,
-        w as usize,
-        h as usize,
-        camera.rays_per_pixel(),
-        scene.render.nodata,
-        names,
-    )?;
+        sensor: &scene.sensor,
+        width: w as usize,
+        height: h as usize,
+        rays_per_pixel: camera.rays_per_pixel(),
+        nodata: scene.render.nodata,
+        material_names: &names,
+    })?;
     if let Some(georef) = scene.registration() {
         out.set_georef(&georef.window(window.col, window.row));
     }
@@ -179,7 +182,7 @@ pub fn render_scene(
         .filter_map(|f| f.path().file_name())
         .map(|n| n.to_string_lossy().into_owned())
         .collect();
-    outputs_list.push(outputs::REPORT.to_string());
+    outputs_list.push(REPORT.to_string());
     let mut warnings = scene.warnings.clone();
     warnings.extend(shading.warnings.iter().cloned());
     let wl = scene.sensor.wavelengths();
@@ -250,10 +253,7 @@ pub fn render_scene(
         stale_temps_removed,
     };
     let json = serde_json::to_string_pretty(&report).expect("a report serialises");
-    let report_file = stage_atomic(
-        options.out_dir.join(outputs::REPORT),
-        format!("{json}\n").as_bytes(),
-    )?;
+    let report_file = stage_atomic(options.out_dir.join(REPORT), format!("{json}\n").as_bytes())?;
     stop.commit(|| commit_set(&options.out_dir, staged, report_file))?;
     Ok(report)
 }
@@ -310,8 +310,8 @@ fn commit_set(dir: &Path, staged: Vec<Staged>, report: Staged) -> Result<()> {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(dir.join(name), e)),
         _ => Ok(()),
     };
-    remove(outputs::REPORT)?;
-    for name in outputs::ALL_OUTPUTS {
+    remove(REPORT)?;
+    for name in all_outputs() {
         if !staged.iter().any(|f| f.path() == dir.join(name)) {
             remove(name)?;
         }

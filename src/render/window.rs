@@ -79,7 +79,7 @@ impl Window {
 }
 
 /// Where the renderer's strips go: `rows` whole rows of the window, each pixel a record of
-/// [`PixelLayout::values_per_pixel`] values, top to bottom.
+/// [`PixelLayout::values_per_pixel`] values (read with [`PixelLayout::pixel`]), top to bottom.
 pub trait PixelSink {
     fn write_strip(&mut self, rows: usize, values: &[f32]) -> Result<()>;
 }
@@ -163,18 +163,16 @@ impl RenderArrays {
 
 impl PixelSink for RenderArrays {
     fn write_strip(&mut self, _rows: usize, values: &[f32]) -> Result<()> {
-        let l = self.layout;
-        let n = l.n_bands;
-        for p in values.chunks_exact(l.values_per_pixel()) {
-            self.reflectance.extend_from_slice(&p[..n]);
-            if let Some(s) = self.shaded.as_mut() {
-                s.extend_from_slice(&p[l.shaded_at()..l.shaded_at() + n]);
+        for p in self.layout.pixels(values) {
+            self.reflectance.extend_from_slice(p.reflectance);
+            if let (Some(s), Some(v)) = (self.shaded.as_mut(), p.shaded) {
+                s.extend_from_slice(v);
             }
-            let hits = p[l.hits_at()] as u32;
-            self.curve_index.push(p[l.curve_at()] as u16);
-            self.mask.push(u8::from(hits > 0));
-            self.material.push(p[l.material_at()] as u16);
-            self.hits.push(hits);
+            let l = p.labels;
+            self.curve_index.push(l.curve as u16);
+            self.mask.push(u8::from(l.hits > 0));
+            self.material.push(l.material as u16);
+            self.hits.push(l.hits);
         }
         Ok(())
     }

@@ -8,7 +8,8 @@
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
-use super::header::{DataType, EnviHeader, Interleave};
+use super::header::{EnviHeader, Interleave};
+use super::interleave::{BlockLayout, Sample, encode_pixels};
 use crate::error::{Error, Result};
 use crate::io::atomic::{AtomicFile, Staged};
 
@@ -90,34 +91,49 @@ impl CubeWriter {
     /// (BIP order, whatever the file's interleave). The length must be a multiple of
     /// `samples × bands`.
     pub fn write_lines(&mut self, pixels: &[f32]) -> Result<()> {
-        let (s, b) = (self.header.samples, self.header.bands);
-        let n = self.check_block(pixels.len())?;
-        let size = self.header.data_type.size();
-        let dt = self.header.data_type;
-        let il = self.header.interleave;
-        self.scratch.clear();
-        self.scratch.resize(pixels.len() * size, 0);
-        // Destination index (in samples) of pixel value (line l, sample x, band k) in this block.
-        let dest = |l: usize, x: usize, k: usize| -> usize {
-            match il {
-                Interleave::Bip => (l * s + x) * b + k,
-                Interleave::Bil => (l * b + k) * s + x,
-                Interleave::Bsq => (k * n + l) * s + x,
-            }
-        };
-        for l in 0..n {
-            for x in 0..s {
-                let px = &pixels[(l * s + x) * b..(l * s + x + 1) * b];
-                for (k, &v) in px.iter().enumerate() {
-                    let o = dest(l, x, k) * size;
-                    encode(dt, v, &mut self.scratch[o..o + size]);
-                }
-            }
-        }
-        let block = std::mem::take(&mut self.scratch);
-        let r = self.write_file_layout(&block, n);
-        self.scratch = block;
+        self.check_block(pixels.len())?;
+        self.write_pixels(pixels.chunks_exact(self.header.bands))
+    }
+
+    /// Append whole lines given one pixel at a time (row-major; each item that pixel's `bands`
+    /// values, in any [`Sample`] type), converted to the file's interleave and data type by
+    /// the one strided writer, [`encode_pixels`]. A product whose values sit inside larger
+    /// per-pixel records hands over its part of each record: no copy of its own.
+    pub fn write_pixels<'a, T: Sample + 'a>(
+        &mut self,
+        pixels: impl ExactSizeIterator<Item = &'a [T]>,
+    ) -> Result<()> {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let r = self.write_pixels_with(pixels, &mut scratch);
+        self.scratch = scratch;
         r
+    }
+
+    /// [`write_pixels`](Self::write_pixels) encoding into the caller's `scratch` buffer (one
+    /// buffer for several cubes written strip by strip).
+    pub fn write_pixels_with<'a, T: Sample + 'a>(
+        &mut self,
+        pixels: impl ExactSizeIterator<Item = &'a [T]>,
+        scratch: &mut Vec<u8>,
+    ) -> Result<()> {
+        let count = pixels.len();
+        let n = self.check_block(count * self.header.bands)?;
+        let block = BlockLayout {
+            samples: self.header.samples,
+            bands: self.header.bands,
+            lines: n,
+            interleave: self.header.interleave,
+            data_type: self.header.data_type,
+        };
+        let taken = encode_pixels(block, pixels, scratch);
+        if taken != count {
+            return Err(Error::invalid(format!(
+                "{}: pixel {taken} of a block does not have the cube's {} bands",
+                self.data.path().display(),
+                self.header.bands
+            )));
+        }
+        self.write_file_layout(scratch, n)
     }
 
     /// Append `n_lines` whole lines already encoded in the file's data type (little endian) and
@@ -201,21 +217,10 @@ impl CubeWriter {
     }
 }
 
-/// Encode one value little-endian in `dt`; integer types round and saturate.
-#[inline]
-fn encode(dt: DataType, v: f32, out: &mut [u8]) {
-    match dt {
-        DataType::F32 => out.copy_from_slice(&v.to_le_bytes()),
-        DataType::F64 => out.copy_from_slice(&(v as f64).to_le_bytes()),
-        DataType::U8 => out[0] = v.round() as u8,
-        DataType::U16 => out.copy_from_slice(&(v.round() as u16).to_le_bytes()),
-        DataType::I16 => out.copy_from_slice(&(v.round() as i16).to_le_bytes()),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::envi::DataType;
 
     fn cube(il: Interleave) -> Vec<u8> {
         let dir = tempfile::tempdir().unwrap();

@@ -1,0 +1,364 @@
+//! The one strided writer of ENVI layouts: pixel values, handed over pixel by pixel, placed at
+//! their position in the file's interleave and encoded in its data type.
+//!
+//! A block of `lines` whole lines of an image `samples` wide with `bands` bands is laid out as
+//! (values counted from the block's start; `l` line, `x` sample, `k` band):
+//!
+//! ```text
+//! BIP  (l·samples + x)·bands + k        line step samples·bands, sample step bands, band step 1
+//! BIL  (l·bands + k)·samples + x        line step bands·samples, sample step 1, band step samples
+//! BSQ  (k·lines + l)·samples + x        line step samples, sample step 1, band step lines·samples
+//! ```
+//!
+//! (BSQ as `[band][line][sample]` of the block, which [`CubeWriter`](super::CubeWriter) writes
+//! band plane by band plane at their offsets in the file). The three are one loop with
+//! different steps, monomorphised per data type so that the inner loop is a copy of a
+//! fixed-size little-endian value: ~10⁸ values a render go through it.
+
+use super::header::{DataType, Interleave};
+
+/// A value that can be stored in every ENVI data type mottle writes. Conversions to integer
+/// types round (floats) and saturate at the type's range; NaN becomes 0.
+pub trait Sample: Copy {
+    fn to_f32(self) -> f32;
+    fn to_f64(self) -> f64;
+    fn to_u8(self) -> u8;
+    fn to_u16(self) -> u16;
+    fn to_i16(self) -> i16;
+}
+
+impl Sample for f32 {
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn to_u8(self) -> u8 {
+        self.round() as u8
+    }
+    #[inline(always)]
+    fn to_u16(self) -> u16 {
+        self.round() as u16
+    }
+    #[inline(always)]
+    fn to_i16(self) -> i16 {
+        self.round() as i16
+    }
+}
+
+/// Unsigned integers (labels, counts): exact in every type that holds them, saturated beyond.
+macro_rules! unsigned_sample {
+    ($t:ty) => {
+        impl Sample for $t {
+            #[inline(always)]
+            fn to_f32(self) -> f32 {
+                self as f32
+            }
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn to_u8(self) -> u8 {
+                u8::try_from(self).unwrap_or(u8::MAX)
+            }
+            #[inline(always)]
+            fn to_u16(self) -> u16 {
+                u16::try_from(self).unwrap_or(u16::MAX)
+            }
+            #[inline(always)]
+            fn to_i16(self) -> i16 {
+                i16::try_from(self).unwrap_or(i16::MAX)
+            }
+        }
+    };
+}
+unsigned_sample!(u8);
+unsigned_sample!(u16);
+unsigned_sample!(u32);
+
+/// Where consecutive lines, samples and bands of a block sit, in values (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Steps {
+    line: usize,
+    sample: usize,
+    band: usize,
+}
+
+impl Steps {
+    fn of(interleave: Interleave, samples: usize, bands: usize, lines: usize) -> Steps {
+        match interleave {
+            Interleave::Bip => Steps {
+                line: samples * bands,
+                sample: bands,
+                band: 1,
+            },
+            Interleave::Bil => Steps {
+                line: bands * samples,
+                sample: 1,
+                band: samples,
+            },
+            Interleave::Bsq => Steps {
+                line: samples,
+                sample: 1,
+                band: lines * samples,
+            },
+        }
+    }
+}
+
+/// The shape of a block of whole lines in a file: its size, interleave and data type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BlockLayout {
+    pub samples: usize,
+    pub bands: usize,
+    pub lines: usize,
+    pub interleave: Interleave,
+    pub data_type: DataType,
+}
+
+impl BlockLayout {
+    /// Bytes of the block.
+    pub fn bytes(&self) -> usize {
+        self.samples * self.bands * self.lines * self.data_type.size()
+    }
+}
+
+/// Encode the block's `samples × lines` pixels — row-major, each item one pixel's `bands`
+/// values — into `out` (resized to the block), in the block's interleave and data type, little
+/// endian. Returns the number of pixels taken; it is short of the block, and the rest of `out`
+/// zero, when `pixels` ends early, and a pixel of another length than `bands` stops it there.
+pub fn encode_pixels<'a, T: Sample + 'a>(
+    block: BlockLayout,
+    pixels: impl Iterator<Item = &'a [T]>,
+    out: &mut Vec<u8>,
+) -> usize {
+    out.clear();
+    out.resize(block.bytes(), 0);
+    let steps = Steps::of(block.interleave, block.samples, block.bands, block.lines);
+    match block.data_type {
+        DataType::F32 => place(block, steps, pixels, out, |v| v.to_f32().to_le_bytes()),
+        DataType::F64 => place(block, steps, pixels, out, |v| v.to_f64().to_le_bytes()),
+        DataType::U8 => place(block, steps, pixels, out, |v| [v.to_u8()]),
+        DataType::U16 => place(block, steps, pixels, out, |v| v.to_u16().to_le_bytes()),
+        DataType::I16 => place(block, steps, pixels, out, |v| v.to_i16().to_le_bytes()),
+    }
+}
+
+/// [`encode_pixels`] for one data type of `N` bytes, `encode` giving a value's bytes.
+#[inline(always)]
+fn place<'a, T: Sample + 'a, const N: usize>(
+    block: BlockLayout,
+    steps: Steps,
+    mut pixels: impl Iterator<Item = &'a [T]>,
+    out: &mut [u8],
+    encode: impl Fn(T) -> [u8; N],
+) -> usize {
+    let mut taken = 0;
+    for l in 0..block.lines {
+        for x in 0..block.samples {
+            let Some(px) = pixels.next().filter(|p| p.len() == block.bands) else {
+                return taken;
+            };
+            let base = l * steps.line + x * steps.sample;
+            for (k, &v) in px.iter().enumerate() {
+                let o = (base + k * steps.band) * N;
+                out[o..o + N].copy_from_slice(&encode(v));
+            }
+            taken += 1;
+        }
+    }
+    taken
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The value of (line, sample, band) in the test images: distinct, and exact in every type.
+    fn value(l: usize, x: usize, k: usize) -> u32 {
+        ((l * 37 + x * 5 + k * 3) % 120 + 1) as u32
+    }
+
+    /// The naive reference: each value's byte offset straight from the ENVI definitions of the
+    /// whole file (not of a block), one value at a time.
+    fn reference(
+        samples: usize,
+        lines: usize,
+        bands: usize,
+        il: Interleave,
+        dt: DataType,
+    ) -> Vec<u8> {
+        let size = dt.size();
+        let mut out = vec![0u8; samples * lines * bands * size];
+        for l in 0..lines {
+            for x in 0..samples {
+                for k in 0..bands {
+                    let index = match il {
+                        Interleave::Bsq => k * lines * samples + l * samples + x,
+                        Interleave::Bil => l * bands * samples + k * samples + x,
+                        Interleave::Bip => l * samples * bands + x * bands + k,
+                    };
+                    let v = value(l, x, k);
+                    let bytes: Vec<u8> = match dt {
+                        DataType::U8 => vec![v as u8],
+                        DataType::I16 => (v as i16).to_le_bytes().to_vec(),
+                        DataType::U16 => (v as u16).to_le_bytes().to_vec(),
+                        DataType::F32 => (v as f32).to_le_bytes().to_vec(),
+                        DataType::F64 => (v as f64).to_le_bytes().to_vec(),
+                    };
+                    out[index * size..(index + 1) * size].copy_from_slice(&bytes);
+                }
+            }
+        }
+        out
+    }
+
+    const TYPES: [DataType; 5] = [
+        DataType::U8,
+        DataType::I16,
+        DataType::U16,
+        DataType::F32,
+        DataType::F64,
+    ];
+    const INTERLEAVES: [Interleave; 3] = [Interleave::Bsq, Interleave::Bil, Interleave::Bip];
+
+    /// One block of a whole image, from records of `stride` values with the pixel's bands at
+    /// `offset` (other values in the record are decoys), as f32 and as u32 sources.
+    #[test]
+    fn a_whole_image_block_equals_the_naive_layout_for_every_interleave_and_type() {
+        for (samples, lines, bands) in [(1, 1, 1), (3, 5, 7), (7, 3, 1), (5, 1, 3), (2, 9, 4)] {
+            let (stride, offset) = (bands + 3, 2);
+            let mut f = vec![-7.0f32; samples * lines * stride];
+            let mut u = vec![9999u32; samples * lines * stride];
+            for l in 0..lines {
+                for x in 0..samples {
+                    for k in 0..bands {
+                        let i = (l * samples + x) * stride + offset + k;
+                        f[i] = value(l, x, k) as f32;
+                        u[i] = value(l, x, k);
+                    }
+                }
+            }
+            for il in INTERLEAVES {
+                for dt in TYPES {
+                    let block = BlockLayout {
+                        samples,
+                        bands,
+                        lines,
+                        interleave: il,
+                        data_type: dt,
+                    };
+                    let want = reference(samples, lines, bands, il, dt);
+                    let mut got = Vec::new();
+                    let n = encode_pixels(
+                        block,
+                        f.chunks_exact(stride).map(|r| &r[offset..offset + bands]),
+                        &mut got,
+                    );
+                    assert_eq!(n, samples * lines);
+                    assert_eq!(
+                        got, want,
+                        "f32 source, {samples}×{lines}×{bands} {il:?} {dt:?}"
+                    );
+                    let n = encode_pixels(
+                        block,
+                        u.chunks_exact(stride).map(|r| &r[offset..offset + bands]),
+                        &mut got,
+                    );
+                    assert_eq!(n, samples * lines);
+                    assert_eq!(
+                        got, want,
+                        "u32 source, {samples}×{lines}×{bands} {il:?} {dt:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Through [`CubeWriter`](crate::io::envi::CubeWriter), in blocks of 2, 1 and 2 lines (a
+    /// BSQ block goes to three places in the file): the whole file equals the naive layout.
+    #[test]
+    fn a_cube_written_in_odd_blocks_equals_the_naive_layout() {
+        let (samples, lines, bands) = (3, 5, 7);
+        let records: Vec<f32> = (0..lines)
+            .flat_map(|l| (0..samples).flat_map(move |x| (0..bands).map(move |k| (l, x, k))))
+            .map(|(l, x, k)| value(l, x, k) as f32)
+            .collect();
+        let per_line = samples * bands;
+        for il in INTERLEAVES {
+            for dt in TYPES {
+                let dir = tempfile::tempdir().unwrap();
+                let path = dir.path().join("cube.img");
+                let header = crate::io::envi::EnviHeader::new(samples, lines, bands, dt, il);
+                let mut w = crate::io::envi::CubeWriter::create(&path, header).unwrap();
+                w.write_lines(&records[..2 * per_line]).unwrap();
+                w.write_pixels(records[2 * per_line..3 * per_line].chunks(bands))
+                    .unwrap();
+                w.write_lines(&records[3 * per_line..]).unwrap();
+                w.finish().unwrap();
+                let got = std::fs::read(&path).unwrap();
+                assert_eq!(
+                    got,
+                    reference(samples, lines, bands, il, dt),
+                    "{il:?} {dt:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn integer_types_round_and_saturate() {
+        let block = |dt| BlockLayout {
+            samples: 5,
+            bands: 1,
+            lines: 1,
+            interleave: Interleave::Bil,
+            data_type: dt,
+        };
+        let values = [-3.0f32, 1.5, 2.49, 70000.0, f32::NAN];
+        let mut out = Vec::new();
+        encode_pixels(block(DataType::U8), values.chunks(1), &mut out);
+        assert_eq!(out, [0, 2, 2, 255, 0]);
+        encode_pixels(block(DataType::U16), values.chunks(1), &mut out);
+        let u16s: Vec<u16> = out
+            .chunks(2)
+            .map(|c| u16::from_le_bytes([c[0], c[1]]))
+            .collect();
+        assert_eq!(u16s, [0, 2, 2, 65535, 0]);
+        encode_pixels(block(DataType::I16), values.chunks(1), &mut out);
+        let i16s: Vec<i16> = out
+            .chunks(2)
+            .map(|c| i16::from_le_bytes([c[0], c[1]]))
+            .collect();
+        assert_eq!(i16s, [-3, 2, 2, 32767, 0]);
+        let labels = [0u32, 254, 255, 256, 70000];
+        encode_pixels(block(DataType::U8), labels.chunks(1), &mut out);
+        assert_eq!(out, [0, 254, 255, 255, 255]);
+        encode_pixels(block(DataType::U16), labels.chunks(1), &mut out);
+        let u16s: Vec<u16> = out
+            .chunks(2)
+            .map(|c| u16::from_le_bytes([c[0], c[1]]))
+            .collect();
+        assert_eq!(u16s, [0, 254, 255, 256, 65535]);
+    }
+
+    #[test]
+    fn short_input_or_a_pixel_of_the_wrong_length_stops_the_block() {
+        let block = BlockLayout {
+            samples: 2,
+            bands: 2,
+            lines: 2,
+            interleave: Interleave::Bip,
+            data_type: DataType::U8,
+        };
+        let mut out = Vec::new();
+        assert_eq!(encode_pixels(block, [1u8, 2, 3, 4].chunks(2), &mut out), 2);
+        assert_eq!(out, [1, 2, 3, 4, 0, 0, 0, 0]);
+        assert_eq!(encode_pixels(block, [1u8, 2, 3].chunks(2), &mut out), 1);
+    }
+}
