@@ -14,13 +14,8 @@ use mottle::scene::{Override, Scene};
 
 /// Render a scene file (TOML, see docs/scene-format.md) into hyperspectral cubes.
 ///
-/// Writes into DIR: reflectance.hdr/.bil (ENVI float32, the mean over each pixel's rays of the
-/// hit's reflectance curve, nodata where no ray hits), shaded.hdr/.bil when the scene has an
-/// [illumination] sun (ρ·(cos θᵢ·visible + sky_fraction), shadows by shadow rays),
-/// material.png + materials.json (material of each pixel's centre ray), curve-index.hdr/.img
-/// (uint16 curve of the centre ray, 65535 = none), mask.hdr/.img (1 = data), preview.png (true
-/// colour: one gain for R, G, B, reflectance 1 = white, sRGB-encoded) and report.json (timings,
-/// rays, Mrays/s, pixels per material).
+/// Writes into DIR the products listed at the end of --help (ENVI cubes and label images,
+/// pictures) and report.json (timings, rays, Mrays/s, pixels per material).
 ///
 /// Every file is written under a temporary name (.NAME.mottle-tmp-PID) and the whole set is
 /// renamed only when all are complete, report.json last: a report.json in DIR means DIR holds
@@ -38,6 +33,7 @@ use mottle::scene::{Override, Scene};
 /// Example: mottle render scene.toml -o out
 ///          mottle render scene.toml -o tile-0-0 --window 0,0,256,256 --set render.seed=7
 #[derive(clap::Args, Debug)]
+#[command(after_help = format!("Products (name (files): content):\n{}", mottle::render::products_help()))]
 pub struct Args {
     /// The scene file (TOML).
     #[arg(value_name = "SCENE.toml")]
