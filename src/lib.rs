@@ -3,7 +3,7 @@
 //! Spatially varying spectral properties for synthetic remote-sensing scenes. The modules follow
 //! the pipeline (`docs/theory.md` states the mathematics, with numbered equations) and form
 //! layers that only point down: a module imports from the modules listed before it, never from
-//! one after it (`tests/layers.rs` checks every `crate::` path in `src/`). Lowest first:
+//! one after it (`tests/it/layers.rs` checks every `crate::` path in `src/`). Lowest first:
 //!
 //! 1. [`error`] — the one error type;
 //! 2. [`spectral`] — wavelength grids and curve families (docs/theory.md §1);

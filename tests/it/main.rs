@@ -10,6 +10,9 @@
 
 mod support;
 
+// The architecture itself: no module under `src/` imports from a layer above it.
+mod layers;
+
 mod cli;
 mod import;
 mod io;

@@ -345,7 +345,7 @@ fn every_top_level_module_has_a_layer() {
         };
         assert!(
             rank(&module).is_some(),
-            "src/{name}: module '{module}' has no place in the layer order of tests/layers.rs \
+            "src/{name}: module '{module}' has no place in the layer order of tests/it/layers.rs \
              (and src/lib.rs): add it"
         );
     }
