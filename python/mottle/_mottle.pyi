@@ -77,3 +77,88 @@ class Scene:
         products: Optional[Sequence[str]] = None,
         threads: Optional[int] = None,
     ) -> Any: ...
+
+ArrayLike = Any
+#: A texture band of a selection: (image, (lo, hi)) or (image, (lo, hi), band); the image a
+#: 2-D array (uint8, uint16, float32 or float64) or a raster file, the bandpass in µm (numbers)
+#: or as strings such as "650nm"; band: the 1-based band of a multi-band file.
+Texture = Union[
+    Tuple[Union[ArrayLike, PathLike], Tuple[Union[float, str], Union[float, str]]],
+    Tuple[Union[ArrayLike, PathLike], Tuple[Union[float, str], Union[float, str]], int],
+]
+CurvesLike = Union["Curves", PathLike, Sequence[PathLike]]
+
+class Curves:
+    """N named curves on one wavelength grid (µm), reflectance fractions; immutable."""
+
+    def __init__(
+        self,
+        wavelengths: ArrayLike,
+        values: ArrayLike,
+        names: Optional[Sequence[str]] = None,
+        scale: Optional[float] = None,
+        description: Optional[str] = None,
+    ) -> None: ...
+    @property
+    def wavelengths(self) -> npt.NDArray[np.float64]:
+        """Band centres (µm), a read-only view of the Rust buffer."""
+    @property
+    def values(self) -> npt.NDArray[np.float64]:
+        """Curves × bands, a read-only view of the Rust buffer (no copy)."""
+    @property
+    def names(self) -> List[str]: ...
+    @property
+    def n_curves(self) -> int: ...
+    @property
+    def n_bands(self) -> int: ...
+    @property
+    def sources(self) -> List[str]:
+        """The files the curves were read from (as given); empty for arrays and expansions."""
+    @property
+    def description(self) -> Optional[str]:
+        """The metadata line a write stores (an expansion's provenance)."""
+    @property
+    def notes(self) -> List[str]:
+        """Remarks of the reader (bands dropped, units converted, files resampled)."""
+    def __len__(self) -> int: ...
+    def write(self, path: PathLike, description: Optional[str] = None) -> None:
+        """Write as .csv, .sli (+ .hdr) or .ems (+ .ems.provenance.txt), by extension."""
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+def read_curves(
+    path: Union[PathLike, Sequence[PathLike]],
+    scale: Optional[float] = None,
+    wavelengths: Optional[PathLike] = None,
+) -> Curves: ...
+def expand(
+    curves: CurvesLike,
+    count: int,
+    seed: int = 1995,
+    clip: str = "zero",
+    model: str = "gaussian",
+    decimals: Optional[int] = 7,
+    scale: Optional[float] = None,
+) -> Curves: ...
+def stats(
+    family: CurvesLike,
+    against: Optional[Union[CurvesLike, Sequence[Union[Curves, PathLike]]]] = None,
+    scale: Optional[float] = None,
+) -> Dict[str, Any]: ...
+def select(
+    family: CurvesLike,
+    textures: Optional[Sequence[Texture]] = None,
+    *,
+    size: Optional[Tuple[int, int]] = None,
+    seed: int = 0,
+    material: Optional[Union[str, int]] = None,
+    scale: Optional[float] = None,
+) -> npt.NDArray[Union[np.uint16, np.uint32]]: ...
+def select_cube(
+    family: CurvesLike,
+    textures: Optional[Sequence[Texture]] = None,
+    *,
+    size: Optional[Tuple[int, int]] = None,
+    seed: int = 0,
+    material: Optional[Union[str, int]] = None,
+    scale: Optional[float] = None,
+) -> npt.NDArray[np.float32]: ...

@@ -16,6 +16,9 @@ input files are read by each worker at their resolved paths, so every worker mus
 from __future__ import annotations
 
 import functools
+import os
+import shutil
+import tempfile
 from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
@@ -23,7 +26,7 @@ import numpy as np
 from ._mottle import Scene
 from ._xarray import CUBES, dataset
 
-__all__ = ["render", "to_zarr", "tile_windows"]
+__all__ = ["render", "to_envi", "to_zarr", "tile_windows"]
 
 #: numpy dtype of each product.
 DTYPES = {
@@ -116,3 +119,118 @@ def to_zarr(
     ds = render(scene, chunks=chunks, products=products, threads=threads)
     to_zarr_kwargs.setdefault("mode", "w")
     return ds.to_zarr(store, compute=compute, **to_zarr_kwargs)
+
+
+#: The ENVI files of ``to_envi``: product → (data file, layout on disk, little-endian dtype).
+#: The cubes are BIL (row, band, column), the one-band images row-major, as ``mottle render``
+#: writes them.
+ENVI_FILES = {
+    "reflectance": ("reflectance.bil", "bil", "<f4"),
+    "shaded": ("shaded.bil", "bil", "<f4"),
+    "curve_index": ("curve-index.img", "plane", "<u2"),
+    "mask": ("mask.img", "plane", "<u1"),
+}
+
+
+def _header_name(data_file: str) -> str:
+    return os.path.splitext(data_file)[0] + ".hdr"
+
+
+def _mode() -> int:
+    """Permissions of a new file under the process's umask (mkstemp makes them 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _envi_map(path: str, layout: str, dtype: str, width: int, height: int, bands: int):
+    shape = (height, bands, width) if layout == "bil" else (height, width)
+    return np.memmap(path, dtype=dtype, mode="r+", shape=shape)
+
+
+def _write_tile(parts, window, products, threads, files, width, height, bands) -> int:
+    """Render one tile on a worker and write it into its region of each preallocated file."""
+    out = _render_tile(parts, window, products, threads)
+    col, row, w, h = window
+    for p, (path, layout, dtype) in files.items():
+        m = _envi_map(path, layout, dtype, width, height, bands)
+        if layout == "bil":
+            m[row : row + h, :, col : col + w] = out[p].transpose(0, 2, 1)
+        else:
+            m[row : row + h, col : col + w] = out[p]
+        m.flush()
+        del m
+    return w * h
+
+
+def to_envi(
+    scene: Scene,
+    out_dir: Any,
+    chunks: Tuple[int, int] = (512, 512),
+    products: Optional[Sequence[str]] = None,
+    threads: Optional[int] = 1,
+    force: bool = False,
+):
+    """Render ``scene`` tile by tile into the ENVI files of ``mottle render`` in ``out_dir``:
+    ``reflectance.bil``, ``shaded.bil`` (scenes with a sun), ``curve-index.img``, ``mask.img``
+    and their headers, bit for bit the CLI's files. The data files are preallocated at their
+    full size under temporary names; each task renders its tile and writes it into its region
+    of them (disjoint regions: no locks), so no process holds the whole cube. When every tile
+    is written the data files are renamed onto their names, then the headers are written, so a
+    failed run leaves no file under a final name. Every worker must see ``out_dir`` (one
+    machine, or a shared file system). ``products`` picks among the four (default: all the
+    scene has); an existing output is refused unless ``force``. Returns the paths written."""
+    import dask
+
+    names = [p for p in ENVI_FILES if p != "shaded" or scene.sun is not None]
+    if products is not None:
+        unknown = [p for p in products if p not in names]
+        if unknown:
+            raise ValueError(f"products: no ENVI product {unknown[0]!r} for this scene: expected some of {names}")
+        names = [p for p in names if p in products]
+    out_dir = os.path.abspath(os.fspath(out_dir))
+    os.makedirs(out_dir, exist_ok=True)
+    finals = {p: os.path.join(out_dir, ENVI_FILES[p][0]) for p in names}
+    if not force:
+        for p in names:
+            for f in (finals[p], _header_name(finals[p])):
+                if os.path.exists(f):
+                    raise FileExistsError(f"{f} exists: pass force=True to replace the outputs of an earlier render")
+    scratch = tempfile.mkdtemp(prefix=".mottle-headers-", dir=out_dir)
+    try:
+        headers = dict(scene._envi_headers(scratch))
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    width, height, bands = scene.width, scene.height, len(scene.wavelengths)
+    files = {}
+    try:
+        for p in names:
+            data, layout, dtype = ENVI_FILES[p]
+            fd, tmp = tempfile.mkstemp(prefix=f".{data}.", suffix=".tmp", dir=out_dir)
+            per_pixel = bands if layout == "bil" else 1
+            os.ftruncate(fd, width * height * per_pixel * np.dtype(dtype).itemsize)
+            os.fchmod(fd, _mode())
+            os.close(fd)
+            files[p] = (tmp, layout, dtype)
+        parts = _scene_parts(scene)
+        tile = dask.delayed(_write_tile, pure=False)
+        tasks = [
+            tile(parts, win, tuple(names), threads, files, width, height, bands)
+            for _, _, win in tile_windows(width, height, chunks)
+        ]
+        written = sum(dask.compute(*tasks))
+        assert written == width * height, (written, width, height)
+        for p in names:  # data first, then headers: a header never points at missing data
+            os.replace(files[p][0], finals[p])
+        for p in names:
+            hdr = _header_name(finals[p])
+            fd, tmp = tempfile.mkstemp(prefix=".hdr.", suffix=".tmp", dir=out_dir)
+            os.fchmod(fd, _mode())
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+                f.write(headers[ENVI_FILES[p][0]])
+            os.replace(tmp, hdr)
+    finally:
+        for tmp, _, _ in files.values():
+            if os.path.exists(tmp):
+                os.remove(tmp)
+    return [f for p in names for f in (finals[p], _header_name(finals[p]))]

@@ -13,6 +13,9 @@ use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
+mod curves;
+mod select;
+
 use mottle::render::{RenderArrays, ShadingMaterials, StopFlag, Window, render_window_prepared};
 use mottle::scene::{Override, apply_overrides};
 
@@ -48,7 +51,7 @@ create_exception!(
 );
 
 /// mottle's error as the matching `MottleError` subclass, with mottle's own message.
-fn to_py(e: mottle::Error) -> PyErr {
+pub(crate) fn to_py(e: mottle::Error) -> PyErr {
     let msg = e.to_string();
     match e {
         mottle::Error::Parse { .. } => ParseError::new_err(msg),
@@ -351,6 +354,50 @@ impl Scene {
             .call_method1("scene_to_xarray", (slf, window, products, threads))
     }
 
+    /// Internal (`mottle.dask.to_envi`): the ENVI headers `mottle render` writes for this
+    /// scene, `{data file name: header text}`. They are taken from a render of the top-left
+    /// pixel into `scratch_dir` (the library's own headers: wavelengths, FWHM, nodata, map
+    /// registration) with the image's size put back; the window starts at (0, 0), so a map
+    /// registration's origin is already the whole image's.
+    fn _envi_headers(
+        &self,
+        py: Python<'_>,
+        scratch_dir: PathBuf,
+    ) -> PyResult<Vec<(String, String)>> {
+        let options = mottle::render::RenderOptions {
+            out_dir: scratch_dir.clone(),
+            threads: Some(1),
+            load_seconds: 0.0,
+            force: true,
+            allow_empty: true,
+            stop: StopFlag::new(),
+            window: Some(Window {
+                col: 0,
+                row: 0,
+                width: 1,
+                height: 1,
+            }),
+        };
+        let (w, h) = (self.width() as usize, self.height() as usize);
+        py.detach(|| -> mottle::Result<Vec<(String, String)>> {
+            mottle::render::render_scene(&self.inner, &options, &mut |_, _| {})?;
+            let mut headers = Vec::new();
+            for name in mottle::render::MOSAIC_CUBES {
+                let data = scratch_dir.join(name);
+                if !data.is_file() {
+                    continue;
+                }
+                let mut header =
+                    mottle::io::envi::EnviHeader::read(&mottle::io::envi::header_path_for(&data))?;
+                header.samples = w;
+                header.lines = h;
+                headers.push((name.to_string(), header.to_text()));
+            }
+            Ok(headers)
+        })
+        .map_err(to_py)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "mottle.Scene({}, {}×{} pixels × {} bands, {} materials)",
@@ -453,7 +500,7 @@ fn to_toml(v: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
     if v.is_instance_of::<PyString>() {
         return Ok(toml::Value::String(v.extract()?));
     }
-    if let Ok(d) = v.downcast::<PyDict>() {
+    if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
         for (k, x) in d.iter() {
             let k: String = k
@@ -541,6 +588,12 @@ fn from_toml<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny
 fn _mottle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<Scene>()?;
+    m.add_class::<curves::Curves>()?;
+    m.add_function(wrap_pyfunction!(curves::read_curves, m)?)?;
+    m.add_function(wrap_pyfunction!(curves::expand, m)?)?;
+    m.add_function(wrap_pyfunction!(curves::stats, m)?)?;
+    m.add_function(wrap_pyfunction!(select::select, m)?)?;
+    m.add_function(wrap_pyfunction!(select::select_cube, m)?)?;
     m.add("MottleError", py.get_type::<MottleError>())?;
     m.add("ParseError", py.get_type::<ParseError>())?;
     m.add("InvalidValueError", py.get_type::<InvalidValueError>())?;

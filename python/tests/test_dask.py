@@ -1,5 +1,7 @@
 """mottle.dask on a LocalCluster of two worker processes: bit-for-bit the single-process render."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -51,3 +53,24 @@ def test_to_zarr_writes_the_same_cube(client, small_scene, small_render, tmp_pat
 def test_unknown_product_is_refused(small_scene):
     with pytest.raises(ValueError, match="no product 'albedo'"):
         mottle.dask.render(small_scene, products=["albedo"])
+
+
+def test_to_envi_writes_the_files_of_mottle_render(client, small_scene, demo_path, mottle_bin, tmp_path):
+    import subprocess
+
+    from conftest import SMALL
+
+    sets = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
+    cli = tmp_path / "cli"
+    subprocess.run([str(mottle_bin), "render", str(demo_path), "-o", str(cli), "--quiet", *sets], check=True)
+    out = tmp_path / "dask"
+    written = mottle.dask.to_envi(small_scene, out, chunks=(16, 20))
+    names = ["reflectance.bil", "shaded.bil", "curve-index.img", "mask.img"]
+    assert sorted(p.name for p in out.iterdir()) == sorted(names + [n.rsplit(".", 1)[0] + ".hdr" for n in names])
+    assert len(written) == 8
+    for f in out.iterdir():
+        assert f.read_bytes() == (cli / f.name).read_bytes(), f.name
+    with pytest.raises(FileExistsError, match="force=True"):
+        mottle.dask.to_envi(small_scene, out, chunks=(16, 20))
+    again = mottle.dask.to_envi(small_scene.replace({"render.seed": 3}), out, chunks=(38, 45), products=["mask"], force=True)
+    assert [os.path.basename(p) for p in again] == ["mask.img", "mask.hdr"]
