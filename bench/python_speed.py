@@ -30,6 +30,26 @@ def timed(f):
     return time.perf_counter() - t
 
 
+def task_seconds(stream, prefix):
+    """Seconds the tasks whose key starts with ``prefix`` spent computing (all workers)."""
+    total = 0.0
+    for t in stream:
+        key = t["key"][0] if isinstance(t["key"], tuple) else t["key"]
+        if str(key).startswith(prefix):
+            total += sum(ss["stop"] - ss["start"] for ss in t["startstops"] if ss["action"] == "compute")
+    return total
+
+
+ZERO_COPY = """
+import resource, sys, mottle
+scene = mottle.Scene.load(sys.argv[1])
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+out = scene.render(threads=2)
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(before / 1024, peak / 1024, sum(a.nbytes for a in out.values()) / 2**20)
+"""
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
@@ -38,7 +58,7 @@ def main():
 
     import mottle
     import mottle.dask
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client, LocalCluster, get_task_stream
 
     out = Path(tempfile.mkdtemp(dir="/dev/shm" if os.path.isdir("/dev/shm") else None))
     cli = lambda: subprocess.run(  # noqa: E731
@@ -53,18 +73,33 @@ def main():
     m = {k: statistics.median(v) for k, v in times.items()}
     print(f"demo, load + render: CLI {m['cli']:.3f} s, Python {m['python']:.3f} s, ratio {m['python'] / m['cli']:.3f}")
 
+    before, peak, arrays = map(float, subprocess.run(
+        [sys.executable, "-c", ZERO_COPY, str(DEMO)], check=True, capture_output=True, text=True
+    ).stdout.split())
+    print(
+        f"peak RSS: {before:.0f} MiB after the load, {peak:.0f} MiB after render() returning "
+        f"{arrays:.0f} MiB of arrays (+{peak - before:.0f} MiB: the arrays once, no copy)"
+    )
+
     scene = mottle.Scene.load(DEMO)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
         # Warm the workers (their scene cache) once, as a long-running cluster would be.
         mottle.dask.render(scene, chunks=(512, 512)).compute()
         for chunk in (128, 256, 512):
             single, dist = [], []
+            busy = []
             for _ in range(args.runs):
                 single.append(timed(lambda: scene.render(threads=2)))
-                dist.append(timed(lambda: mottle.dask.render(scene, chunks=(chunk, chunk)).compute()))
+                with get_task_stream() as ts:
+                    dist.append(timed(lambda: mottle.dask.render(scene, chunks=(chunk, chunk)).compute()))
+                busy.append(task_seconds(ts.data, "mottle-tile"))
             s, d = statistics.median(single), statistics.median(dist)
             tiles = (-(-512 // chunk)) ** 2
-            print(f"demo on Dask, {tiles} tiles of {chunk}²: {d:.3f} s against one process {s:.3f} s, ratio {d / s:.3f}")
+            b = statistics.median(busy)
+            print(
+                f"demo on Dask, {tiles} tiles of {chunk}²: {d:.3f} s against one process {s:.3f} s, "
+                f"ratio {d / s:.3f}; tile tasks busy {b:.3f} s in all ({b / 2:.3f} s a worker)"
+            )
         tiny = scene.replace({"camera.width": 32, "camera.height": 32, "render.rays_per_pixel": 1})
         mottle.dask.render(tiny, chunks=(32, 32)).compute()
         walls = [timed(lambda: mottle.dask.render(tiny, chunks=(2, 2)).compute()) for _ in range(args.runs)]

@@ -16,6 +16,7 @@ input files are read by each worker at their resolved paths, so every worker mus
 from __future__ import annotations
 
 import functools
+import operator
 import os
 import shutil
 import tempfile
@@ -78,6 +79,7 @@ def render(
     task on each of its worker threads."""
     import dask
     import dask.array as da
+    from dask.highlevelgraph import HighLevelGraph
 
     names = [p for p in DTYPES if p != "shaded" or scene.sun is not None]
     if products is not None:
@@ -89,18 +91,27 @@ def render(
     bands = len(scene.wavelengths)
     width, height = scene.width, scene.height
     token = dask.base.tokenize(parts, chunks, names, threads)
-    tile = dask.delayed(_render_tile, pure=True)
-    blocks: Dict[str, list] = {p: [] for p in names}
-    for i, j, win in tile_windows(width, height, chunks):
-        t = tile(parts, win, tuple(names), threads, dask_key_name=f"mottle-tile-{token}-{i}-{j}")
-        for p in names:
-            if j == 0:
-                blocks[p].append([])
-            shape = (win[3], win[2], bands) if p in CUBES else (win[3], win[2])
-            blocks[p][i].append(da.from_delayed(t[p], shape=shape, dtype=DTYPES[p]))
-    # Rows of tiles joined along columns (axis 1), then the rows along axis 0 (the band axis of
-    # the cubes stays whole).
-    arrays = {p: da.concatenate([da.concatenate(r, axis=1) for r in blocks[p]], axis=0) for p in names}
+    # The graph by hand: one render task a tile, and one `getitem` a product and tile that
+    # takes its array out of the tile's dict (7 tasks a tile for the 6 products) — not the
+    # from_delayed and two concatenate layers of aliases, which tripled the tasks and with them
+    # the scheduling overhead per tile.
+    tiles = list(tile_windows(width, height, chunks))
+    render_name = f"mottle-tile-{token}"
+    graph = {render_name: {(render_name, i, j): (_render_tile, parts, win, tuple(names), threads) for i, j, win in tiles}}
+    deps = {render_name: set()}
+    for p in names:
+        key = f"mottle-{p.replace('_', '-')}-{token}"
+        band = (0,) if p in CUBES else ()
+        graph[key] = {(key, i, j) + band: (operator.getitem, (render_name, i, j), p) for i, j, _ in tiles}
+        deps[key] = {render_name}
+    hlg = HighLevelGraph(graph, deps)
+    rows = tuple(win[3] for _, j, win in tiles if j == 0)
+    cols = tuple(win[2] for i, _, win in tiles if i == 0)
+    arrays = {}
+    for p in names:
+        key = f"mottle-{p.replace('_', '-')}-{token}"
+        shape_chunks = (rows, cols, (bands,)) if p in CUBES else (rows, cols)
+        arrays[p] = da.Array(hlg, key, shape_chunks, dtype=DTYPES[p])
     return dataset(scene, arrays, (0, 0, width, height))
 
 

@@ -4,6 +4,7 @@
 //! `Vec` buffers handed to numpy without a copy (`IntoPyArray`).
 
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use numpy::ndarray::{Array2, Array3};
@@ -410,9 +411,11 @@ impl Scene {
     }
 }
 
-/// Render on a worker thread with the GIL released; the calling thread wakes every 50 ms to
-/// let Python's signal handlers run, and a KeyboardInterrupt sets the render's stop flag (the
-/// renderer checks it at every pixel), so the interrupt arrives well within a second.
+/// Render on a worker thread with the GIL released; the calling thread waits for its result
+/// at most 50 ms at a time and in between lets Python's signal handlers run, and a
+/// KeyboardInterrupt sets the render's stop flag (the renderer checks it at every pixel), so
+/// the interrupt arrives well within a second. The result is taken the moment it is ready (a
+/// channel, not a sleep): a small window — a Dask tile — costs no polling delay.
 fn render_interruptibly(
     py: Python<'_>,
     scene: &mottle::scene::Scene,
@@ -424,17 +427,29 @@ fn render_interruptibly(
     let mut interrupt: Option<PyErr> = None;
     let result = py.detach(|| {
         std::thread::scope(|s| {
-            let worker = s.spawn(|| render_window_prepared(scene, shading, window, threads, &stop));
-            while !worker.is_finished() {
-                std::thread::sleep(Duration::from_millis(50));
-                if interrupt.is_none()
-                    && let Err(e) = Python::attach(|py| py.check_signals())
-                {
-                    stop.request(2);
-                    interrupt = Some(e);
+            let (done, result) = std::sync::mpsc::channel();
+            let stop = &stop;
+            s.spawn(move || {
+                let _ = done.send(render_window_prepared(
+                    scene, shading, window, threads, stop,
+                ));
+            });
+            loop {
+                match result.recv_timeout(Duration::from_millis(50)) {
+                    Ok(r) => break r,
+                    Err(RecvTimeoutError::Timeout) => {
+                        if interrupt.is_none()
+                            && let Err(e) = Python::attach(|py| py.check_signals())
+                        {
+                            stop.request(2);
+                            interrupt = Some(e);
+                        }
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        panic!("the render thread stopped without a result")
+                    }
                 }
             }
-            worker.join().expect("the render thread does not panic")
         })
     });
     if let Some(e) = interrupt {
