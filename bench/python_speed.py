@@ -7,7 +7,9 @@ Interleaved in one run, medians reported:
    `Scene.load` + `scene.render()` in this process (load + render into numpy);
 2. `mottle.dask.render(scene, chunks)` computed on a LocalCluster of 2 worker processes (1
    thread each) against `scene.render(threads=2)` in this process, for tiles of 128² to 512²;
-3. per-tile scheduling overhead: 256 tiles of 2 × 2 pixels (of a 32 × 32 image at 1 ray a pixel,
+3. `mottle.dask.to_envi` (tiles written by region into the ENVI files) against the CLI writing
+   the same files;
+4. per-tile scheduling overhead: 256 tiles of 2 × 2 pixels (of a 32 × 32 image at 1 ray a pixel,
    so rendering is negligible), wall time per tile.
 """
 
@@ -42,11 +44,15 @@ def task_seconds(stream, prefix):
 
 ZERO_COPY = """
 import resource, sys, mottle
+def rss():  # resident now, MiB
+    return int(open("/proc/self/statm").read().split()[1]) * resource.getpagesize() / 2**20
 scene = mottle.Scene.load(sys.argv[1])
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+scene.render(window=(0, 0, 1, 1))  # the shading prepared, as a second render finds it
+before = rss()
 out = scene.render(threads=2)
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(before / 1024, peak / 1024, sum(a.nbytes for a in out.values()) / 2**20)
+after = rss()
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(before, after, peak, sum(a.nbytes for a in out.values()) / 2**20)
 """
 
 
@@ -73,12 +79,13 @@ def main():
     m = {k: statistics.median(v) for k, v in times.items()}
     print(f"demo, load + render: CLI {m['cli']:.3f} s, Python {m['python']:.3f} s, ratio {m['python'] / m['cli']:.3f}")
 
-    before, peak, arrays = map(float, subprocess.run(
+    before, after, peak, arrays = map(float, subprocess.run(
         [sys.executable, "-c", ZERO_COPY, str(DEMO)], check=True, capture_output=True, text=True
     ).stdout.split())
     print(
-        f"peak RSS: {before:.0f} MiB after the load, {peak:.0f} MiB after render() returning "
-        f"{arrays:.0f} MiB of arrays (+{peak - before:.0f} MiB: the arrays once, no copy)"
+        f"memory: render() returned {arrays:.0f} MiB of arrays; resident {before:.0f} MiB before, "
+        f"{after:.0f} MiB after (+{after - before:.0f}); peak of the process {peak:.0f} MiB "
+        f"(a copy of the arrays would need {before + 2 * arrays:.0f})"
     )
 
     scene = mottle.Scene.load(DEMO)
@@ -100,6 +107,14 @@ def main():
                 f"demo on Dask, {tiles} tiles of {chunk}²: {d:.3f} s against one process {s:.3f} s, "
                 f"ratio {d / s:.3f}; tile tasks busy {b:.3f} s in all ({b / 2:.3f} s a worker)"
             )
+        # The ENVI files of `mottle render` written by region from the workers (no cube travels
+        # to the client) against the CLI writing the same files with 2 threads.
+        envi, cli_files = [], []
+        for _ in range(args.runs):
+            cli_files.append(timed(cli))
+            envi.append(timed(lambda: mottle.dask.to_envi(scene, out / "envi", chunks=(256, 256), force=True)))
+        e, c = statistics.median(envi), statistics.median(cli_files)
+        print(f"demo ENVI files: mottle.dask.to_envi (4 tiles of 256²) {e:.3f} s against the CLI {c:.3f} s, ratio {e / c:.3f}")
         tiny = scene.replace({"camera.width": 32, "camera.height": 32, "render.rays_per_pixel": 1})
         mottle.dask.render(tiny, chunks=(32, 32)).compute()
         walls = [timed(lambda: mottle.dask.render(tiny, chunks=(2, 2)).compute()) for _ in range(args.runs)]
