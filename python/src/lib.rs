@@ -4,6 +4,7 @@
 //! `Vec` buffers handed to numpy without a copy (`IntoPyArray`).
 
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use numpy::ndarray::{Array2, Array3};
@@ -12,6 +13,9 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+mod curves;
+mod select;
 
 use mottle::render::{RenderArrays, ShadingMaterials, StopFlag, Window, render_window_prepared};
 use mottle::scene::{Override, apply_overrides};
@@ -48,7 +52,7 @@ create_exception!(
 );
 
 /// mottle's error as the matching `MottleError` subclass, with mottle's own message.
-fn to_py(e: mottle::Error) -> PyErr {
+pub(crate) fn to_py(e: mottle::Error) -> PyErr {
     let msg = e.to_string();
     match e {
         mottle::Error::Parse { .. } => ParseError::new_err(msg),
@@ -351,6 +355,50 @@ impl Scene {
             .call_method1("scene_to_xarray", (slf, window, products, threads))
     }
 
+    /// Internal (`mottle.dask.to_envi`): the ENVI headers `mottle render` writes for this
+    /// scene, `{data file name: header text}`. They are taken from a render of the top-left
+    /// pixel into `scratch_dir` (the library's own headers: wavelengths, FWHM, nodata, map
+    /// registration) with the image's size put back; the window starts at (0, 0), so a map
+    /// registration's origin is already the whole image's.
+    fn _envi_headers(
+        &self,
+        py: Python<'_>,
+        scratch_dir: PathBuf,
+    ) -> PyResult<Vec<(String, String)>> {
+        let options = mottle::render::RenderOptions {
+            out_dir: scratch_dir.clone(),
+            threads: Some(1),
+            load_seconds: 0.0,
+            force: true,
+            allow_empty: true,
+            stop: StopFlag::new(),
+            window: Some(Window {
+                col: 0,
+                row: 0,
+                width: 1,
+                height: 1,
+            }),
+        };
+        let (w, h) = (self.width() as usize, self.height() as usize);
+        py.detach(|| -> mottle::Result<Vec<(String, String)>> {
+            mottle::render::render_scene(&self.inner, &options, &mut |_, _| {})?;
+            let mut headers = Vec::new();
+            for name in mottle::render::MOSAIC_CUBES {
+                let data = scratch_dir.join(name);
+                if !data.is_file() {
+                    continue;
+                }
+                let mut header =
+                    mottle::io::envi::EnviHeader::read(&mottle::io::envi::header_path_for(&data))?;
+                header.samples = w;
+                header.lines = h;
+                headers.push((name.to_string(), header.to_text()));
+            }
+            Ok(headers)
+        })
+        .map_err(to_py)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "mottle.Scene({}, {}×{} pixels × {} bands, {} materials)",
@@ -363,9 +411,11 @@ impl Scene {
     }
 }
 
-/// Render on a worker thread with the GIL released; the calling thread wakes every 50 ms to
-/// let Python's signal handlers run, and a KeyboardInterrupt sets the render's stop flag (the
-/// renderer checks it at every pixel), so the interrupt arrives well within a second.
+/// Render on a worker thread with the GIL released; the calling thread waits for its result
+/// at most 50 ms at a time and in between lets Python's signal handlers run, and a
+/// KeyboardInterrupt sets the render's stop flag (the renderer checks it at every pixel), so
+/// the interrupt arrives well within a second. The result is taken the moment it is ready (a
+/// channel, not a sleep): a small window — a Dask tile — costs no polling delay.
 fn render_interruptibly(
     py: Python<'_>,
     scene: &mottle::scene::Scene,
@@ -377,17 +427,29 @@ fn render_interruptibly(
     let mut interrupt: Option<PyErr> = None;
     let result = py.detach(|| {
         std::thread::scope(|s| {
-            let worker = s.spawn(|| render_window_prepared(scene, shading, window, threads, &stop));
-            while !worker.is_finished() {
-                std::thread::sleep(Duration::from_millis(50));
-                if interrupt.is_none()
-                    && let Err(e) = Python::attach(|py| py.check_signals())
-                {
-                    stop.request(2);
-                    interrupt = Some(e);
+            let (done, result) = std::sync::mpsc::channel();
+            let stop = &stop;
+            s.spawn(move || {
+                let _ = done.send(render_window_prepared(
+                    scene, shading, window, threads, stop,
+                ));
+            });
+            loop {
+                match result.recv_timeout(Duration::from_millis(50)) {
+                    Ok(r) => break r,
+                    Err(RecvTimeoutError::Timeout) => {
+                        if interrupt.is_none()
+                            && let Err(e) = Python::attach(|py| py.check_signals())
+                        {
+                            stop.request(2);
+                            interrupt = Some(e);
+                        }
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        panic!("the render thread stopped without a result")
+                    }
                 }
             }
-            worker.join().expect("the render thread does not panic")
         })
     });
     if let Some(e) = interrupt {
@@ -453,7 +515,7 @@ fn to_toml(v: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
     if v.is_instance_of::<PyString>() {
         return Ok(toml::Value::String(v.extract()?));
     }
-    if let Ok(d) = v.downcast::<PyDict>() {
+    if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
         for (k, x) in d.iter() {
             let k: String = k
@@ -541,6 +603,12 @@ fn from_toml<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny
 fn _mottle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<Scene>()?;
+    m.add_class::<curves::Curves>()?;
+    m.add_function(wrap_pyfunction!(curves::read_curves, m)?)?;
+    m.add_function(wrap_pyfunction!(curves::expand, m)?)?;
+    m.add_function(wrap_pyfunction!(curves::stats, m)?)?;
+    m.add_function(wrap_pyfunction!(select::select, m)?)?;
+    m.add_function(wrap_pyfunction!(select::select_cube, m)?)?;
     m.add("MottleError", py.get_type::<MottleError>())?;
     m.add("ParseError", py.get_type::<ParseError>())?;
     m.add("InvalidValueError", py.get_type::<InvalidValueError>())?;
