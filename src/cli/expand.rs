@@ -9,12 +9,11 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Global;
-use mottle::io::curves::csv::write_csv_bands;
-use mottle::io::curves::numerals::{Precision, round_to_decimals};
-use mottle::io::curves::{CurveFormat, ReadOptions, WriteOptions, read_curve_set, write_curves};
+use mottle::io::curves::{CurveFormat, ReadOptions, read_curve_set};
 use mottle::spectral::CurveFamily;
 use mottle::stats::{
-    Clip, ClipCounts, DEFAULT_SEED, Expansion, ExpansionOptions, Model, QualityReport,
+    Clip, ClipCounts, DEFAULT_SEED, ExpandPlan, ExpandProgress, ExpandStage, Expansion,
+    ExpansionOptions, Model, QualityReport,
 };
 use mottle::{Error, Result};
 
@@ -138,115 +137,27 @@ pub fn run(args: Args, g: Global) -> Result<()> {
     }
 
     let decimals = (!args.full_precision).then_some(args.decimals);
-    let format = CurveFormat::from_path(&args.output)?;
-    let description = provenance(&args, &measured, &expansion, decimals);
-    let names = Expansion::curve_names(args.count);
-    // The family of the written values, curve after curve: what the .ems writer takes, and what
-    // --json reports on (a CSV or .sli with --json is then written from it too: the same bytes
-    // as the streamed rows or curves below, drawn once). Drawn first, so a count too large for
-    // memory fails before any output exists.
-    let streamed = !args.json
-        && matches!(
-            format,
-            CurveFormat::Csv | CurveFormat::Sli | CurveFormat::Ems
-        );
-    let (family, mut clipped) = if !streamed {
-        let bar = progress(g, args.count as u64, "drawing curves");
-        let mut values = expansion.allocate(args.count)?;
-        let b = measured.n_bands();
-        let clipped = expansion.draw_into(0, args.seed, args.clip, &mut values, &|block| {
-            if let Some(d) = decimals {
-                block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
-            }
-            bar.inc((block.len() / b) as u64);
-        })?;
-        bar.finish_and_clear();
-        let family = CurveFamily::new(expansion.wavelengths().clone(), names.clone(), values)?;
-        (Some(family), clipped)
-    } else {
-        (None, ClipCounts::default())
+    let plan = ExpandPlan {
+        output: args.output.clone(),
+        sources,
+        count: args.count,
+        seed: args.seed,
+        clip: args.clip,
+        decimals,
+        // --json reports on the written family: it is drawn in memory first.
+        keep_family: args.json,
     };
-    if let Some(family) = &family {
-        let bar = spinner(g, "writing");
-        write_curves(
-            &args.output,
-            family,
-            &WriteOptions {
-                description: Some(description.clone()),
-            },
-        )?;
-        if format == CurveFormat::Ems {
-            write_ems_provenance(g, &args.output, &description)?;
-        }
-        bar.finish_and_clear();
-    } else if matches!(format, CurveFormat::Sli | CurveFormat::Ems) {
-        // An .sli or .ems without --json: both are curve-major, so blocks of whole curves are
-        // drawn (in parallel) and written as they come — the bytes of the family written at
-        // once, without the family in memory.
-        let bar = progress(g, args.count as u64, "drawing and writing curves");
-        let b = measured.n_bands();
-        let mut total = ClipCounts::default();
-        let mut fill = |first: usize, block: &mut [f64]| -> mottle::Result<()> {
-            let c = expansion.draw_into(first as u64, args.seed, args.clip, block, &|vals| {
-                if let Some(d) = decimals {
-                    vals.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
-                }
-                bar.inc((vals.len() / b) as u64);
-            })?;
-            total = total + c;
-            Ok(())
-        };
-        if format == CurveFormat::Sli {
-            mottle::io::envi::write_sli_blocks(
-                &args.output,
-                expansion.wavelengths(),
-                &names,
-                Some(&description),
-                args.count,
-                &mut fill,
-            )?;
-        } else {
-            mottle::io::curves::ems::write_ems_blocks(
-                &args.output,
-                expansion.wavelengths(),
-                args.count,
-                &mut fill,
-            )?;
-        }
-        bar.finish_and_clear();
-        clipped = total;
-        if format == CurveFormat::Ems {
-            write_ems_provenance(g, &args.output, &description)?;
-        }
-    } else {
-        // A CSV without --json: one row per band, drawn band by band and written as it is
-        // formatted (no family in memory).
-        let draw = expansion.band_major(args.count, args.seed, args.clip)?;
-        let bar = progress(g, measured.n_bands() as u64, "drawing and writing bands");
-        let counts = Mutex::new(ClipCounts::default());
-        write_csv_bands(
-            &args.output,
-            Some(&description),
-            expansion.wavelengths(),
-            &names,
-            match decimals {
-                Some(d) => Precision::Decimals(d),
-                None => Precision::Shortest,
-            },
-            &|bands, tile| {
-                let n = bands.len() as u64;
-                let c = draw.fill_bands(bands, tile);
-                if let Ok(mut total) = counts.lock() {
-                    *total = *total + c;
-                }
-                bar.inc(n);
-            },
-        )?;
-        bar.finish_and_clear();
-        clipped = counts.into_inner().unwrap_or_default();
+    let description = plan.provenance(&expansion, measured.n_curves());
+    let written = plan.write(&expansion, &description, &Bars::new(g))?;
+    if let Some(sidecar) = &written.provenance_sidecar {
+        g.note(format!(
+            "provenance (seed …) written to {}",
+            sidecar.display()
+        ));
     }
+    let clipped = written.clipped;
 
-    if let (true, Some(family)) = (args.json, &family) {
+    if let (true, Some(family)) = (args.json, &written.family) {
         let quality = QualityReport::of(family, Some(&measured))?;
         let report = ExpandReport {
             output: args.output.display().to_string(),
@@ -330,48 +241,54 @@ pub(super) fn load_class(
     Ok((file.family, file.notes))
 }
 
-/// `family.ems` → `family.ems.provenance.txt`.
-/// `.ems` files hold numbers only: the provenance goes into a sidecar.
-fn write_ems_provenance(g: Global, output: &Path, description: &str) -> Result<()> {
-    let sidecar = provenance_sidecar(output);
-    mottle::io::atomic::write_atomic(&sidecar, format!("{description}\n").as_bytes())?;
-    g.note(format!(
-        "provenance (seed …) written to {}",
-        sidecar.display()
-    ));
-    Ok(())
+/// The progress display of [`ExpandPlan::write`]: a bar per stage on stderr (hidden like
+/// [`progress`]).
+struct Bars {
+    g: Global,
+    bar: Mutex<Option<ProgressBar>>,
 }
 
-fn provenance_sidecar(output: &Path) -> PathBuf {
-    let mut name = output.as_os_str().to_owned();
-    name.push(".provenance.txt");
-    PathBuf::from(name)
-}
-
-/// The metadata line that makes a family traceable.
-fn provenance(args: &Args, measured: &CurveFamily, e: &Expansion, decimals: Option<u32>) -> String {
-    let files: Vec<String> = args
-        .inputs
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect();
-    format!(
-        "mottle expand {}: {} synthetic curves from {} measured curves ({}); model {}, clip {}, \
-         seed {}, {} (rank {}); {}",
-        env!("CARGO_PKG_VERSION"),
-        args.count,
-        measured.n_curves(),
-        files.join(", "),
-        args.model.name(),
-        args.clip.name(),
-        args.seed,
-        e.path().name(),
-        e.rank(),
-        match decimals {
-            Some(d) => format!("values rounded to {d} decimals"),
-            None => "full precision".to_string(),
+impl Bars {
+    fn new(g: Global) -> Self {
+        Bars {
+            g,
+            bar: Mutex::new(None),
         }
-    )
+    }
+}
+
+impl ExpandProgress for Bars {
+    fn begin(&self, stage: ExpandStage, len: Option<u64>) {
+        let bar = match (stage, len) {
+            (ExpandStage::Drawing, Some(n)) => progress(self.g, n, "drawing curves"),
+            (ExpandStage::DrawingAndWritingCurves, Some(n)) => {
+                progress(self.g, n, "drawing and writing curves")
+            }
+            (ExpandStage::DrawingAndWritingBands, Some(n)) => {
+                progress(self.g, n, "drawing and writing bands")
+            }
+            _ => spinner(self.g, "writing"),
+        };
+        if let Ok(mut current) = self.bar.lock()
+            && let Some(old) = current.replace(bar)
+        {
+            old.finish_and_clear();
+        }
+    }
+    fn advance(&self, n: u64) {
+        if let Ok(current) = self.bar.lock()
+            && let Some(bar) = current.as_ref()
+        {
+            bar.inc(n);
+        }
+    }
+    fn end(&self) {
+        if let Ok(mut current) = self.bar.lock()
+            && let Some(bar) = current.take()
+        {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// A progress bar on stderr (hidden with --quiet or when stderr is not a terminal).

@@ -3,19 +3,16 @@
 //! and the report.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{ArgMatches, FromArgMatches};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::Global;
 use mottle::io::curves::{ReadOptions, read_curves};
-use mottle::io::envi::{CubeWriter, Interleave, header_path_for};
+use mottle::io::envi::Interleave;
 use mottle::io::raster::{BandSelection, read_raster};
-use mottle::select::{
-    IndexMapPath, PendingIndexMap, SelectionReport, TextureBand, TextureSelector, cube_header,
-    random_index_map, write_selection_cube,
-};
+use mottle::select::{SelectPlan, SelectionReport, TextureBand, TextureSelector, random_index_map};
 use mottle::spectral::parse_wavelength;
 use mottle::{Error, Result};
 
@@ -167,22 +164,13 @@ struct TextureArg {
 pub fn run(args: Args, g: Global) -> Result<()> {
     let textures = pair_textures(&args)?;
     let a = args.raw;
-    let (data_path, interleave) = cube_paths(&a.output, a.interleave.map(Into::into))?;
-    let header_path = header_path_for(&data_path);
-    let index_path = a.index_map.as_deref().map(IndexMapPath::for_name);
-    if let Some(ip) = &index_path
-        && let Some(clash) = ip
-            .files()
-            .into_iter()
-            .find(|f| *f == data_path || *f == header_path)
-    {
-        return Err(Error::usage(format!(
-            "--index-map {} would write {}, which the cube {} also writes: choose another name",
-            a.index_map.as_ref().unwrap().display(),
-            clash.display(),
-            data_path.display()
-        )));
-    }
+    let plan = SelectPlan::new(
+        &a.output,
+        a.interleave.map(Into::into),
+        a.index_map.as_deref(),
+    )?;
+    let (data_path, header_path, interleave) =
+        (plan.data_path(), plan.header_path(), plan.interleave());
     if textures.is_empty() && !a.random {
         return Err(Error::usage(
             "nothing drives the choice: give --texture IMG --bandpass A:B (one pair per texture \
@@ -256,26 +244,12 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         (w, h, sel.index_map().to_vec(), report, d)
     };
 
-    // Prepare the index map first (small), commit it only after the cube.
-    let pending = match &index_path {
-        Some(p) => Some(PendingIndexMap::prepare(
-            p,
-            &index,
-            width,
-            height,
-            family.n_curves(),
-        )?),
-        None => None,
-    };
-    let mut header = cube_header(&family, width, height, interleave);
-    header.description = Some(description);
-    let cube = CubeWriter::create(&data_path, header)?;
+    // The cube, then the index map (committed only after the cube).
     let bar = progress_bar(height as u64, g);
-    write_selection_cube(cube, &family, &index, |n| bar.inc(n as u64))?;
+    plan.write(&family, width, height, &index, description, |n| {
+        bar.inc(n as u64)
+    })?;
     bar.finish_and_clear();
-    if let Some(p) = pending {
-        p.commit()?;
-    }
 
     for n in &report.notes {
         g.note(n);
@@ -287,7 +261,7 @@ pub fn run(args: Args, g: Global) -> Result<()> {
             "cube": data_path.display().to_string(),
             "header": header_path.display().to_string(),
             "interleave": interleave.name(),
-            "index_map": index_path.as_ref().map(|p| p.files()[0].display().to_string()),
+            "index_map": plan.index_map().map(|p| p.files()[0].display().to_string()),
         });
         if a.random {
             out["seed"] = a.seed.into();
@@ -430,34 +404,6 @@ fn parse_size(text: &str) -> Result<(usize, usize)> {
     Ok((w, h))
 }
 
-/// The cube's data file and interleave from `-o` and `--interleave` (see `RawArgs::output`).
-fn cube_paths(output: &Path, asked: Option<Interleave>) -> Result<(PathBuf, Interleave)> {
-    let ext = output
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    if ext == "hdr" {
-        let il = asked.unwrap_or_default();
-        return Ok((output.with_extension(il.name()), il));
-    }
-    match Interleave::parse(&ext) {
-        Some(from_ext) => match asked {
-            Some(il) if il != from_ext => Err(Error::usage(format!(
-                "-o {} asks for {} but --interleave is {}: make them agree",
-                output.display(),
-                from_ext.name(),
-                il.name()
-            ))),
-            _ => Ok((output.to_path_buf(), from_ext)),
-        },
-        None if ext.is_empty() => {
-            let il = asked.unwrap_or_default();
-            Ok((output.with_extension(il.name()), il))
-        }
-        None => Ok((output.to_path_buf(), asked.unwrap_or_default())),
-    }
-}
-
 /// A progress bar on stderr, hidden when stderr is not a terminal or with `--quiet`.
 fn progress_bar(lines: u64, g: Global) -> ProgressBar {
     if g.quiet || !std::io::stderr().is_terminal() {
@@ -559,29 +505,6 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("0.5:0.4") && e.contains("must be below"), "{e}");
-    }
-
-    #[test]
-    fn cube_paths_follow_the_extension() {
-        let p =
-            |s: &str, il| cube_paths(Path::new(s), il).map(|(d, i)| (d.display().to_string(), i));
-        assert_eq!(p("c.bil", None).unwrap(), ("c.bil".into(), Interleave::Bil));
-        assert_eq!(p("c.bsq", None).unwrap(), ("c.bsq".into(), Interleave::Bsq));
-        assert_eq!(
-            p("c.hdr", Some(Interleave::Bip)).unwrap(),
-            ("c.bip".into(), Interleave::Bip)
-        );
-        assert_eq!(p("c", None).unwrap(), ("c.bil".into(), Interleave::Bil));
-        assert_eq!(
-            p("c.img", Some(Interleave::Bsq)).unwrap(),
-            ("c.img".into(), Interleave::Bsq)
-        );
-        assert!(
-            p("c.bil", Some(Interleave::Bsq))
-                .unwrap_err()
-                .to_string()
-                .contains("make them agree")
-        );
     }
 
     #[test]

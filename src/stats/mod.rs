@@ -11,11 +11,14 @@
 //! - [`clip`] — what happens to values below 0 (and above 1);
 //! - [`expansion`] — [`Expansion`], the generator a renderer builds once and draws from;
 //! - [`band_major`] — the same curves drawn band by band, for writers of one row per band;
-//! - [`quality`] — [`QualityReport`], docs/theory.md §7.
+//! - [`quality`] — [`QualityReport`], docs/theory.md §7;
+//! - [`expand_plan`] — [`ExpandPlan`], how a drawn family reaches its file (streamed or in
+//!   memory, with its provenance).
 
 pub mod band_major;
 pub mod basis;
 pub mod clip;
+pub mod expand_plan;
 pub mod expansion;
 pub mod lognormal;
 pub mod moments;
@@ -26,5 +29,6 @@ pub mod synthesis;
 pub use band_major::BandMajorDraw;
 pub use basis::{DecompositionPath, PrincipalBasis, RANK_TOLERANCE};
 pub use clip::{Clip, ClipCounts};
+pub use expand_plan::{ExpandOutput, ExpandPlan, ExpandProgress, ExpandRoute, ExpandStage};
 pub use expansion::{DEFAULT_SEED, Expansion, ExpansionOptions, Model, PathChoice};
 pub use quality::{Comparison, QualityReport};

@@ -27,6 +27,7 @@ use rayon::prelude::*;
 use std::path::Path;
 
 use super::CurveFile;
+use super::block_writer::BlockWriter;
 use super::decimal::complement;
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
@@ -362,11 +363,13 @@ fn build_family(
 /// and `wavelength_um<TAB>emissivity` rows. Emissivity is the exact decimal complement of the
 /// shortest text of each reflectance, so [`parse_ems`] gives the family's values back exactly.
 pub fn format_ems(family: &CurveFamily) -> String {
-    let rows = row_prefixes(family.wavelengths());
+    let rows = RowPrefixes::new(family.wavelengths());
     let mut s = Vec::with_capacity(family.values().len() * 16 + 512);
     push_header(&mut s, family.n_curves());
+    let mut text = CurveText::default();
     for i in 0..family.n_curves() {
-        push_curve(&mut s, &rows, family.curve(i));
+        text.format(&rows, family.curve(i));
+        s.extend_from_slice(text.as_ref());
     }
     String::from_utf8(s).expect("an .ems text is ASCII")
 }
@@ -390,8 +393,12 @@ const BLOCK_VALUES: usize = 1 << 17;
 
 /// [`write_ems`] without the family in memory: `fill(first, block)` writes curves `first,
 /// first + 1, …` (curve after curve, `wavelengths.len()` values each) into `block`, and each block
-/// is formatted and written as it comes, so memory is one block whatever `n_curves` is. The
+/// is formatted and written as it comes, so memory is a few blocks whatever `n_curves` is. The
 /// bytes are those of [`format_ems`] on the same values.
+///
+/// Curves are formatted in parallel, each into a text buffer of its own that is reused from
+/// block to block, and a second thread writes block k while block k + 1 is drawn and formatted
+/// ([`BlockWriter`]).
 pub fn write_ems_blocks(
     path: &Path,
     wavelengths: &Wavelengths,
@@ -399,13 +406,14 @@ pub fn write_ems_blocks(
     fill: &mut dyn FnMut(usize, &mut [f64]) -> Result<()>,
 ) -> Result<()> {
     let b = wavelengths.len();
-    let rows = row_prefixes(wavelengths);
+    let rows = RowPrefixes::new(wavelengths);
     let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
     let mut values = vec![0.0f64; per_block * b];
     let mut header = Vec::new();
     let mut f = AtomicFile::create(path)?;
     push_header(&mut header, n_curves);
     f.write_all(&header)?;
+    let mut writer = BlockWriter::<CurveText>::new(f);
     let mut first = 0;
     while first < n_curves {
         let curves = per_block.min(n_curves - first);
@@ -417,30 +425,161 @@ pub fn write_ems_blocks(
                 path.display()
             )));
         }
-        // Curves are formatted in parallel, each into its own text, and written in order.
-        let texts: Vec<Vec<u8>> = block
-            .par_chunks_exact(b)
-            .map(|curve| {
-                let mut t = Vec::with_capacity(b * 20 + 16);
-                push_curve(&mut t, &rows, curve);
-                t
-            })
-            .collect();
-        for t in &texts {
-            f.write_all(t)?;
-        }
+        let mut texts = writer.spare().unwrap_or_default();
+        texts.resize_with(curves, CurveText::default);
+        texts
+            .par_iter_mut()
+            .zip(block.par_chunks_exact(b))
+            .for_each(|(text, curve)| text.format(&rows, curve));
+        writer.send(texts)?;
         first += curves;
     }
-    f.commit()
+    writer.finish()?.commit()
 }
 
-/// `"{wavelength}\t"` of every band, formatted once for all curves.
-fn row_prefixes(wavelengths: &Wavelengths) -> Vec<String> {
-    wavelengths
-        .as_slice()
-        .iter()
-        .map(|w| format!("{w}\t"))
-        .collect()
+/// Bytes of a row prefix copied at once (a wavelength's shortest text and the tab).
+const PREFIX: usize = 32;
+/// Bytes of an emissivity on the integer path, copied at once (at most 18 are used).
+const DIGITS: usize = 24;
+
+/// `"{wavelength}\t"` of every band, formatted once for all curves; each also padded to
+/// [`PREFIX`] bytes, so a row starts with one fixed-size copy instead of a call to `memmove`.
+struct RowPrefixes {
+    texts: Vec<String>,
+    /// The padded prefixes, when every one fits [`PREFIX`] bytes (any wavelength of fewer than
+    /// 31 characters, that is every grid that occurs).
+    padded: Option<Vec<[u8; PREFIX]>>,
+}
+
+impl RowPrefixes {
+    fn new(wavelengths: &Wavelengths) -> Self {
+        let texts: Vec<String> = wavelengths
+            .as_slice()
+            .iter()
+            .map(|w| format!("{w}\t"))
+            .collect();
+        let padded = texts
+            .iter()
+            .map(|t| {
+                let mut p = [0u8; PREFIX];
+                p.get_mut(..t.len())?.copy_from_slice(t.as_bytes());
+                Some(p)
+            })
+            .collect();
+        RowPrefixes { texts, padded }
+    }
+}
+
+/// The text of one `CURVE_BEGIN` section, built in a buffer that keeps its size from curve to
+/// curve (only `len` bytes are the text; the rest is room for fixed-size copies).
+#[derive(Default)]
+struct CurveText {
+    bytes: Vec<u8>,
+    len: usize,
+    /// Per band, k of the integer path ([`integer_path`]) as an `f64`, or NaN for the text path.
+    scaled: Vec<f64>,
+}
+
+impl AsRef<[u8]> for CurveText {
+    fn as_ref(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+}
+
+impl CurveText {
+    /// `CURVE_BEGIN`, then a row per band: the wavelength prefix and the emissivity of each
+    /// reflectance (the complement of its shortest text, [`CurveText::push_emissivity`]).
+    fn format(&mut self, rows: &RowPrefixes, curve: &[f64]) {
+        const BEGIN: &[u8] = b"CURVE_BEGIN\n";
+        // Which values take the integer path, for the whole curve at once: a loop without
+        // branches that the compiler turns into vector instructions.
+        self.scaled.resize(curve.len(), 0.0);
+        for (k, &r) in self.scaled.iter_mut().zip(curve) {
+            *k = integer_path(r);
+        }
+        let scaled = std::mem::take(&mut self.scaled);
+        self.len = 0;
+        self.push_slice(BEGIN);
+        match &rows.padded {
+            Some(padded) => {
+                for (((prefix, text), &r), &k) in
+                    padded.iter().zip(&rows.texts).zip(curve).zip(&scaled)
+                {
+                    self.room(PREFIX + DIGITS + 1);
+                    let n = self.len;
+                    self.bytes[n..n + PREFIX].copy_from_slice(prefix);
+                    self.len = n + text.len();
+                    self.push_emissivity(r, k);
+                }
+            }
+            None => {
+                for ((text, &r), &k) in rows.texts.iter().zip(curve).zip(&scaled) {
+                    self.push_slice(text.as_bytes());
+                    self.push_emissivity(r, k);
+                }
+            }
+        }
+        self.scaled = scaled;
+    }
+
+    /// Make room for `extra` more bytes after `len`.
+    #[inline]
+    fn room(&mut self, extra: usize) {
+        if self.len + extra > self.bytes.len() {
+            let want = (self.len + extra).max(2 * self.bytes.len()).max(4096);
+            self.bytes.resize(want, 0);
+        }
+    }
+
+    fn push_slice(&mut self, s: &[u8]) {
+        self.room(s.len());
+        self.bytes[self.len..self.len + s.len()].copy_from_slice(s);
+        self.len += s.len();
+    }
+
+    /// Append `complement(shortest text of r)` and the newline (see [`complement`]); `k` is
+    /// [`integer_path`]`(r)`. On the integer path the complement is (10⁷ − k)·10⁻⁷, printed from
+    /// the integer as [`complement`] prints it; every other value takes the text path. `tests`
+    /// check both paths agree.
+    #[inline]
+    fn push_emissivity(&mut self, r: f64, k: f64) {
+        if k.is_nan() {
+            let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
+            self.push_slice(e.as_bytes());
+            self.push_slice(b"\n");
+            return;
+        }
+        self.room(DIGITS + 1);
+        let n = self.len;
+        let slot: &mut [u8; DIGITS] = (&mut self.bytes[n..n + DIGITS])
+            .try_into()
+            .expect("DIGITS bytes");
+        let len = scaled_digits(slot, SEVEN - k as i64);
+        self.bytes[n + len] = b'\n';
+        self.len = n + len + 1;
+    }
+}
+
+/// 1.5·2⁵²: (x + M) − M rounds x to an integer (ties to even) for |x| < 2⁵¹.
+const MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// k (an integer-valued `f64`) when r is the `f64` nearest to k·10⁻⁷ for an integer |k| < 10¹⁵,
+/// NaN otherwise — the values `mottle expand` writes (rounded to at most 7 decimals) and many
+/// others. For such r its shortest text is the decimal k·10⁻⁷ itself: any other numeral of at
+/// most 15 significant digits lies at least 10⁻⁷·|r|/10¹⁵ away, far beyond half an ulp.
+///
+/// k is r·10⁷ rounded; r·10⁷ is then within 0.45 of k (two roundings of at most 2⁻⁵³ relative
+/// error each), never a tie, so rounding ties to even (the [`MAGIC`] sum, which vectorises) picks
+/// the same k as any other rounding. Branch-free, so a loop over a curve vectorises.
+#[inline(always)]
+fn integer_path(r: f64) -> f64 {
+    let x = r * SEVEN as f64;
+    let k = (x + MAGIC) - MAGIC;
+    if x.abs() < 1e15 && k / SEVEN as f64 == r {
+        k
+    } else {
+        f64::NAN
+    }
 }
 
 fn push_header(s: &mut Vec<u8>, n_curves: usize) {
@@ -450,81 +589,65 @@ fn push_header(s: &mut Vec<u8>, n_curves: usize) {
     }
 }
 
-/// One `CURVE_BEGIN` section: a row per band, the emissivity of each reflectance.
-fn push_curve(s: &mut Vec<u8>, rows: &[String], curve: &[f64]) {
-    s.extend_from_slice(b"CURVE_BEGIN\n");
-    for (prefix, &r) in rows.iter().zip(curve) {
-        s.extend_from_slice(prefix.as_bytes());
-        push_emissivity(s, r);
-        s.push(b'\n');
-    }
-}
-
 /// 10⁷: values with at most 7 decimals (mottle's default `--decimals`) take the integer path.
 const SEVEN: i64 = 10_000_000;
 
-/// Append `complement(shortest text of r)` (see [`complement`]).
-///
-/// Fast path, for the values `mottle expand` writes (rounded to at most 7 decimals): when
-/// r is the `f64` nearest to k·10⁻⁷ for an integer |k| < 10¹⁵, its shortest text is the
-/// decimal k·10⁻⁷ itself (any other numeral of at most 15 significant digits lies at least
-/// 10⁻⁷·|r|/10¹⁵ away, far beyond half an ulp), so the complement is (10⁷ − k)·10⁻⁷, printed
-/// from the integer with trailing zeros dropped, as [`complement`] prints it. Every other value
-/// takes the text path. `tests` check both paths agree.
-fn push_emissivity(s: &mut Vec<u8>, r: f64) {
-    let x = r * SEVEN as f64;
-    if x.abs() < 1e15 {
-        let k = x.round() as i64;
-        if k as f64 / SEVEN as f64 == r {
-            push_scaled(s, SEVEN - k);
-            return;
-        }
-    }
-    let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
-    s.extend_from_slice(e.as_bytes());
-}
+/// "00" "01" … "99": two digits a lookup.
+const PAIRS: &[u8; 200] = b"\
+0001020304050607080910111213141516171819\
+2021222324252627282930313233343536373839\
+4041424344454647484950515253545556575859\
+6061626364656667686970717273747576777879\
+8081828384858687888990919293949596979899";
 
-/// Append e·10⁻⁷ as `[-]int[.frac]`, `frac` without trailing zeros, `0` for zero. Digits are
-/// made by hand into a stack buffer: `write!` costs more than the rest of a row.
-fn push_scaled(s: &mut Vec<u8>, e: i64) {
-    let mut buf = [0u8; 40];
+/// Write e·10⁻⁷ (|e| < 10¹⁵ + 10⁷) as `[-]int[.frac]` at the start of `out`, `frac` without
+/// trailing zeros, `0` for zero; returns its length (at most 18). Digits are made by hand, two
+/// at a time for the fraction: `write!` costs more than the rest of a row.
+#[inline]
+fn scaled_digits(out: &mut [u8; DIGITS], e: i64) -> usize {
     let mut n = 0;
     if e < 0 {
-        buf[n] = b'-';
+        out[n] = b'-';
         n += 1;
     }
     let m = e.unsigned_abs();
-    let (mut int, frac) = (m / SEVEN as u64, m % SEVEN as u64);
-    let mut digits = [0u8; 20];
-    let mut k = digits.len();
-    loop {
-        k -= 1;
-        digits[k] = b'0' + (int % 10) as u8;
-        int /= 10;
-        if int == 0 {
-            break;
-        }
-    }
-    let len = digits.len() - k;
-    buf[n..n + len].copy_from_slice(&digits[k..]);
-    n += len;
-    if frac != 0 {
-        buf[n] = b'.';
+    let (int, frac) = (m / SEVEN as u64, (m % SEVEN as u64) as u32);
+    if int < 10 {
+        out[n] = b'0' + int as u8;
         n += 1;
-        let mut f = frac;
-        let mut d = [0u8; 7];
-        for slot in d.iter_mut().rev() {
-            *slot = b'0' + (f % 10) as u8;
-            f /= 10;
+    } else {
+        let mut digits = [0u8; 20];
+        let mut k = digits.len();
+        let mut i = int;
+        while i > 0 {
+            k -= 1;
+            digits[k] = b'0' + (i % 10) as u8;
+            i /= 10;
         }
-        let mut len = 7;
+        let len = digits.len() - k;
+        out[n..n + len].copy_from_slice(&digits[k..]);
+        n += len;
+    }
+    if frac != 0 {
+        // '.', then the 7 digits d₀ d₁d₂ d₃d₄ d₅d₆ of frac.
+        let pair = |p: u32| [PAIRS[2 * p as usize], PAIRS[2 * p as usize + 1]];
+        let (d0, rest) = (frac / 1_000_000, frac % 1_000_000);
+        let (p1, rest) = (rest / 10_000, rest % 10_000);
+        let (p2, p3) = (rest / 100, rest % 100);
+        let mut d = [0u8; 8];
+        d[0] = b'.';
+        d[1] = b'0' + d0 as u8;
+        d[2..4].copy_from_slice(&pair(p1));
+        d[4..6].copy_from_slice(&pair(p2));
+        d[6..8].copy_from_slice(&pair(p3));
+        let mut len = 8;
         while d[len - 1] == b'0' {
             len -= 1;
         }
-        buf[n..n + len].copy_from_slice(&d[..len]);
+        out[n..n + 8].copy_from_slice(&d);
         n += len;
     }
-    s.extend_from_slice(&buf[..n]);
+    n
 }
 
 #[cfg(test)]
@@ -539,9 +662,10 @@ mod tests {
     fn the_integer_path_prints_what_the_text_path_prints() {
         let slow = |r: f64| complement(&format!("{r}")).unwrap();
         let fast = |r: f64| {
-            let mut s = Vec::new();
-            push_emissivity(&mut s, r);
-            String::from_utf8(s).unwrap()
+            let mut t = CurveText::default();
+            t.push_emissivity(r, integer_path(r));
+            let s = String::from_utf8(t.as_ref().to_vec()).unwrap();
+            s.strip_suffix('\n').unwrap().to_string()
         };
         // Every 7-decimal value in [−0.01, 1.01], and rounded values at 1 to 6 decimals.
         for k in -100_000i64..=10_100_000 {
@@ -586,6 +710,57 @@ mod tests {
         let path = dir.path().join("f.ems");
         write_ems(&path, &family).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), format_ems(&family));
+    }
+
+    /// The text of the module docs, built the plain way: every row `format!`ed, every
+    /// emissivity the complement of the reflectance's shortest text.
+    fn naive_format_ems(family: &CurveFamily) -> String {
+        let mut s = header(&family.n_curves().to_string());
+        for i in 0..family.n_curves() {
+            s += "CURVE_BEGIN\n";
+            for (w, r) in family.wavelengths().as_slice().iter().zip(family.curve(i)) {
+                s += &format!("{w}\t{}\n", complement(&format!("{r}")).unwrap());
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn fixed_size_copies_write_what_plain_formatting_writes() {
+        // A usual grid (padded prefixes) and one with a wavelength of 30+ characters (the
+        // unpadded path), each with values on the integer path, far values, full-precision
+        // values and negative ones, over several blocks of the streamed writer.
+        let usual: Vec<f64> = (0..700).map(|i| 0.35 + 0.001 * i as f64).collect();
+        let mut long = usual.clone();
+        long[0] = 1.234567890123456e-20;
+        for grid in [usual, long] {
+            let b = grid.len();
+            let wl = Wavelengths::new(grid).unwrap();
+            let n = 400;
+            let mut x = 0x2545_f491_4f6c_dd1du64;
+            let values: Vec<f64> = (0..n * b)
+                .map(|i| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                    match i % 5 {
+                        0 | 1 => (u * 1.2e7).round() / 1e7,
+                        2 => u * 1.1 - 0.05,
+                        3 => (u * 1e3).round() / 1e3 * 1e9,
+                        _ => -(u * 1e4).round() / 1e7,
+                    }
+                })
+                .collect();
+            let names = (0..n).map(|i| format!("c{i}")).collect();
+            let family = CurveFamily::new(wl, names, values).unwrap();
+            let expected = naive_format_ems(&family);
+            assert_eq!(format_ems(&family), expected);
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("f.ems");
+            write_ems(&path, &family).unwrap();
+            assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+        }
     }
 
     #[test]
