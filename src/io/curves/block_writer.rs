@@ -1,9 +1,10 @@
 //! Streamed curve files written on a second thread.
 //!
-//! The streaming writers (`.sli`, `.ems`) draw or format a block of curves, then write it. Written
-//! on the thread that draws, the kernel's copy of block k into the file (a third of the time of
-//! a 10 000-curve `.sli` on `/dev/shm`) leaves the drawing threads idle; [`BlockWriter`] hands
-//! each block to a writer thread instead, so block k is written while block k + 1 is drawn.
+//! The `.ems` writer formats a block of curves, then writes it. Written on the thread that
+//! formats, the kernel's copy of block k into the file (340 MB of text for 10 000 curves of 2151
+//! bands) leaves the formatting threads idle; [`BlockWriter`] hands each block to a writer thread
+//! instead, so block k is written while block k + 1 is drawn and formatted.
+//!
 //! Blocks are written in the order they are sent, so the bytes are those of writing them one
 //! after the other. At most [`IN_FLIGHT`] blocks wait, so memory stays a few blocks whatever the
 //! file's size; their buffers come back through [`BlockWriter::spare`] for reuse.

@@ -12,13 +12,10 @@
 
 use std::path::Path;
 
-use rayon::prelude::*;
-
 use super::header::{DataType, EnviHeader, Interleave};
 use super::reader::{check_data_size, locate_envi_files};
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
-use crate::io::curves::block_writer::BlockWriter;
 use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
 /// Read an ENVI spectral library (the `.sli` path, or its header).
@@ -180,41 +177,30 @@ pub fn write_sli_blocks(
 
     let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
     let mut values = vec![0.0f64; per_block * b];
-    // Block k is written by a second thread while block k + 1 is drawn and converted.
-    let mut data = BlockWriter::<Vec<u8>>::new(AtomicFile::create(path)?);
+    let mut bytes = Vec::with_capacity(values.len() * 4);
+    let mut data = AtomicFile::create(path)?;
     let mut first = 0;
     while first < n_curves {
         let curves = per_block.min(n_curves - first);
         let block = &mut values[..curves * b];
         fill(first, block)?;
-        if let Some(i) = block
-            .par_iter()
-            .position_first(|v| v.abs() > f32::MAX as f64)
+        if let Some((i, v)) = block
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.abs() > f32::MAX as f64)
         {
             return Err(Error::invalid(format!(
-                "{}: curve '{}' has {} at {} µm, which does not fit a float32 library",
+                "{}: curve '{}' has {v} at {} µm, which does not fit a float32 library",
                 path.display(),
                 names[first + i / b],
-                block[i],
                 wavelengths.as_slice()[i % b]
             )));
         }
-        let mut spare = data.spare().unwrap_or_default();
-        let mut bytes = spare.pop().unwrap_or_default();
-        bytes.resize(block.len() * 4, 0);
-        bytes
-            .par_chunks_mut(4 * 1024)
-            .zip(block.par_chunks(1024))
-            .for_each(|(out, vals)| {
-                for (o, &v) in out.chunks_exact_mut(4).zip(vals) {
-                    o.copy_from_slice(&(v as f32).to_le_bytes());
-                }
-            });
-        spare.push(bytes);
-        data.send(spare)?;
+        bytes.clear();
+        bytes.extend(block.iter().flat_map(|&v| (v as f32).to_le_bytes()));
+        data.write_all(&bytes)?;
         first += curves;
     }
-    let data = data.finish()?;
     let mut hdr = AtomicFile::create(&header_path)?;
     hdr.write_all(h.to_text().as_bytes())?;
     data.commit()?;
