@@ -108,11 +108,15 @@ curves = "soil.csv"
 [[map]]
 name = "grass_texture"
 kind = "texture"
-image = "dem.png"
+projector = { type = "drape", insert = [0.0, 6.0], gsd = 1.0 }
+random = { seed = 1, width = 4, height = 4 }
 
 [[map]]
 type = "material"
 attach_to = ["soil"]
+image = "dem.png"
+projector = { type = "drape", insert = [0.0, 6.0], gsd = 1.0 }
+lut = [{ dc = 0, material = "soil" }]
 
 [[object]]
 kind = "heightfield"
@@ -393,7 +397,7 @@ fn maps_may_be_spelled_maps_and_attach_to_defined_materials() {
         CAMERA,
         GRASS,
         PLANE,
-        "[[maps]]\ntype = \"texture\"\nattach_to = [\"grass\"]\n",
+        "[[maps]]\ntype = \"texture\"\nattach_to = [\"grass\"]\nprojector = { type = \"drape\", insert = [0.0, 6.0], gsd = 1.0 }\nrandom = { seed = 1, width = 4, height = 4 }\n",
     ]);
     let s = d.load(&t).unwrap();
     assert_eq!(s.materials[0].maps, vec![0]);

@@ -17,7 +17,7 @@
 //!
 //! Every key is documented in `docs/maps.md`. Image paths are relative to the scene file's folder.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +32,20 @@ pub enum MapConfig {
     Texture(TextureMapConfig),
     Mixture(MixtureMapConfig),
     Curve(CurveMapConfig),
+}
+
+/// Every map kind, as the scene file's `type` names it (the order of the messages that list
+/// them).
+pub const MAP_KINDS: [&str; 4] = ["material", "texture", "mixture", "curve"];
+
+/// The kinds for a message: `"material", "texture", "mixture" or "curve"`.
+pub fn map_kinds_message() -> String {
+    let quoted: Vec<String> = MAP_KINDS.iter().map(|k| format!("\"{k}\"")).collect();
+    match quoted.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
 }
 
 impl MapConfig {
@@ -51,6 +65,25 @@ impl MapConfig {
             MapConfig::Texture(c) => c.projector.needs_uvs(),
             MapConfig::Mixture(c) => c.projector.needs_uvs(),
             MapConfig::Curve(c) => c.projector.needs_uvs(),
+        }
+    }
+    /// The image files the map reads, as written (relative to the scene file's folder): its
+    /// `image`, or the images of its texture bands in band order.
+    pub fn images(&self) -> Vec<&Path> {
+        match self {
+            MapConfig::Material(c) => vec![c.image.as_path()],
+            MapConfig::Texture(c) => c.bands.iter().map(|b| b.image.as_path()).collect(),
+            MapConfig::Mixture(c) => vec![c.image.as_path()],
+            MapConfig::Curve(c) => vec![c.image.as_path()],
+        }
+    }
+    /// The projector configuration.
+    pub fn projector(&self) -> &ProjectorConfig {
+        match self {
+            MapConfig::Material(c) => &c.projector,
+            MapConfig::Texture(c) => &c.projector,
+            MapConfig::Mixture(c) => &c.projector,
+            MapConfig::Curve(c) => &c.projector,
         }
     }
     /// The configured name, if any.

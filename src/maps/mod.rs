@@ -28,8 +28,9 @@ mod texture_map;
 pub use crate::select::{material_key, random_curve};
 pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
 pub use config::{
-    CurveMapConfig, DcSpec, LutEntryConfig, MapConfig, MaterialMapConfig, MixtureMapConfig,
-    RandomConfig, TextureBandConfig, TextureMapConfig, WavelengthSpec,
+    CurveMapConfig, DcSpec, LutEntryConfig, MAP_KINDS, MapConfig, MaterialMapConfig,
+    MixtureMapConfig, RandomConfig, TextureBandConfig, TextureMapConfig, WavelengthSpec,
+    map_kinds_message,
 };
 pub use curve_map::CurveMap;
 pub use evaluation::{Contribution, Evaluation, MAX_CONTRIBUTIONS};

@@ -2,8 +2,8 @@
 //!
 //! Read in this order:
 //!
-//! 1. [`ShadingMaterials`] — every material's family (expanded, on the sensor bands) and the
-//!    property maps loaded against them;
+//! 1. [`ShadingMaterials`] — every material's family (expanded, on the sensor bands, as the
+//!    scene loaded it) as `f32` curves to sum, and the scene's loaded property maps;
 //! 2. [`Surfaces`] — what a ray sees: the closest surface that is not a hole, its map
 //!    evaluation, and whether the sun reaches it;
 //! 3. [`PixelShader`] — one pixel: the mean of its rays' weighted curves, the sunlit version,

@@ -2,8 +2,9 @@
 //! `docs/scene-format.md`). Unknown keys are errors (`deny_unknown_fields`); values whose
 //! meaning is checked later keep their position (`Spanned`) so that message can name the line.
 //!
-//! `[[map]]` entries stay opaque TOML tables: their keys belong to the property maps
-//! (`crate::maps`), which the renderer deserializes from them.
+//! `[[map]]` entries are read here as TOML tables (their keys belong to the property maps,
+//! `crate::maps`) together with the position of every key in them ([`MapKeySpans`]); the loader
+//! turns them into typed map configurations (`scene/map_tables.rs`).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -27,6 +28,9 @@ pub struct SceneFile {
     /// `[[map]]` (or `[[maps]]`, the spelling of docs/maps.md) entries.
     #[serde(default, rename = "map", alias = "maps")]
     pub maps: Vec<Spanned<toml::Table>>,
+    /// The parser's position of every key of each `[[map]]` table (same order as `maps`).
+    #[serde(skip)]
+    pub map_keys: Vec<MapKeySpans>,
     #[serde(default, rename = "object")]
     pub objects: Vec<Spanned<ObjectConfig>>,
     #[serde(default)]
@@ -283,10 +287,58 @@ impl SceneSource<'_> {
     }
 
     /// Parse the whole file; a syntax error, a wrong type or an unknown key names its line.
+    /// The `[[map]]` tables keep the positions of their keys (see [`MapKeySpans`]).
     pub fn parse(&self) -> Result<SceneFile> {
-        toml::from_str(self.text).map_err(|e| {
+        let error = |e: toml::de::Error| {
             let line = e.span().map(|s| self.line_of(s.start));
             Error::parse(self.path, line, e.message().trim_end().to_string())
-        })
+        };
+        let document = toml::de::DeTable::parse(self.text).map_err(error)?;
+        let map_keys = ["map", "maps"]
+            .iter()
+            .filter_map(|k| document.get_ref().get(*k))
+            .filter_map(|v| v.get_ref().as_array())
+            .flat_map(|tables| tables.iter().map(MapKeySpans::of))
+            .collect();
+        let mut file =
+            SceneFile::deserialize(toml::de::Deserializer::from(document)).map_err(error)?;
+        file.map_keys = map_keys;
+        Ok(file)
+    }
+}
+
+/// Every key of one `[[map]]` table, nested ones included (`projector = { gsd = … }`, the
+/// tables of `lut` and `bands`), with the byte range the parser found it at, in file order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MapKeySpans {
+    keys: Vec<(String, std::ops::Range<usize>)>,
+}
+
+impl MapKeySpans {
+    fn of(table: &Spanned<toml::de::DeValue<'_>>) -> MapKeySpans {
+        fn walk(v: &toml::de::DeValue<'_>, keys: &mut Vec<(String, std::ops::Range<usize>)>) {
+            if let Some(t) = v.as_table() {
+                for (k, v) in t.iter() {
+                    keys.push((k.get_ref().to_string(), k.span()));
+                    walk(v.get_ref(), keys);
+                }
+            } else if let Some(a) = v.as_array() {
+                for v in a.iter() {
+                    walk(v.get_ref(), keys);
+                }
+            }
+        }
+        let mut keys = Vec::new();
+        walk(table.get_ref(), &mut keys);
+        keys.sort_by_key(|(_, span)| span.start);
+        MapKeySpans { keys }
+    }
+
+    /// Where `key` first occurs as a key of the table (at any depth).
+    pub fn first(&self, key: &str) -> Option<std::ops::Range<usize>> {
+        self.keys
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, span)| span.clone())
     }
 }

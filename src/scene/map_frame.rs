@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::io::georef::{Crs, Georef};
 use crate::io::raster::read_georef;
+use crate::maps::MapConfig;
 
 /// The CRS of a scene and the first file that set it.
 #[derive(Debug, Clone, Default)]
@@ -36,25 +37,14 @@ impl MapFrame {
         }
     }
 
-    /// Add the image of a `[[map]]` table whose projector is a georeferenced drape; other
-    /// tables are left alone (they are checked in full when the maps are built).
-    pub fn join_map_table(&mut self, table: &toml::Table, base_dir: &Path) -> Result<()> {
-        let georeferenced = table
-            .get("projector")
-            .and_then(|p| p.get("georeferenced"))
-            .and_then(toml::Value::as_bool)
-            .unwrap_or(false);
-        if !georeferenced {
+    /// Add the image of a map whose projector is a georeferenced drape (its `image`, or the
+    /// first band's image); other maps are left alone (they are checked in full when the maps
+    /// are built).
+    pub fn join_map(&mut self, config: &MapConfig, base_dir: &Path) -> Result<()> {
+        if !config.projector().is_georeferenced() {
             return Ok(());
         }
-        let direct = table.get("image").and_then(toml::Value::as_str);
-        let first_band = table
-            .get("bands")
-            .and_then(toml::Value::as_array)
-            .and_then(|b| b.first())
-            .and_then(|b| b.get("image"))
-            .and_then(toml::Value::as_str);
-        if let Some(image) = direct.or(first_band) {
+        if let Some(image) = config.images().first() {
             let path = base_dir.join(image);
             self.join(&read_georef(&path)?, &path)?;
         }

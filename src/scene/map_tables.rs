@@ -3,26 +3,27 @@
 //! In the scene file a material lists the maps it carries (`maps = ["landcover"]`), or a
 //! `[[map]]` names its materials in `attach_to`; the table holds the map's own keys
 //! (`docs/maps.md`). The loader has already merged both into each material's `maps`, so
-//! [`map_configs`] sets `attach_to` to the materials that carry the map, turns every table into a
-//! [`MapConfig`] and names the scene file and line of any bad key. `kind` is accepted as a
-//! synonym of `type` (objects use `kind`).
+//! [`type_maps`] sets `attach_to` to the materials that carry the map, turns every table into a
+//! [`MapConfig`] and names the scene file and line of any bad key (from the parser's position
+//! of that key, [`MapKeySpans`]). `kind` is accepted as a synonym of `type` (objects use `kind`).
 
-use std::path::Path;
-
-use super::load::Scene;
-use super::material::MapEntry;
+use super::config::{MapKeySpans, SceneSource};
+use super::material::{MapEntry, Material};
 use crate::error::{Error, Result};
-use crate::maps::MapConfig;
+use crate::maps::{MapConfig, map_kinds_message};
 
-/// Every `[[map]]` of `scene` as a [`MapConfig`], in file order, with `attach_to` set to the
-/// materials that list it (in material order). A map that no material lists is left out and
-/// named in the returned warnings.
-pub fn map_configs(scene: &Scene) -> Result<(Vec<MapConfig>, Vec<String>)> {
-    let mut configs = Vec::with_capacity(scene.maps.len());
+/// Give every `[[map]]` entry that a material uses its [`MapConfig`], with `attach_to` set to
+/// the materials that list it (in material order). A map that no material lists keeps no
+/// config and is named in the returned warnings.
+pub(super) fn type_maps(
+    src: &SceneSource,
+    entries: &mut [MapEntry],
+    keys: &[MapKeySpans],
+    materials: &[Material],
+) -> Result<Vec<String>> {
     let mut warnings = Vec::new();
-    for (i, entry) in scene.maps.iter().enumerate() {
-        let users: Vec<String> = scene
-            .materials
+    for (i, entry) in entries.iter_mut().enumerate() {
+        let users: Vec<String> = materials
             .iter()
             .filter(|m| m.maps.contains(&i))
             .map(|m| m.name.clone())
@@ -31,20 +32,27 @@ pub fn map_configs(scene: &Scene) -> Result<(Vec<MapConfig>, Vec<String>)> {
             warnings.push(format!(
                 "{}:{}: [[map]] {} is not listed in any material's `maps` nor attached to one, \
                  so it is not used",
-                scene.path.display(),
+                src.path.display(),
                 entry.line,
                 label(entry)
             ));
             continue;
         }
-        configs.push(map_config(&scene.path, entry, users)?);
+        let no_keys = MapKeySpans::default();
+        let keys = keys.get(i).unwrap_or(&no_keys);
+        entry.config = Some(map_config(src, entry, keys, users)?);
     }
-    Ok((configs, warnings))
+    Ok(warnings)
 }
 
 /// One `[[map]]` table as a [`MapConfig`] attached to `users`.
-fn map_config(scene_path: &Path, entry: &MapEntry, users: Vec<String>) -> Result<MapConfig> {
-    let at_entry = |msg: String| Error::parse(scene_path, Some(entry.line), msg);
+fn map_config(
+    src: &SceneSource,
+    entry: &MapEntry,
+    keys: &MapKeySpans,
+    users: Vec<String>,
+) -> Result<MapConfig> {
+    let at_entry = |msg: String| Error::parse(src.path, Some(entry.line), msg);
     let mut table = entry.table.clone();
     // The loader checked `attach_to` and folded it into the materials' `maps` (= `users`).
     table.remove("attach_to");
@@ -61,7 +69,8 @@ fn map_config(scene_path: &Path, entry: &MapEntry, users: Vec<String>) -> Result
         (None, true) => {}
         (None, false) => {
             return Err(at_entry(format!(
-                "[[map]] {name} needs `type`: \"material\", \"texture\", \"mixture\" or \"curve\""
+                "[[map]] {name} needs `type`: {}",
+                map_kinds_message()
             )));
         }
     }
@@ -72,9 +81,9 @@ fn map_config(scene_path: &Path, entry: &MapEntry, users: Vec<String>) -> Result
     toml::Value::Table(table).try_into().map_err(|e| {
         let msg = e.message().trim_end().to_string();
         let line = offending_key(&msg)
-            .and_then(|key| key_line(scene_path, entry.line, key))
-            .unwrap_or(entry.line);
-        Error::parse(scene_path, Some(line), format!("[[map]] {name}: {msg}"))
+            .and_then(|key| keys.first(key))
+            .map_or(entry.line, |span| src.line_of(span.start));
+        Error::parse(src.path, Some(line), format!("[[map]] {name}: {msg}"))
     })
 }
 
@@ -92,40 +101,10 @@ fn offending_key(msg: &str) -> Option<&str> {
     rest.split('`').next()
 }
 
-/// The 1-based line of the first line at or after `from` (the `[[map]]` header) that mentions
-/// `key` as a key (`key =` or `key=`, also inside an inline table), before the next table header.
-/// The TOML value of a `[[map]]` table keeps no positions, so the scene text is read again.
-fn key_line(scene_path: &Path, from: usize, key: &str) -> Option<usize> {
-    let text = std::fs::read_to_string(scene_path).ok()?;
-    let patterns = [format!("{key} ="), format!("{key}=")];
-    for (k, line) in text.lines().enumerate().skip(from.saturating_sub(1)) {
-        let n = k + 1;
-        if n > from && is_table_header(line) && !line.trim_start().starts_with("[map.") {
-            return None;
-        }
-        let code = line.split('#').next().unwrap_or("");
-        if patterns.iter().any(|p| {
-            code.match_indices(p.as_str()).any(|(i, _)| {
-                i == 0 || {
-                    let before = code.as_bytes()[i - 1];
-                    !(before.is_ascii_alphanumeric() || before == b'_')
-                }
-            })
-        }) {
-            return Some(n);
-        }
-    }
-    None
-}
-
-/// `[name]` or `[[name]]` (not a line of a multi-line array such as `[0.4, 0.7],`).
-fn is_table_header(line: &str) -> bool {
-    let t = line.trim_start().trim_start_matches('[');
-    line.trim_start().starts_with('[') && t.starts_with(|c: char| c.is_ascii_alphabetic())
-}
-
 #[cfg(test)]
 mod tests {
+    use std::path::Path;
+
     use super::*;
 
     #[test]
@@ -135,5 +114,44 @@ mod tests {
             Some("gsdx")
         );
         assert_eq!(offending_key("missing field `lut`"), None);
+    }
+
+    #[test]
+    fn an_unknown_nested_key_is_found_by_its_parsed_position() {
+        // `gsdx` also appears in a string and a comment before the key itself: only the key's
+        // own position counts.
+        let text = "[sensor]\nwavelengths = [0.5]\n[camera]\nkind = \"orthographic\"\nwidth = 1\n\
+                    height = 1\n[[material]]\nname = \"a\"\ncurves = \"a.csv\"\nmaps = [\"m\"]\n\
+                    [[map]]\nname = \"m\" # gsdx = 1\ntype = \"curve\"\nimage = \"gsdx = 2.png\"\n\
+                    [map.projector]\ntype = \"drape\"\ninsert = [0, 0]\ngsdx = 1.0\n";
+        let src = SceneSource {
+            path: Path::new("s.toml"),
+            text,
+        };
+        let file = src.parse().unwrap();
+        assert_eq!(file.map_keys.len(), 1);
+        let span = file.map_keys[0].first("gsdx").unwrap();
+        assert_eq!(src.line_of(span.start), 18);
+        let mut entries = vec![MapEntry {
+            name: Some("m".to_string()),
+            attach_to: Vec::new(),
+            table: file.maps[0].get_ref().clone(),
+            line: 11,
+            config: None,
+        }];
+        let users = [Material {
+            name: "a".to_string(),
+            curves: None,
+            sources: Vec::new(),
+            expand: None,
+            maps: vec![0],
+            line: 7,
+        }];
+        let e = type_maps(&src, &mut entries, &file.map_keys, &users).unwrap_err();
+        let e = e.to_string();
+        assert!(
+            e.starts_with("s.toml:18: [[map]] 'm': unknown field `gsdx`"),
+            "{e}"
+        );
     }
 }

@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use crate::maps::MapConfig;
 use crate::spectral::CurveFamily;
 
 /// The material name that cuts holes (docs/theory.md §5). It cannot be defined as a `[[material]]`.
@@ -36,7 +37,8 @@ pub struct Material {
     pub line: usize,
 }
 
-/// A `[[map]]` entry, kept as its TOML table for the property maps to interpret.
+/// A `[[map]]` entry: its TOML table as written and, when a material uses it, the typed
+/// configuration the property maps were loaded from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapEntry {
     /// Its `name`, if it has one (a material's `maps` key refers to maps by name).
@@ -48,4 +50,7 @@ pub struct MapEntry {
     pub table: toml::Table,
     /// 1-based line of the `[[map]]` entry in the scene file.
     pub line: usize,
+    /// The table as a map configuration, `attach_to` set to the materials that carry it;
+    /// `None` for a map that no material uses (the loader warns about it).
+    pub config: Option<MapConfig>,
 }

@@ -2,7 +2,8 @@
 //!
 //! [`Scene::load`] reads a scene file (format: `docs/scene-format.md`) into everything the
 //! renderer needs: the [`Sensor`] bands, the [`Camera`] with its pixel sampling, the
-//! [`Material`]s with their curves on the sensor bands, the `[[map]]` tables, the world-space
+//! [`Material`]s with their curves, the `[[map]]` tables typed into map configurations, the
+//! families on the sensor bands and the loaded maps ([`SceneShading`]), the world-space
 //! [`Geometry`] inside a [`Tracer`](crate::trace::Tracer), and the optional [`Illumination`].
 
 mod bands;
@@ -21,19 +22,19 @@ mod overrides;
 mod plane;
 mod sampling;
 mod sensor;
+mod shading;
 mod transform;
 
 pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
 pub use config::{
-    CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
-    OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
+    CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
+    ObjectKindConfig, OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
 };
 pub use geometry::{Bounds, Geometry, HeightfieldGrid, ObjectInfo, ObjectKind, Triangle};
 pub use heightfield::{HeightfieldParams, heightfield_mesh};
 pub use illumination::Illumination;
 pub use load::{RenderSettings, SCENE_TEXT_NAME, Scene};
-pub use map_tables::map_configs;
 pub use material::{Expansion, MapEntry, Material, NULL_MATERIAL};
 pub use mesh::{MaterialGroup, Mesh, MeshTriangle};
 pub use obj::{parse_obj, read_obj};
@@ -41,4 +42,5 @@ pub use overrides::{Override, apply_overrides};
 pub use plane::plane_mesh;
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};
+pub use shading::SceneShading;
 pub use transform::Transform;

@@ -1,0 +1,44 @@
+//! `[render]`: rays per pixel, seed, worker threads and the no-data value.
+
+use super::Loader;
+use crate::error::Result;
+use crate::scene::SceneFile;
+
+/// The most worker threads `[render] threads` may ask for (the loader starts them to build the
+/// BVH, so a claim of millions would exhaust the process before any render).
+const MAX_THREADS: usize = 1024;
+
+impl Loader<'_> {
+    pub(super) fn render(&self, file: &SceneFile) -> Result<RenderSettings> {
+        let c = file
+            .render
+            .as_ref()
+            .map(|r| r.get_ref().clone())
+            .unwrap_or_default();
+        if c.threads > MAX_THREADS {
+            return Err(self.src.error_at(
+                file.render.as_ref().map_or(0..0, |r| r.span()),
+                format!(
+                    "[render] threads = {}: expected 0 (one per core) to {MAX_THREADS}",
+                    c.threads
+                ),
+            ));
+        }
+        Ok(RenderSettings {
+            rays_per_pixel: c.rays_per_pixel,
+            seed: c.seed,
+            threads: c.threads,
+            nodata: c.nodata,
+        })
+    }
+}
+
+/// `[render]` after loading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderSettings {
+    pub rays_per_pixel: u32,
+    pub seed: u64,
+    /// Worker threads, 0 = one per core.
+    pub threads: usize,
+    pub nodata: f64,
+}
