@@ -222,3 +222,37 @@ pub struct CurveMapConfig {
     #[serde(default)]
     pub sampling: Sampling,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_kinds_message_lists_every_kind() {
+        assert_eq!(
+            map_kinds_message(),
+            "\"material\", \"texture\", \"mixture\" or \"curve\""
+        );
+    }
+
+    /// The fuzzers' scene dictionary and the map documentation know every kind of
+    /// [`MAP_KINDS`], so a new kind cannot be left out of them.
+    #[test]
+    fn the_fuzz_dictionary_and_the_docs_hold_every_kind() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let dict = std::fs::read_to_string(format!("{root}/fuzz/scene_toml.dict")).unwrap();
+        let docs = std::fs::read_to_string(format!("{root}/docs/maps.md")).unwrap();
+        for kind in MAP_KINDS {
+            let entry = format!("\"\\\"{kind}\\\"\"");
+            assert!(
+                dict.lines().any(|l| l == entry),
+                "{entry} not in the dictionary"
+            );
+            let heading = format!("(`type = \"{kind}\"`)");
+            assert!(
+                docs.contains(&heading),
+                "docs/maps.md has no {heading} section"
+            );
+        }
+    }
+}
