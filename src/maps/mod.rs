@@ -27,8 +27,9 @@ mod texture_map;
 
 pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
 pub use config::{
-    CurveMapConfig, DcSpec, LutEntryConfig, MapConfig, MaterialMapConfig, MixtureMapConfig,
-    RandomConfig, TextureBandConfig, TextureMapConfig, WavelengthSpec,
+    CurveMapConfig, DcSpec, LutEntryConfig, MAP_KINDS, MapConfig, MaterialMapConfig,
+    MixtureMapConfig, RandomConfig, TextureBandConfig, TextureMapConfig, WavelengthSpec,
+    map_kinds_message,
 };
 pub use curve_map::CurveMap;
 pub use evaluation::{Contribution, Evaluation, MAX_CONTRIBUTIONS};
@@ -36,7 +37,5 @@ pub use load::load_maps;
 pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 pub use material_map::MaterialMap;
 pub use mixture_map::{Blend, MixtureMap};
-// moved to geometry; old path kept until the maps refactor merges
-pub use crate::geometry::MaterialId;
 pub use registry::{MaterialRegistry, NULL_MATERIAL};
 pub use texture_map::{TexelCurves, TextureMap, TextureMode};

@@ -28,8 +28,6 @@ pub use config::{DrapeConfig, ProjectorConfig, UvConfig};
 pub use drape::{DrapeProjector, Origin};
 pub use extend::Extend;
 pub use frame::{Texel, TexelFrame};
-// moved to trace::Hit; old path kept until the maps refactor merges
-pub use crate::trace::Hit;
 pub use projector::Projector;
 pub use sample::{Bilinear, Sampling};
 pub use uv::UvProjector;

@@ -2,8 +2,10 @@
 //!
 //! [`Scene::load`] reads a scene file (format: `docs/scene-format.md`) into everything the
 //! renderer needs: the [`Sensor`] bands, the [`Camera`] with its pixel sampling, the
-//! [`Material`]s with their curves on the sensor bands, the `[[map]]` tables, the world-space
-//! [`Geometry`](crate::geometry::Geometry) inside a [`Tracer`](crate::trace::Tracer), and the optional [`Illumination`].
+//! [`Material`]s with their curves, the `[[map]]` tables typed into map configurations, the
+//! families on the sensor bands and the loaded maps ([`SceneShading`]), the world-space
+//! [`Geometry`](crate::geometry::Geometry) inside a [`Tracer`](crate::trace::Tracer), and the
+//! optional [`Illumination`].
 
 mod bands;
 mod camera;
@@ -16,17 +18,18 @@ mod material;
 mod overrides;
 mod sampling;
 mod sensor;
+mod shading;
 
 pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
 pub use config::{
-    CameraConfig, CameraKind, IlluminationConfig, MaterialConfig, ObjectConfig, ObjectKindConfig,
-    OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
+    CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
+    ObjectKindConfig, OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
 };
 pub use illumination::Illumination;
 pub use load::{RenderSettings, SCENE_TEXT_NAME, Scene};
-pub use map_tables::map_configs;
 pub use material::{Expansion, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};
+pub use shading::SceneShading;
