@@ -383,7 +383,7 @@ impl Scene {
         py.detach(|| -> mottle::Result<Vec<(String, String)>> {
             mottle::render::render_scene(&self.inner, &options, &mut |_, _| {})?;
             let mut headers = Vec::new();
-            for name in mottle::render::MOSAIC_CUBES {
+            for name in mottle::render::envi_data_files() {
                 let data = scratch_dir.join(name);
                 if !data.is_file() {
                     continue;
