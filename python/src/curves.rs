@@ -266,9 +266,8 @@ fn write_family(
         },
     )?;
     if let (mottle::io::curves::CurveFormat::Ems, Some(d)) = (format, description) {
-        let mut sidecar = path.as_os_str().to_owned();
-        sidecar.push(".provenance.txt");
-        mottle::io::atomic::write_atomic(Path::new(&sidecar), format!("{d}\n").as_bytes())?;
+        let sidecar = mottle::stats::provenance_sidecar(path);
+        mottle::io::atomic::write_atomic(&sidecar, format!("{d}\n").as_bytes())?;
     }
     Ok(())
 }
@@ -412,10 +411,10 @@ pub fn expand(
                     block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
                 }
             })?;
-            let description = provenance(
+            let description = mottle::stats::provenance_line(
                 &sources.join(", "),
                 count,
-                &measured,
+                measured.n_curves(),
                 &expansion,
                 clip,
                 seed,
@@ -430,41 +429,6 @@ pub fn expand(
         })
         .map_err(to_py)?;
     Ok(Curves::wrap(family, Vec::new(), Some(description)))
-}
-
-/// The metadata line of an expanded family: the text `mottle expand` writes (its
-/// `provenance`), so a family written from Python is the CLI's file byte for byte.
-fn provenance(
-    sources: &str,
-    count: usize,
-    measured: &CurveFamily,
-    e: &Expansion,
-    clip: Clip,
-    seed: u64,
-    decimals: Option<u32>,
-) -> String {
-    format!(
-        "mottle expand {}: {} synthetic curves from {} measured curves ({}); model {}, clip {}, \
-         seed {}, {} (rank {}); {}",
-        mottle_version(),
-        count,
-        measured.n_curves(),
-        sources,
-        e.model().name(),
-        clip.name(),
-        seed,
-        e.path().name(),
-        e.rank(),
-        match decimals {
-            Some(d) => format!("values rounded to {d} decimals"),
-            None => "full precision".to_string(),
-        }
-    )
-}
-
-/// The library's version (the CLI writes its own, the same crate's).
-fn mottle_version() -> &'static str {
-    env!("CARGO_PKG_VERSION")
 }
 
 /// The quality report of docs/theory.md §7 as a dict, the numbers of `mottle stats --json`:

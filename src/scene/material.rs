@@ -11,10 +11,13 @@ use crate::spectral::CurveFamily;
 /// families it builds.
 pub const MAX_CURVES: usize = 65535;
 
-/// Expansion of a material's curves into a larger family (docs/theory.md §2).
+/// A material's `expand` key: how many curves to draw from its measured ones, and the seed
+/// (docs/theory.md §2; `stats::Expansion` draws them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Expansion {
+pub struct ExpandRequest {
+    /// Number of curves of the expanded family.
     pub count: usize,
+    /// Seed of its curve streams.
     pub seed: u64,
 }
 
@@ -31,7 +34,7 @@ pub struct Material {
     pub sources: Vec<PathBuf>,
     /// Expansion the renderer applies to `curves` (at their own resolution, as `mottle expand`
     /// does) before the maps choose among the result, if asked.
-    pub expand: Option<Expansion>,
+    pub expand: Option<ExpandRequest>,
     /// Indices into the scene's `maps` applied to this material: first those its `maps` key
     /// names, in that order, then the `[[map]]` entries whose `attach_to` names it, in file order.
     pub maps: Vec<usize>,

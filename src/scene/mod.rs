@@ -28,7 +28,7 @@ pub use config::{
 };
 pub use illumination::Illumination;
 pub use load::{RenderSettings, SCENE_TEXT_NAME, Scene};
-pub use material::{Expansion, MAX_CURVES, MapEntry, Material};
+pub use material::{ExpandRequest, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};

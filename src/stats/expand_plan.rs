@@ -103,26 +103,17 @@ impl ExpandPlan {
         })
     }
 
-    /// The metadata line that makes a family traceable (the CSV comment, the `.sli` header's
-    /// `description`, the `.ems` sidecar): version, counts, sources, model, clip, seed,
-    /// decomposition and rank, rounding. `n_measured` is the number of measured curves.
+    /// The metadata line that makes a family traceable ([`provenance_line`] of this plan).
+    /// `n_measured` is the number of measured curves.
     pub fn provenance(&self, expansion: &Expansion, n_measured: usize) -> String {
-        format!(
-            "mottle expand {}: {} synthetic curves from {} measured curves ({}); model {}, clip \
-             {}, seed {}, {} (rank {}); {}",
-            env!("CARGO_PKG_VERSION"),
+        provenance_line(
+            &self.sources.join(", "),
             self.count,
             n_measured,
-            self.sources.join(", "),
-            expansion.model().name(),
-            self.clip.name(),
+            expansion,
+            self.clip,
             self.seed,
-            expansion.path().name(),
-            expansion.rank(),
-            match self.decimals {
-                Some(d) => format!("values rounded to {d} decimals"),
-                None => "full precision".to_string(),
-            }
+            self.decimals,
         )
     }
 
@@ -238,6 +229,38 @@ impl ExpandPlan {
             provenance_sidecar,
         })
     }
+}
+
+/// The metadata line that makes an expanded family traceable (the CSV comment, the `.sli`
+/// header's `description`, the `.ems` sidecar): version, counts, sources, model, clip, seed,
+/// decomposition and rank, rounding. `mottle expand` and the Python package's `expand` both
+/// write it, so their files are equal byte for byte.
+pub fn provenance_line(
+    sources: &str,
+    count: usize,
+    n_measured: usize,
+    expansion: &Expansion,
+    clip: Clip,
+    seed: u64,
+    decimals: Option<u32>,
+) -> String {
+    format!(
+        "mottle expand {}: {} synthetic curves from {} measured curves ({}); model {}, clip {}, \
+         seed {}, {} (rank {}); {}",
+        env!("CARGO_PKG_VERSION"),
+        count,
+        n_measured,
+        sources,
+        expansion.model().name(),
+        clip.name(),
+        seed,
+        expansion.path().name(),
+        expansion.rank(),
+        match decimals {
+            Some(d) => format!("values rounded to {d} decimals"),
+            None => "full precision".to_string(),
+        }
+    )
 }
 
 /// `family.ems` → `family.ems.provenance.txt`.

@@ -29,6 +29,9 @@ pub mod synthesis;
 pub use band_major::BandMajorDraw;
 pub use basis::{DecompositionPath, PrincipalBasis, RANK_TOLERANCE};
 pub use clip::{Clip, ClipCounts};
-pub use expand_plan::{ExpandOutput, ExpandPlan, ExpandProgress, ExpandRoute, ExpandStage};
+pub use expand_plan::{
+    ExpandOutput, ExpandPlan, ExpandProgress, ExpandRoute, ExpandStage, provenance_line,
+    provenance_sidecar,
+};
 pub use expansion::{DEFAULT_SEED, Expansion, ExpansionOptions, Model, PathChoice};
 pub use quality::{Comparison, QualityReport};

@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::io::curves::{ReadOptions, read_curve_set};
 use crate::maps::NULL_MATERIAL;
 use crate::scene::config::MaterialConfig;
-use crate::scene::material::{Expansion, MAX_CURVES, MapEntry, Material};
+use crate::scene::material::{ExpandRequest, MAX_CURVES, MapEntry, Material};
 use crate::scene::sensor::Sensor;
 
 /// The most values (curves × bands of the curve files) an expanded family may have: the
@@ -132,7 +132,7 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                Some(n) => Some(Expansion {
+                Some(n) => Some(ExpandRequest {
                     count: n as usize,
                     seed: c.expand_seed.unwrap_or(render_seed),
                 }),
