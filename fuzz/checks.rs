@@ -236,10 +236,7 @@ pub fn scene_toml(data: &[u8]) -> Option<String> {
     if expanded > MAX_FUZZ_EXPANDED_VALUES {
         return None;
     }
-    let shading = match ShadingMaterials::prepare(&scene) {
-        Ok(s) => s,
-        Err(e) => return refused(e),
-    };
+    let shading = ShadingMaterials::prepare(&scene);
     let camera = &scene.camera;
     if camera.rays_per_pixel() as u64 * n_bands as u64 > MAX_FUZZ_RAY_BANDS {
         return None;

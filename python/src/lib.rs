@@ -72,8 +72,9 @@ struct Scene {
     name: PathBuf,
     base_dir: PathBuf,
     inner: mottle::scene::Scene,
-    /// The materials prepared for shading (families expanded, maps loaded), made by the first
-    /// render and kept: the windows of one scene (Dask tiles) share them.
+    /// The materials as `f32` curves for shading (the families were expanded and the maps
+    /// loaded by `Scene::load`), made by the first render and kept: the windows of one scene
+    /// (Dask tiles) share them.
     shading: std::sync::OnceLock<ShadingMaterials>,
 }
 
@@ -324,9 +325,7 @@ impl Scene {
         let shading = match self.shading.get() {
             Some(s) => s,
             None => {
-                let prepared = py
-                    .detach(|| ShadingMaterials::prepare(&self.inner))
-                    .map_err(to_py)?;
+                let prepared = py.detach(|| ShadingMaterials::prepare(&self.inner));
                 let _ = self.shading.set(prepared);
                 self.shading.get().expect("just set")
             }

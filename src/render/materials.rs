@@ -3,7 +3,6 @@
 
 use std::sync::Arc;
 
-use crate::error::Result;
 use crate::maps::{Evaluation, MapSet};
 use crate::scene::Scene;
 use crate::spectral::CurveFamily;
@@ -45,8 +44,9 @@ pub struct ShadingMaterials {
 }
 
 impl ShadingMaterials {
-    /// The scene's materials as `f32` curves on the sensor bands, with its maps.
-    pub fn prepare(scene: &Scene) -> Result<ShadingMaterials> {
+    /// The scene's materials as `f32` curves on the sensor bands, with its maps. Nothing can
+    /// fail here: `Scene::load` expanded the families and loaded the maps.
+    pub fn prepare(scene: &Scene) -> ShadingMaterials {
         let shading = &scene.shading;
         let materials = scene
             .materials
@@ -59,14 +59,14 @@ impl ShadingMaterials {
                 family: family.clone(),
             })
             .collect();
-        Ok(ShadingMaterials {
+        ShadingMaterials {
             materials,
             maps: shading.maps.clone(),
             has_holes: shading.has_holes,
             n_bands: scene.sensor.n_bands(),
             warnings: shading.warnings.clone(),
             map_images: shading.map_images.clone(),
-        })
+        }
     }
 
     /// Add `weight × Σ contributions` of `evaluation` to `acc` (one value per band).

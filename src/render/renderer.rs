@@ -122,7 +122,7 @@ pub fn render_scene(
         .window
         .unwrap_or(Window::full(camera.width(), camera.height()))
         .inside(camera.width(), camera.height())?;
-    let shading = ShadingMaterials::prepare(scene)?;
+    let shading = ShadingMaterials::prepare(scene);
     let prepare_seconds = start.elapsed().as_secs_f64();
     stop.check()?;
     // Created only now, so that a scene with bad maps leaves nothing behind.

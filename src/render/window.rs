@@ -186,7 +186,7 @@ pub fn render_window(
     threads: Option<usize>,
     stop: &StopFlag,
 ) -> Result<RenderArrays> {
-    let shading = ShadingMaterials::prepare(scene)?;
+    let shading = ShadingMaterials::prepare(scene);
     render_window_prepared(scene, &shading, window, threads, stop)
 }
 
