@@ -100,12 +100,9 @@ fn chain() -> (MapSet, MaterialId) {
     let rmap = TextureMap::random("soil", Projector::Drape(rp), 9, material_key("bare"), 17);
 
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(mmap), &[island])
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(tmap), veg)
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(rmap), bare)
-        .unwrap();
+    b.add_material_level(mmap, &[island]).unwrap();
+    b.add_curve_level(tmap, veg).unwrap();
+    b.add_curve_level(rmap, bare).unwrap();
     (b.build().unwrap(), island)
 }
 

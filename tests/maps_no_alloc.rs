@@ -112,18 +112,14 @@ fn chain(blending: bool) -> (MapSet, MaterialId) {
     let soil = TextureMap::random("soil", p, 9, material_key("bare"), 17);
 
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(landcover), &[island])
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(texture), veg)
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(soil), bare)
-        .unwrap();
+    b.add_material_level(landcover, &[island]).unwrap();
+    b.add_curve_level(texture, veg).unwrap();
+    b.add_curve_level(soil, bare).unwrap();
     if blending {
         let fractions = float(2, 2, 2, vec![1.0, 0.0, 2.0, 0.0, 1.0, 0.0, 2.0, 3.0]);
         let p = drape(7.0, 2, 2, Extend::None);
         let mixture = MixtureMap::new("reeds", &fractions, p, Sampling::Bilinear, vec![veg, reed]);
-        b.add_material_level(MaterialLevelMap::Mixture(mixture.unwrap()), &[water])
-            .unwrap();
+        b.add_material_level(mixture.unwrap(), &[water]).unwrap();
     }
     (b.build().unwrap(), island)
 }

@@ -19,83 +19,18 @@
 //! chains of more than [`MAX_CHAIN_DEPTH`] material-level maps and chains that could produce more
 //! than [`MAX_CONTRIBUTIONS`] entries for one hit. So evaluation never allocates and never fails.
 
-use super::curve_map::CurveMap;
+use std::sync::Arc;
+
 use super::evaluation::{Evaluation, MAX_CONTRIBUTIONS};
+use super::kind::{Choice, CurveLevel, MaterialLevel};
 use super::lut::{Assignment, Target};
-use super::material_map::MaterialMap;
-use super::mixture_map::MixtureMap;
 use super::registry::MaterialRegistry;
-use super::texture_map::TextureMap;
 use crate::error::{Error, Result};
 use crate::geometry::MaterialId;
-use crate::project::{Extend, Projector};
 use crate::trace::Hit;
 
 /// The most material-level maps one hit may pass through.
 pub const MAX_CHAIN_DEPTH: usize = 8;
-
-/// A map that decides which materials are at a point.
-#[derive(Debug, Clone)]
-pub enum MaterialLevelMap {
-    Material(MaterialMap),
-    Mixture(MixtureMap),
-}
-
-/// A map that decides which curve of a material's family is used at a point.
-#[derive(Debug, Clone)]
-pub enum CurveLevelMap {
-    Texture(TextureMap),
-    Curve(CurveMap),
-}
-
-impl MaterialLevelMap {
-    pub fn name(&self) -> &str {
-        match self {
-            MaterialLevelMap::Material(m) => m.name(),
-            MaterialLevelMap::Mixture(m) => m.name(),
-        }
-    }
-    fn kind(&self) -> &'static str {
-        match self {
-            MaterialLevelMap::Material(_) => "material map",
-            MaterialLevelMap::Mixture(_) => "mixture map",
-        }
-    }
-    fn projector(&self) -> &Projector {
-        match self {
-            MaterialLevelMap::Material(m) => m.projector(),
-            MaterialLevelMap::Mixture(m) => m.projector(),
-        }
-    }
-}
-
-impl CurveLevelMap {
-    pub fn name(&self) -> &str {
-        match self {
-            CurveLevelMap::Texture(m) => m.name(),
-            CurveLevelMap::Curve(m) => m.name(),
-        }
-    }
-    fn kind(&self) -> &'static str {
-        match self {
-            CurveLevelMap::Texture(_) => "texture map",
-            CurveLevelMap::Curve(_) => "curve map",
-        }
-    }
-    fn projector(&self) -> &Projector {
-        match self {
-            CurveLevelMap::Texture(m) => m.projector(),
-            CurveLevelMap::Curve(m) => m.projector(),
-        }
-    }
-    #[inline]
-    pub fn curve_at(&self, hit: &Hit) -> Option<u32> {
-        match self {
-            CurveLevelMap::Texture(m) => m.curve_at(hit),
-            CurveLevelMap::Curve(m) => m.curve_at(hit),
-        }
-    }
-}
 
 /// The maps attached to one material (indices into the set's map lists).
 #[derive(Debug, Clone, Copy, Default)]
@@ -109,8 +44,8 @@ struct Slots {
 pub struct MapSetBuilder<'r> {
     registry: &'r MaterialRegistry,
     slots: Vec<Slots>,
-    material_level: Vec<MaterialLevelMap>,
-    curve_level: Vec<CurveLevelMap>,
+    material_level: Vec<Arc<dyn MaterialLevel>>,
+    curve_level: Vec<Arc<dyn CurveLevel>>,
 }
 
 impl<'r> MapSetBuilder<'r> {
@@ -123,10 +58,10 @@ impl<'r> MapSetBuilder<'r> {
         }
     }
 
-    /// Attach a material or mixture map to each of `materials` (one shared copy).
+    /// Attach a material-level map to each of `materials` (one shared copy).
     pub fn add_material_level(
         &mut self,
-        map: MaterialLevelMap,
+        map: impl MaterialLevel + 'static,
         materials: &[MaterialId],
     ) -> Result<()> {
         let index = self.material_level.len();
@@ -138,47 +73,40 @@ impl<'r> MapSetBuilder<'r> {
                      carries at most one material or mixture map (chain further maps through the \
                      materials it assigns)",
                     self.registry.name(m),
-                    self.material_level[other].kind(),
+                    self.material_level[other].label(),
                     self.material_level[other].name(),
-                    map.kind(),
+                    map.label(),
                     map.name()
                 )));
             }
             slot.material_level = Some(index);
         }
-        self.material_level.push(map);
+        self.material_level.push(Arc::new(map));
         Ok(())
     }
 
-    /// Attach a texture or curve map to `material`; the map's indices are checked against the
+    /// Attach a curve-level map to `material`; the map's indices are checked against the
     /// material's family size.
-    pub fn add_curve_level(&mut self, map: CurveLevelMap, material: MaterialId) -> Result<()> {
+    pub fn add_curve_level(
+        &mut self,
+        map: impl CurveLevel + 'static,
+        material: MaterialId,
+    ) -> Result<()> {
         let name = self.registry.name(material);
-        let n = self.registry.n_curves(material);
-        match &map {
-            CurveLevelMap::Curve(c) => c.check_family(name, n)?,
-            CurveLevelMap::Texture(t) if t.n_curves() != n => {
-                return Err(Error::invalid(format!(
-                    "texture map '{}' was built for {} curves but material '{name}' has {n}",
-                    t.name(),
-                    t.n_curves()
-                )));
-            }
-            CurveLevelMap::Texture(_) => {}
-        }
+        map.check_family(name, self.registry.n_curves(material))?;
         let slot = &mut self.slots[material.index()];
         if let Some(other) = slot.curve_level {
             return Err(Error::invalid(format!(
                 "material '{name}' gets two curve-level maps, {} '{}' and {} '{}': a material \
                  carries at most one texture or curve map",
-                self.curve_level[other].kind(),
+                self.curve_level[other].label(),
                 self.curve_level[other].name(),
-                map.kind(),
+                map.label(),
                 map.name()
             )));
         }
         slot.curve_level = Some(self.curve_level.len());
-        self.curve_level.push(map);
+        self.curve_level.push(Arc::new(map));
         Ok(())
     }
 
@@ -235,8 +163,8 @@ enum Visit {
 pub struct MapSet {
     names: Vec<String>,
     slots: Vec<Slots>,
-    material_level: Vec<MaterialLevelMap>,
-    curve_level: Vec<CurveLevelMap>,
+    material_level: Vec<Arc<dyn MaterialLevel>>,
+    curve_level: Vec<Arc<dyn CurveLevel>>,
     /// Per material: the first UV map reachable from it (map, material).
     uv_need: Vec<Option<(String, String)>>,
 }
@@ -266,30 +194,27 @@ impl MapSet {
             let Some(i) = self.slots(m).material_level else {
                 break;
             };
-            let assignment = match &self.material_level[i] {
-                MaterialLevelMap::Material(map) => map.assign(hit),
-                MaterialLevelMap::Mixture(_) => return self.walk(hit, m, None),
+            let assignment = match self.material_level[i].choose(hit) {
+                Choice::Assign(a) => a,
+                blend @ Choice::Blend(_) => return self.walk(hit, m, blend),
             };
             match assignment {
                 Assignment::Keep => break,
                 Assignment::One(Target::Hole) => return Evaluation::HOLE,
                 Assignment::One(Target::Material(t)) if t == m => break,
                 Assignment::One(Target::Material(t)) => m = t,
-                mix @ Assignment::Mix { .. } => return self.walk(hit, m, Some(mix)),
+                mix @ Assignment::Mix { .. } => return self.walk(hit, m, Choice::Assign(mix)),
             }
         }
         Evaluation::one(m, self.curve(hit, m))
     }
 
-    /// The general walk from material `m` with weight 1; `assignment` is what `m`'s material
-    /// map gives at this hit when the caller has already computed it.
+    /// The general walk from material `m` with weight 1, whose material-level map gave
+    /// `choice` at this hit.
     #[inline(never)]
-    fn walk(&self, hit: &Hit, m: MaterialId, assignment: Option<Assignment>) -> Evaluation {
+    fn walk(&self, hit: &Hit, m: MaterialId, choice: Choice) -> Evaluation {
         let mut e = Evaluation::start();
-        match assignment {
-            Some(a) => self.assigned(hit, m, a, 1.0, &mut e),
-            None => self.visit(hit, m, 1.0, &mut e),
-        }
+        self.chosen(hit, m, choice, 1.0, &mut e);
         e.finish();
         e
     }
@@ -302,15 +227,17 @@ impl MapSet {
 
     /// Step 1 of the rule for material `m` reached with weight `w`.
     fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
-        match self
-            .slots(m)
-            .material_level
-            .map(|i| &self.material_level[i])
-        {
+        match self.slots(m).material_level {
             None => self.leaf(hit, m, w, acc),
-            Some(MaterialLevelMap::Material(map)) => self.assigned(hit, m, map.assign(hit), w, acc),
-            Some(MaterialLevelMap::Mixture(map)) => {
-                let blend = map.blend(hit);
+            Some(i) => self.chosen(hit, m, self.material_level[i].choose(hit), w, acc),
+        }
+    }
+
+    /// Step 1 for material `m` whose material-level map gave `choice`.
+    fn chosen(&self, hit: &Hit, m: MaterialId, choice: Choice, w: f64, acc: &mut Evaluation) {
+        match choice {
+            Choice::Assign(a) => self.assigned(hit, m, a, w, acc),
+            Choice::Blend(blend) => {
                 for &(t, a) in blend.materials() {
                     self.target(hit, m, Target::Material(t), w * a, acc);
                 }
@@ -454,26 +381,12 @@ impl MapSet {
                 }
             };
             let mut leaves = 1; // `keep` or an unmapped point
-            match map {
-                MaterialLevelMap::Material(mm) => {
-                    for a in mm.outcomes() {
-                        let mut sum = 0;
-                        for t in a.targets() {
-                            sum += child(t, &mut info)?;
-                        }
-                        leaves = leaves.max(sum);
-                    }
+            for outcome in map.outcomes() {
+                let mut sum = usize::from(outcome.keeps);
+                for t in outcome.targets {
+                    sum += child(t, &mut info)?;
                 }
-                MaterialLevelMap::Mixture(mx) => {
-                    // The share kept by `m` itself: zero texels, or off the image with `none`.
-                    let f = mx.projector().frame();
-                    let off = f.extend_x == Extend::None || f.extend_y == Extend::None;
-                    let mut sum = usize::from(mx.has_zero_texel() || off);
-                    for &t in mx.materials() {
-                        sum += child(Target::Material(t), &mut info)?;
-                    }
-                    leaves = leaves.max(sum);
-                }
+                leaves = leaves.max(sum);
             }
             path.pop();
             info.depth += 1;
@@ -514,8 +427,8 @@ mod tests {
 
     use super::*;
     use crate::io::raster::{Raster, Samples};
-    use crate::maps::{DcLut, LutEntry, UnlistedRule};
-    use crate::project::{DrapeProjector, Origin, Sampling, TexelFrame};
+    use crate::maps::{DcLut, LutEntry, MaterialMap, MixtureMap, TextureMap, UnlistedRule};
+    use crate::project::{DrapeProjector, Extend, Origin, Projector, Sampling, TexelFrame};
     use crate::select::splitmix64;
 
     fn drape(w: usize, h: usize, gsd: f64, extend: Extend) -> Projector {
@@ -554,27 +467,19 @@ mod tests {
         let mut builder = MapSetBuilder::new(&reg);
         let top_map = MaterialMap::new("top", &classes, drape(8, 8, 2.0, Extend::Repeat), &top_lut);
         builder
-            .add_material_level(MaterialLevelMap::Material(top_map.unwrap()), &[top])
+            .add_material_level(top_map.unwrap(), &[top])
             .unwrap();
         let a_map = MaterialMap::new("a", &classes, drape(8, 8, 0.7, Extend::Mirror), &a_lut);
-        builder
-            .add_material_level(MaterialLevelMap::Material(a_map.unwrap()), &[a])
-            .unwrap();
+        builder.add_material_level(a_map.unwrap(), &[a]).unwrap();
         let c_map = MaterialMap::new("c", &classes, drape(8, 8, 1.1, Extend::Clamp), &c_lut);
-        builder
-            .add_material_level(MaterialLevelMap::Material(c_map.unwrap()), &[c])
-            .unwrap();
+        builder.add_material_level(c_map.unwrap(), &[c]).unwrap();
         let mix_p = drape(3, 3, 1.5, Extend::None);
         let mix = MixtureMap::new("mix", &mixture, mix_p, Sampling::Bilinear, vec![d, e]);
-        builder
-            .add_material_level(MaterialLevelMap::Mixture(mix.unwrap()), &[b])
-            .unwrap();
+        builder.add_material_level(mix.unwrap(), &[b]).unwrap();
         for (i, &on) in [c, d, e].iter().enumerate() {
             let p = drape(16, 16, 0.25 + i as f64, Extend::Repeat);
             let t = TextureMap::random("soil", p, i as u64, 77, 5);
-            builder
-                .add_curve_level(CurveLevelMap::Texture(t), on)
-                .unwrap();
+            builder.add_curve_level(t, on).unwrap();
         }
         (builder.build().unwrap(), top)
     }
@@ -589,7 +494,12 @@ mod tests {
             let y = (h >> 48) as f64 / 256.0 - 64.0;
             let hit = Hit::at_point(DVec3::new(x, y, 0.0), top);
             let fast = set.evaluate(&hit);
-            let general = set.walk(&hit, top, None);
+            let general = {
+                let mut e = Evaluation::start();
+                set.visit(&hit, top, 1.0, &mut e);
+                e.finish();
+                e
+            };
             // Bit for bit: the same entries, in the same order, with the same f32 weights.
             let bits = |e: &Evaluation| {
                 e.contributions()

@@ -1,11 +1,175 @@
-//! `MaterialMap`: a classification image whose DCs pick the material of the surface (docs/theory.md
-//! §5).
+//! `type = "material"`: a classification image whose DCs pick the material of the surface
+//! through a look-up table (docs/theory.md §5) — its configuration, its loading and its
+//! evaluation.
+//!
+//! ```toml
+//! [[map]]
+//! type = "material"
+//! name = "landcover"
+//! image = "maps/bahamas_classes.png"
+//! projector = { type = "drape", insert = [0.0, 7680.0], gsd = 30.0 }
+//! unlisted = "nearest"
+//! lut = [
+//!   { dc = 0, material = "water" },
+//!   { dc = [80, 90], material = "vegetation" },
+//!   { dc = 255, material = "null" },
+//! ]
+//! ```
 
-use super::lut::{Assignment, DcLut};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::chain::MapSetBuilder;
+use super::kind::{Choice, LoadContext, MapKind, MaterialLevel, Outcome};
+use super::load::{attach_to, categorical, in_map, read_image};
+use super::lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 use crate::error::{Error, Result};
 use crate::io::raster::{Raster, Samples};
-use crate::project::{Projector, Texel};
+use crate::project::{Extend, Projector, ProjectorConfig, Sampling, Texel};
 use crate::trace::Hit;
+
+/// `type = "material"`: DC → material through a look-up table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialMapConfig {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The materials whose surfaces the map applies to.
+    pub attach_to: Vec<String>,
+    /// An 8- or 16-bit classification image.
+    pub image: PathBuf,
+    /// 1-based band of a multi-band image (required when it has several).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<usize>,
+    pub projector: ProjectorConfig,
+    /// Only `nearest` is allowed (DCs are labels).
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// What an unlisted DC does: `nearest` (default), `mix`, `keep` or `error`.
+    #[serde(default)]
+    pub unlisted: UnlistedRule,
+    pub lut: Vec<LutEntryConfig>,
+}
+
+/// One LUT entry: an exact DC or an inclusive range, and a material name (`"null"`: a hole).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LutEntryConfig {
+    pub dc: DcSpec,
+    pub material: String,
+}
+
+/// `dc = 12` or `dc = [10, 19]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a DC (an integer ≥ 0) or a DC range [low, high]"
+)]
+pub enum DcSpec {
+    One(i64),
+    Range([i64; 2]),
+}
+
+impl DcSpec {
+    /// The inclusive range `(low, high)`.
+    fn range(self) -> (i64, i64) {
+        match self {
+            DcSpec::One(d) => (d, d),
+            DcSpec::Range([a, b]) => (a, b),
+        }
+    }
+    /// As written: `12` or `[10, 19]`.
+    fn describe(self) -> String {
+        match self {
+            DcSpec::One(d) => d.to_string(),
+            DcSpec::Range([a, b]) => format!("[{a}, {b}]"),
+        }
+    }
+}
+
+impl MapKind for MaterialMapConfig {
+    fn label(&self) -> &'static str {
+        "material map"
+    }
+    fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+    fn attach_to(&self) -> &[String] {
+        &self.attach_to
+    }
+    fn projector(&self) -> &ProjectorConfig {
+        &self.projector
+    }
+    fn images(&self) -> Vec<&Path> {
+        vec![self.image.as_path()]
+    }
+
+    fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
+        let what = cx.what;
+        let attach = attach_to(&self.attach_to, cx)?;
+        categorical(self.sampling, what)?;
+        let raster = read_image(&self.image, self.band, cx)?;
+        let projector = self
+            .projector
+            .build_on(&raster)
+            .map_err(|e| in_map(what, e))?;
+        let bits = raster.bit_depth().ok_or_else(|| {
+            Error::invalid(format!(
+                "{what}: {} holds float samples: a material map needs integer DCs (an 8- or \
+                 16-bit image)",
+                raster.source().display()
+            ))
+        })?;
+        let mut entries = Vec::with_capacity(self.lut.len());
+        for e in &self.lut {
+            let (low, high) = e.dc.range();
+            let entry_what = format!("{what}: LUT entry dc = {}", e.dc.describe());
+            let dc = |v: i64| {
+                u32::try_from(v).map_err(|_| {
+                    Error::invalid(format!(
+                        "{entry_what}: DC {v} is outside the {bits}-bit range 0–{} of {}",
+                        (1u64 << bits) - 1,
+                        raster.source().display()
+                    ))
+                })
+            };
+            let target = match cx.registry.resolve(&e.material, &entry_what)? {
+                None => Target::Hole,
+                Some(m) => Target::Material(m),
+            };
+            entries.push(LutEntry::range(dc(low)?, dc(high)?, target));
+        }
+        let lut = DcLut::new(entries, self.unlisted, bits)
+            .map_err(|e| in_map(&format!("{what} ({})", raster.source().display()), e))?;
+        let map = MaterialMap::new(cx.name, &raster, projector, &lut)?;
+        builder.add_material_level(map, &attach)
+    }
+
+    fn can_cut_holes(&self) -> bool {
+        self.lut.iter().any(|e| e.material == super::NULL_MATERIAL)
+    }
+    fn assigns(&self, material: &str) -> bool {
+        self.lut.iter().any(|e| e.material == material)
+    }
+    /// Only when no LUT entry names the material itself, unlisted DCs do not keep it, and no
+    /// point is off the image under `extend = "none"`.
+    fn replaces_everywhere(&self, material: &str) -> std::result::Result<(), String> {
+        let (x, y) = self.projector.extends();
+        if self.assigns(material)
+            || self.unlisted == UnlistedRule::Keep
+            || x == Some(Extend::None)
+            || y == Some(Extend::None)
+        {
+            return Err(format!(
+                "its material map '{}' can leave it in place (a LUT entry naming it, unlisted = \
+                 \"keep\" or extend = \"none\"), and it has no curves to show there",
+                self.name.as_deref().unwrap_or("?")
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// A material map: image DC → [`DcLut`] → material, hole, blend or "keep".
 ///
@@ -70,12 +234,6 @@ impl MaterialMap {
         })
     }
 
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-    pub fn projector(&self) -> &Projector {
-        &self.projector
-    }
     /// Every assignment that some texel of the image makes (for the chain checks).
     pub fn outcomes(&self) -> &[Assignment] {
         &self.outcomes
@@ -95,6 +253,31 @@ impl MaterialMap {
     pub fn assign_texel(&self, t: Texel) -> Assignment {
         let i = self.projector.frame().index(t);
         self.outcomes[self.texel_outcome[i] as usize]
+    }
+}
+
+impl MaterialLevel for MaterialMap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn label(&self) -> &'static str {
+        "material map"
+    }
+    fn projector(&self) -> &Projector {
+        &self.projector
+    }
+    #[inline]
+    fn choose(&self, hit: &Hit) -> Choice {
+        Choice::Assign(self.assign(hit))
+    }
+    fn outcomes(&self) -> Vec<Outcome> {
+        self.outcomes
+            .iter()
+            .map(|a| Outcome {
+                targets: a.targets().collect(),
+                keeps: false,
+            })
+            .collect()
     }
 }
 

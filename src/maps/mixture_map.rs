@@ -1,12 +1,93 @@
-//! `MixtureMap`: a multi-band abundance image; band k is the fraction of material k (docs/theory.md
-//! eq. 24, DIRSIG's mixture or "fraction" map).
+//! `type = "mixture"`: a multi-band abundance image; band k is the fraction of material k
+//! (docs/theory.md eq. 24, DIRSIG's mixture or "fraction" map) — its configuration, its loading
+//! and its evaluation.
+//!
+//! ```toml
+//! [[map]]
+//! type = "mixture"
+//! image = "maps/fractions.hdr"
+//! projector = { type = "drape", insert = [0.0, 0.0], gsd = 2.0 }
+//! sampling = "bilinear"
+//! materials = ["grass", "soil", "water"]
+//! ```
 
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::chain::MapSetBuilder;
 use super::evaluation::MAX_CONTRIBUTIONS;
+use super::kind::{Choice, LoadContext, MapKind, MaterialLevel, Outcome};
+use super::load::{attach_to, in_map};
+use super::lut::Target;
 use crate::error::{Error, Result};
 use crate::geometry::MaterialId;
-use crate::io::raster::Raster;
-use crate::project::{Projector, Sampling, Texel};
+use crate::io::raster::{BandSelection, Raster, read_raster};
+use crate::project::{Extend, Projector, ProjectorConfig, Sampling, Texel};
 use crate::trace::Hit;
+
+/// `type = "mixture"`: band k of the image is the abundance of material k.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MixtureMapConfig {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    pub attach_to: Vec<String>,
+    pub image: PathBuf,
+    pub projector: ProjectorConfig,
+    /// `nearest` (default) or `bilinear`.
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// One material per image band, in band order.
+    pub materials: Vec<String>,
+}
+
+impl MapKind for MixtureMapConfig {
+    fn label(&self) -> &'static str {
+        "mixture map"
+    }
+    fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+    fn attach_to(&self) -> &[String] {
+        &self.attach_to
+    }
+    fn projector(&self) -> &ProjectorConfig {
+        &self.projector
+    }
+    fn images(&self) -> Vec<&Path> {
+        vec![self.image.as_path()]
+    }
+
+    fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
+        let what = cx.what;
+        let attach = attach_to(&self.attach_to, cx)?;
+        let raster = read_raster(cx.base_dir.join(&self.image), BandSelection::All)
+            .map_err(|e| in_map(what, e))?;
+        let projector = self
+            .projector
+            .build_on(&raster)
+            .map_err(|e| in_map(what, e))?;
+        let materials = self
+            .materials
+            .iter()
+            .map(|m| cx.registry.require(m, &format!("{what}: materials")))
+            .collect::<Result<Vec<_>>>()?;
+        let map = MixtureMap::new(cx.name, &raster, projector, self.sampling, materials)?;
+        builder.add_material_level(map, &attach)
+    }
+
+    fn assigns(&self, material: &str) -> bool {
+        self.materials.iter().any(|m| m == material)
+    }
+    fn replaces_everywhere(&self, _material: &str) -> std::result::Result<(), String> {
+        Err(format!(
+            "a mixture map ('{}') keeps a material's own curves where its abundances are 0; \
+             give it a material map instead",
+            self.name.as_deref().unwrap_or("?")
+        ))
+    }
+}
 
 /// The materials of one hit of a mixture map and their weights, plus the weight that stays with
 /// the surface's own material (texels whose abundances are all 0).
@@ -114,12 +195,6 @@ impl MixtureMap {
         })
     }
 
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-    pub fn projector(&self) -> &Projector {
-        &self.projector
-    }
     pub fn materials(&self) -> &[MaterialId] {
         &self.materials
     }
@@ -175,5 +250,35 @@ impl MixtureMap {
                 *acc += w * x as f64;
             }
         }
+    }
+}
+
+impl MaterialLevel for MixtureMap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn label(&self) -> &'static str {
+        "mixture map"
+    }
+    fn projector(&self) -> &Projector {
+        &self.projector
+    }
+    #[inline]
+    fn choose(&self, hit: &Hit) -> Choice {
+        Choice::Blend(self.blend(hit))
+    }
+    /// One outcome: every listed material, plus the surface's own share where a texel's
+    /// abundances are all zero or a point is off the image under `extend = "none"`.
+    fn outcomes(&self) -> Vec<Outcome> {
+        let f = self.projector.frame();
+        let off = f.extend_x == Extend::None || f.extend_y == Extend::None;
+        vec![Outcome {
+            targets: self
+                .materials
+                .iter()
+                .map(|&m| Target::Material(m))
+                .collect(),
+            keeps: self.has_zero_texel || off,
+        }]
     }
 }

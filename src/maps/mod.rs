@@ -3,12 +3,16 @@
 //!
 //! Read in this order:
 //!
-//! 1. [`MaterialRegistry`] — materials by name and [`MaterialId`], with their family sizes;
+//! 1. [`MaterialRegistry`] — materials by name and [`MaterialId`](crate::geometry::MaterialId),
+//!    with their family sizes;
 //! 2. [`Evaluation`] — what a hit turns into: a hole, or up to [`MAX_CONTRIBUTIONS`] weighted
 //!    (material, curve) pairs;
-//! 3. [`DcLut`] and [`MaterialMap`] — classification DCs → materials (exact DCs, ranges, the
-//!    unlisted-DC rule, `null` holes);
-//! 4. [`TextureMap`] (with [`random_curve`](crate::select::random_curve)), [`MixtureMap`], [`CurveMap`];
+//! 3. [`MapKind`], [`MaterialLevel`] and [`CurveLevel`] — what every map kind provides: a
+//!    configuration the scene loader reads and loads, and a built map at one of the two levels
+//!    of the chaining rule;
+//! 4. the kinds, one file each, with their configuration, loading and evaluation:
+//!    [`MaterialMap`] (with [`DcLut`]: classification DCs → materials), [`TextureMap`] (with
+//!    [`random_curve`](crate::select::random_curve)), [`MixtureMap`], [`CurveMap`];
 //! 5. [`MapSet`] — the maps attached to materials, the chaining rule and its load-time checks;
 //! 6. [`MapConfig`] and [`load_maps`] — the scene file's form and how it is loaded.
 //!
@@ -16,26 +20,36 @@
 
 mod chain;
 mod config;
-mod curve_map;
 mod evaluation;
+mod kind;
 mod load;
 mod lut;
+mod registry;
+
+// The map kinds: one file each (docs/maps.md, "Adding a map kind").
+mod curve_map;
 mod material_map;
 mod mixture_map;
-mod registry;
 mod texture_map;
 
-pub use chain::{CurveLevelMap, MAX_CHAIN_DEPTH, MapSet, MapSetBuilder, MaterialLevelMap};
-pub use config::{
-    CurveMapConfig, DcSpec, LutEntryConfig, MAP_KINDS, MapConfig, MaterialMapConfig,
-    MixtureMapConfig, RandomConfig, TextureBandConfig, TextureMapConfig, WavelengthSpec,
-    map_kinds_message,
-};
-pub use curve_map::CurveMap;
+config::map_kinds! {
+    "material" => Material(material_map::MaterialMapConfig),
+    "texture" => Texture(texture_map::TextureMapConfig),
+    "mixture" => Mixture(mixture_map::MixtureMapConfig),
+    "curve" => Curve(curve_map::CurveMapConfig),
+}
+
+pub use chain::{MAX_CHAIN_DEPTH, MapSet, MapSetBuilder};
+pub use config::map_kinds_message;
+pub use curve_map::{CurveMap, CurveMapConfig};
 pub use evaluation::{Contribution, Evaluation, MAX_CONTRIBUTIONS};
+pub use kind::{Choice, CurveLevel, LoadContext, MapKind, MaterialLevel, Outcome};
 pub use load::load_maps;
 pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
-pub use material_map::MaterialMap;
-pub use mixture_map::{Blend, MixtureMap};
+pub use material_map::{DcSpec, LutEntryConfig, MaterialMap, MaterialMapConfig};
+pub use mixture_map::{Blend, MixtureMap, MixtureMapConfig};
 pub use registry::{MaterialRegistry, NULL_MATERIAL};
-pub use texture_map::{TexelCurves, TextureMap, TextureMode};
+pub use texture_map::{
+    RandomConfig, TexelCurves, TextureBandConfig, TextureMap, TextureMapConfig, TextureMode,
+    WavelengthSpec,
+};

@@ -1,12 +1,181 @@
-//! `TextureMap`: the curve of a material's family at each texel, chosen from one or more texture
-//! images (docs/theory.md §3) or, without an image, uniformly at random per texel (docs/theory.md
-//! eq. 17).
+//! `type = "texture"`: the curve of a material's family at each texel, chosen from one or more
+//! texture images (docs/theory.md §3) or, without an image, uniformly at random per texel
+//! (docs/theory.md eq. 17) — its configuration, its loading and its evaluation.
+//!
+//! ```toml
+//! [[map]]
+//! type = "texture"
+//! projector = { type = "drape", insert = [0.0, 0.0], gsd = 0.5 }
+//! bands = [{ image = "textures/grass.png", bandpass = ["600nm", "700nm"] }]
+//! # or, without bands: random = { seed = 7, width = 256, height = 256 }
+//! ```
 
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::chain::MapSetBuilder;
+use super::kind::{CurveLevel, LoadContext, MapKind};
+use super::load::{attach_to, categorical, in_map, read_image};
 use crate::error::{Error, Result};
-use crate::project::{Projector, Texel};
-use crate::select::TextureSelector;
+use crate::project::{Projector, ProjectorConfig, Sampling, Texel};
+use crate::select::{TextureBand, TextureSelector, material_key};
 use crate::select::{material_stream, texel_hash_in, uniform_index};
+use crate::spectral::parse_wavelength;
 use crate::trace::Hit;
+
+/// `type = "texture"`: the curve of each texel from texture bands (docs/theory.md §3), or random.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureMapConfig {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    pub attach_to: Vec<String>,
+    pub projector: ProjectorConfig,
+    /// Only `nearest` is allowed (the result is a curve index).
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// One or more co-registered texture images with their bandpasses.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bands: Vec<TextureBandConfig>,
+    /// Without bands: a uniform random curve per texel of a virtual `width × height` image.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<RandomConfig>,
+}
+
+/// One texture band: a single-band image and the bandpass it was taken in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureBandConfig {
+    pub image: PathBuf,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<usize>,
+    /// `[low, high]`, µm numbers or strings such as `"400nm"`.
+    pub bandpass: [WavelengthSpec; 2],
+}
+
+/// A wavelength: `0.55` (µm) or `"550nm"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a wavelength: a number of µm, or a string such as \"550nm\""
+)]
+pub enum WavelengthSpec {
+    Micrometres(f64),
+    Text(String),
+}
+
+/// The random mode of a texture map.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomConfig {
+    pub seed: u64,
+    /// Size of the virtual image, in texels (the pattern repeats with period width × gsd under
+    /// `extend = "repeat"`).
+    pub width: usize,
+    pub height: usize,
+}
+
+impl MapKind for TextureMapConfig {
+    fn label(&self) -> &'static str {
+        "texture map"
+    }
+    fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+    fn attach_to(&self) -> &[String] {
+        &self.attach_to
+    }
+    fn projector(&self) -> &ProjectorConfig {
+        &self.projector
+    }
+    fn images(&self) -> Vec<&Path> {
+        self.bands.iter().map(|b| b.image.as_path()).collect()
+    }
+
+    /// One map per attached material: the choice depends on that material's family.
+    fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
+        let what = cx.what;
+        let registry = cx.registry;
+        let attach = attach_to(&self.attach_to, cx)?;
+        categorical(self.sampling, what)?;
+        match (self.bands.is_empty(), &self.random) {
+            (false, Some(_)) => Err(Error::invalid(format!(
+                "{what}: has both bands and random: choose texture bands, or random mode \
+                 without bands"
+            ))),
+            (true, None) => Err(Error::invalid(format!(
+                "{what}: has no bands: give one or more {{ image, bandpass }} bands, or \
+                 random = {{ seed, width, height }}"
+            ))),
+            (true, Some(r)) => {
+                let limit = u32::MAX as usize;
+                if r.width == 0 || r.height == 0 || r.width > limit || r.height > limit {
+                    return Err(Error::invalid(format!(
+                        "{what}: random virtual image is {}×{} texels: expected both from 1 \
+                         to {limit}",
+                        r.width, r.height
+                    )));
+                }
+                let projector = self
+                    .projector
+                    .build(r.width, r.height)
+                    .map_err(|e| in_map(what, e))?;
+                for m in attach {
+                    let key = material_key(registry.name(m));
+                    let map =
+                        TextureMap::random(cx.name, projector, r.seed, key, registry.n_curves(m));
+                    builder.add_curve_level(map, m)?;
+                }
+                Ok(())
+            }
+            (false, None) => {
+                let bands = self
+                    .bands
+                    .iter()
+                    .map(|b| texture_band(b, cx))
+                    .collect::<Result<Vec<_>>>()?;
+                let projector = self
+                    .projector
+                    .build_on(&bands[0].raster)
+                    .map_err(|e| in_map(what, e))?;
+                for m in attach {
+                    let family = registry.family(m).ok_or_else(|| {
+                        Error::invalid(format!(
+                            "{what}: material '{}' was registered without its curve family, \
+                             which an image-driven texture map needs",
+                            registry.name(m)
+                        ))
+                    })?;
+                    let selector = TextureSelector::new(family, &bands).map_err(|e| {
+                        in_map(&format!("{what} on material '{}'", registry.name(m)), e)
+                    })?;
+                    let map =
+                        TextureMap::from_selector(cx.name, projector, selector, family.n_curves())?;
+                    builder.add_curve_level(map, m)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// One texture band's image and bandpass, read and checked.
+fn texture_band(b: &TextureBandConfig, cx: &LoadContext) -> Result<TextureBand> {
+    let what = cx.what;
+    let raster = read_image(&b.image, b.band, cx)?;
+    let wl = |w: &WavelengthSpec| match w {
+        WavelengthSpec::Micrometres(v) if v.is_finite() && *v > 0.0 => Ok(*v),
+        WavelengthSpec::Micrometres(v) => Err(Error::invalid(format!(
+            "{what}: bandpass edge {v}: expected a positive wavelength in µm"
+        ))),
+        WavelengthSpec::Text(t) => parse_wavelength(t).map_err(|e| in_map(what, e)),
+    };
+    Ok(TextureBand {
+        bandpass: (wl(&b.bandpass[0])?, wl(&b.bandpass[1])?),
+        raster,
+    })
+}
 
 /// How a texture map picks the curve of a texel.
 #[derive(Debug, Clone)]
@@ -115,12 +284,6 @@ impl TextureMap {
         }
     }
 
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-    pub fn projector(&self) -> &Projector {
-        &self.projector
-    }
     pub fn mode(&self) -> &TextureMode {
         &self.mode
     }
@@ -147,5 +310,33 @@ impl TextureMap {
                 self.n_curves,
             ),
         }
+    }
+}
+
+impl CurveLevel for TextureMap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn label(&self) -> &'static str {
+        "texture map"
+    }
+    fn projector(&self) -> &Projector {
+        &self.projector
+    }
+    /// The map was built on a family of its own size: it must be the material's.
+    fn check_family(&self, material: &str, n_curves: usize) -> Result<()> {
+        if self.n_curves() != n_curves {
+            return Err(Error::invalid(format!(
+                "texture map '{}' was built for {} curves but material '{material}' has \
+                 {n_curves}",
+                self.name,
+                self.n_curves()
+            )));
+        }
+        Ok(())
+    }
+    #[inline]
+    fn curve_at(&self, hit: &Hit) -> Option<u32> {
+        TextureMap::curve_at(self, hit)
     }
 }

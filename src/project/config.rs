@@ -104,6 +104,16 @@ impl ProjectorConfig {
         matches!(self, ProjectorConfig::Uv(_))
     }
 
+    /// The extend rules as written, `(x, y)`: each axis's own key, else `extend`, else `None`
+    /// (the default `repeat` is applied when the projector is built).
+    pub fn extends(&self) -> (Option<Extend>, Option<Extend>) {
+        let (both, x, y) = match self {
+            ProjectorConfig::Drape(d) => (d.extend, d.extend_x, d.extend_y),
+            ProjectorConfig::Uv(u) => (u.extend, u.extend_x, u.extend_y),
+        };
+        (x.or(both), y.or(both))
+    }
+
     /// Whether the projector places its image by the image's own map registration.
     pub fn is_georeferenced(&self) -> bool {
         matches!(self, ProjectorConfig::Drape(c) if c.georeferenced)

@@ -21,7 +21,7 @@ use super::sensor::Sensor;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
 use crate::geometry::MaterialId;
-use crate::maps::{MapConfig, MapSet, MaterialRegistry, NULL_MATERIAL, load_maps};
+use crate::maps::{MapConfig, MapSet, MaterialRegistry, load_maps};
 use crate::spectral::CurveFamily;
 use crate::stats::{Clip, Expansion};
 
@@ -93,10 +93,7 @@ impl SceneShading {
         }
         let configs: Vec<MapConfig> = entries.iter().filter_map(|e| e.config.clone()).collect();
         check_curveless(scene_path, materials, geometry, &configs)?;
-        let has_holes = configs.iter().any(|c| match c {
-            MapConfig::Material(m) => m.lut.iter().any(|e| e.material == NULL_MATERIAL),
-            _ => false,
-        });
+        let has_holes = configs.iter().any(|c| c.kind().can_cut_holes());
         let map_images = configs
             .iter()
             .flat_map(MapConfig::images)
@@ -156,8 +153,6 @@ fn check_curveless(
     geometry: &Geometry,
     configs: &[MapConfig],
 ) -> Result<()> {
-    use crate::maps::UnlistedRule;
-    use crate::project::{Extend, ProjectorConfig};
     for (slot, m) in materials.iter().enumerate() {
         if m.curves.is_some() {
             continue;
@@ -170,49 +165,10 @@ fn check_curveless(
             )
         };
         let mut complete = false;
-        for c in configs {
-            match c {
-                MapConfig::Material(mm) if mm.attach_to.contains(&m.name) => {
-                    let (x, y) = match &mm.projector {
-                        ProjectorConfig::Drape(d) => {
-                            (d.extend_x.or(d.extend), d.extend_y.or(d.extend))
-                        }
-                        ProjectorConfig::Uv(u) => {
-                            (u.extend_x.or(u.extend), u.extend_y.or(u.extend))
-                        }
-                    };
-                    let names_itself = mm.lut.iter().any(|e| e.material == m.name);
-                    if names_itself
-                        || mm.unlisted == UnlistedRule::Keep
-                        || x == Some(Extend::None)
-                        || y == Some(Extend::None)
-                    {
-                        return Err(err(format!(
-                            "its material map '{}' can leave it in place (a LUT entry naming it, unlisted = \"keep\" or extend = \"none\"), and it has no curves to show there",
-                            mm.name.as_deref().unwrap_or("?")
-                        )));
-                    }
-                    complete = true;
-                }
-                MapConfig::Mixture(mm) if mm.attach_to.contains(&m.name) => {
-                    return Err(err(format!(
-                        "a mixture map ('{}') keeps a material's own curves where its abundances are 0; give it a material map instead",
-                        mm.name.as_deref().unwrap_or("?")
-                    )));
-                }
-                MapConfig::Texture(t) if t.attach_to.contains(&m.name) => {
-                    return Err(err(format!(
-                        "texture map '{}' has no curves to choose among",
-                        t.name.as_deref().unwrap_or("?")
-                    )));
-                }
-                MapConfig::Curve(t) if t.attach_to.contains(&m.name) => {
-                    return Err(err(format!(
-                        "curve map '{}' has no curves to choose among",
-                        t.name.as_deref().unwrap_or("?")
-                    )));
-                }
-                _ => {}
+        for c in configs.iter().map(MapConfig::kind) {
+            if c.attach_to().contains(&m.name) {
+                c.replaces_everywhere(&m.name).map_err(err)?;
+                complete = true;
             }
         }
         if complete {
@@ -223,13 +179,10 @@ fn check_curveless(
             .iter()
             .find(|t| t.material as usize == slot)
             .map(|t| geometry.objects()[t.object as usize].name.clone());
-        let assigned_by = configs.iter().find_map(|c| match c {
-            MapConfig::Material(mm) if mm.lut.iter().any(|e| e.material == m.name) => {
-                mm.name.clone()
-            }
-            MapConfig::Mixture(mm) if mm.materials.contains(&m.name) => mm.name.clone(),
-            _ => None,
-        });
+        let assigned_by = configs
+            .iter()
+            .map(MapConfig::kind)
+            .find_map(|c| c.assigns(&m.name).then(|| c.name()).flatten());
         if let Some(o) = on_object {
             return Err(err(format!(
                 "object '{o}' uses it, and no material map attached to it assigns other materials"

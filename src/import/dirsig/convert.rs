@@ -453,7 +453,7 @@ impl<'a> Converter<'a> {
                             Some(line),
                             format!(
                                 "material {id} gets a second {} (the first is at line {}): mottle applies one material map and one texture map per material",
-                                ca.kind(),
+                                ca.kind().label(),
                                 b.line
                             ),
                         ));

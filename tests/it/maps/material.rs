@@ -83,8 +83,7 @@ fn draped_classification_reproduces_its_labels_on_a_pixel_grid_including_tiled_c
     .unwrap();
     let map = MaterialMap::new("landcover", &classes, Projector::Drape(drape), &lut).unwrap();
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(map), &[ids[0]])
-        .unwrap();
+    b.add_material_level(map, &[ids[0]]).unwrap();
     let set = b.build().unwrap();
     let label = |dc: f64| ids[1 + CLASSES.iter().position(|c| c.1 as f64 == dc).unwrap()];
 
@@ -141,8 +140,7 @@ fn one_map_set(
     let p = DrapeProjector::new(DVec2::ZERO, DVec2::ONE, Origin::UpperLeft, frame).unwrap();
     let map = MaterialMap::new("strip", raster, Projector::Drape(p), lut).unwrap();
     let mut b = MapSetBuilder::new(reg);
-    b.add_material_level(MaterialLevelMap::Material(map), &[on])
-        .unwrap();
+    b.add_material_level(map, &[on]).unwrap();
     b.build().unwrap()
 }
 
@@ -285,8 +283,7 @@ fn off_the_image_with_extend_none_keeps_the_surface_material() {
     let p = DrapeProjector::new(DVec2::ZERO, DVec2::ONE, Origin::UpperLeft, frame).unwrap();
     let map = MaterialMap::new("strip", &raster, Projector::Drape(p), &lut).unwrap();
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(map), &[ids[0]])
-        .unwrap();
+    b.add_material_level(map, &[ids[0]]).unwrap();
     let set = b.build().unwrap();
     assert_eq!(set.evaluate(&at_col(1, ids[0])).single(), Some((ids[1], 0)));
     assert_eq!(set.evaluate(&at_col(2, ids[0])).single(), Some((ids[0], 0)));
@@ -359,12 +356,9 @@ fn chained_material_map_then_texture_map_yields_the_texture_curve_indices() {
     let rmap = TextureMap::random("soil random", Projector::Drape(rp), 42, key, 17);
 
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Material(mmap), &[terrain])
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(tmap), grass)
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(rmap), soil)
-        .unwrap();
+    b.add_material_level(mmap, &[terrain]).unwrap();
+    b.add_curve_level(tmap, grass).unwrap();
+    b.add_curve_level(rmap, soil).unwrap();
     let set = b.build().unwrap();
 
     let mut distinct = std::collections::BTreeSet::new();

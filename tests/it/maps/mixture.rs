@@ -35,8 +35,7 @@ fn set_with(sampling: Sampling) -> (MapSet, [MaterialId; 4]) {
     )
     .unwrap();
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Mixture(map), &[ids[0]])
-        .unwrap();
+    b.add_material_level(map, &[ids[0]]).unwrap();
     (b.build().unwrap(), ids)
 }
 
@@ -165,10 +164,8 @@ fn mixture_materials_carry_their_own_curve_maps() {
         43,
     );
     let mut b = MapSetBuilder::new(&reg);
-    b.add_material_level(MaterialLevelMap::Mixture(mix), &[field])
-        .unwrap();
-    b.add_curve_level(CurveLevelMap::Texture(tex), grass)
-        .unwrap();
+    b.add_material_level(mix, &[field]).unwrap();
+    b.add_curve_level(tex, grass).unwrap();
     let set = b.build().unwrap();
     let e = set.evaluate(&Hit::at_point(DVec3::new(0.35, -0.72, 0.0), field));
     let c = e.contributions();
@@ -198,7 +195,7 @@ proptest! {
         let p = DrapeProjector::new(DVec2::ZERO, DVec2::ONE, Origin::UpperLeft, TexelFrame::new(2, 2)).unwrap();
         let map = MixtureMap::new("m", &r, Projector::Drape(p), sampling, ids[1..].to_vec()).unwrap();
         let mut b = MapSetBuilder::new(&reg);
-        b.add_material_level(MaterialLevelMap::Mixture(map), &[ids[0]]).unwrap();
+        b.add_material_level(map, &[ids[0]]).unwrap();
         let set = b.build().unwrap();
         let e = set.evaluate(&Hit::at_point(DVec3::new(x, y, 0.0), ids[0]));
         let c = e.contributions();

@@ -157,8 +157,7 @@ fn evaluation_is_the_same_on_one_or_many_threads() {
     let ground = reg.add("ground", 43).unwrap();
     let map = random_map(11, material_key("ground"), 43, 300, 200, 0.25);
     let mut b = MapSetBuilder::new(&reg);
-    b.add_curve_level(CurveLevelMap::Texture(map), ground)
-        .unwrap();
+    b.add_curve_level(map, ground).unwrap();
     let set = b.build().unwrap();
     let point = |i: usize| {
         DVec3::new(

@@ -1,0 +1,117 @@
+//! What a map kind is. Each kind (`material`, `texture`, `mixture`, `curve`) lives in one file,
+//! `maps/<kind>_map.rs`, that holds the three parts of it:
+//!
+//! 1. its **configuration**, the serde form of its `[[map]]` table, which implements
+//!    [`MapKind`]: what the scene loader asks of every map (its name, materials, projector and
+//!    images) and [`MapKind::load`], which reads the images, resolves the material names and
+//!    hands the built maps to the [`MapSetBuilder`];
+//! 2. the **built map**, which implements one of the two levels of the chaining rule
+//!    (`maps/chain.rs`): [`MaterialLevel`] (it decides *which materials* are at a point) or
+//!    [`CurveLevel`] (it decides *which curve* of a material's family is used);
+//! 3. its tests.
+//!
+//! The list of kinds is the `map_kinds!` invocation in `maps/mod.rs`; adding a kind is one new
+//! file and its line there (docs/maps.md, "Adding a map kind").
+
+use std::fmt::Debug;
+use std::path::Path;
+
+use super::chain::MapSetBuilder;
+use super::lut::{Assignment, Target};
+use super::mixture_map::Blend;
+use super::registry::MaterialRegistry;
+use crate::error::Result;
+use crate::project::{Projector, ProjectorConfig};
+use crate::trace::Hit;
+
+/// What the scene loader needs of a map's configuration, whatever its kind.
+pub trait MapKind: Debug {
+    /// How messages name the kind: `"material map"`.
+    fn label(&self) -> &'static str;
+    /// The configured name, if any.
+    fn name(&self) -> Option<&str>;
+    /// The materials whose surfaces the map applies to.
+    fn attach_to(&self) -> &[String];
+    fn projector(&self) -> &ProjectorConfig;
+    /// The image files the map reads, as written (relative to the scene file's folder), in
+    /// the order the map reads them.
+    fn images(&self) -> Vec<&Path>;
+    /// Build the map: read its images, resolve its material names against `cx.registry`,
+    /// check every value, and add what it builds to `builder`.
+    fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()>;
+
+    /// Whether the map can cut a hole in a surface (assign the `null` material).
+    fn can_cut_holes(&self) -> bool {
+        false
+    }
+    /// Whether the map can assign the material named `material` to a point.
+    fn assigns(&self, _material: &str) -> bool {
+        false
+    }
+    /// Attached to `material`, which has no curves and so is never shaded itself: `Ok` when the
+    /// map replaces that material everywhere (so it is never seen), else why it cannot.
+    fn replaces_everywhere(&self, _material: &str) -> std::result::Result<(), String> {
+        Err(format!(
+            "{} '{}' has no curves to choose among",
+            self.label(),
+            self.name().unwrap_or("?")
+        ))
+    }
+}
+
+/// What [`MapKind::load`] works with.
+#[derive(Debug, Clone, Copy)]
+pub struct LoadContext<'a> {
+    /// The scene's materials.
+    pub registry: &'a MaterialRegistry,
+    /// The folder image paths are relative to.
+    pub base_dir: &'a Path,
+    /// The map's name: its configured name, or `maps[i]`.
+    pub name: &'a str,
+    /// How messages name the map: `material map 'landcover'`.
+    pub what: &'a str,
+}
+
+/// A map that decides which materials are at a point (step 1 of the chaining rule).
+pub trait MaterialLevel: Debug + Send + Sync {
+    fn name(&self) -> &str;
+    /// How messages name the kind: `"material map"`.
+    fn label(&self) -> &'static str;
+    fn projector(&self) -> &Projector;
+    /// What the map gives at a hit.
+    fn choose(&self, hit: &Hit) -> Choice;
+    /// Every outcome some point of the map can give (for the chain checks at load time:
+    /// cycles, depth, and how many contributions one hit can produce).
+    fn outcomes(&self) -> Vec<Outcome>;
+}
+
+/// A material-level map's verdict at a hit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Choice {
+    /// One material, a hole, a two-way `mix`, or "keep" (a material map's LUT).
+    Assign(Assignment),
+    /// Fractions of several materials, and of the surface's own (a mixture map).
+    Blend(Blend),
+}
+
+/// One possible verdict of a material-level map, as the chain checks see it: the targets it
+/// reaches together (their contributions add up), and whether the surface's own material keeps
+/// a share beside them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub targets: Vec<Target>,
+    pub keeps: bool,
+}
+
+/// A map that decides which curve of a material's family is used at a point (step 2).
+pub trait CurveLevel: Debug + Send + Sync {
+    fn name(&self) -> &str;
+    /// How messages name the kind: `"texture map"`.
+    fn label(&self) -> &'static str;
+    fn projector(&self) -> &Projector;
+    /// Check that every index the map gives is a curve of `material`'s family of `n_curves`.
+    fn check_family(&self, material: &str, n_curves: usize) -> Result<()>;
+    /// The curve index at a hit; `None` where the map does not apply (off its image where its
+    /// extend is `none`): the material's curve 0 is used there.
+    fn curve_at(&self, hit: &Hit) -> Option<u32>;
+}
