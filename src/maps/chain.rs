@@ -19,12 +19,12 @@
 //! chains of more than [`MAX_CHAIN_DEPTH`] material-level maps and chains that could produce more
 //! than [`MAX_CONTRIBUTIONS`] entries for one hit. So evaluation never allocates and never fails.
 
-use std::sync::Arc;
-
 use super::evaluation::{Evaluation, MAX_CONTRIBUTIONS};
 use super::kind::{Choice, CurveLevel, MaterialLevel};
 use super::lut::{Assignment, Target};
+use super::mixture_map::Blend;
 use super::registry::MaterialRegistry;
+use super::{CurveLevelMap, MaterialLevelMap};
 use crate::error::{Error, Result};
 use crate::geometry::MaterialId;
 use crate::trace::Hit;
@@ -44,8 +44,8 @@ struct Slots {
 pub struct MapSetBuilder<'r> {
     registry: &'r MaterialRegistry,
     slots: Vec<Slots>,
-    material_level: Vec<Arc<dyn MaterialLevel>>,
-    curve_level: Vec<Arc<dyn CurveLevel>>,
+    material_level: Vec<MaterialLevelMap>,
+    curve_level: Vec<CurveLevelMap>,
 }
 
 impl<'r> MapSetBuilder<'r> {
@@ -61,9 +61,10 @@ impl<'r> MapSetBuilder<'r> {
     /// Attach a material-level map to each of `materials` (one shared copy).
     pub fn add_material_level(
         &mut self,
-        map: impl MaterialLevel + 'static,
+        map: impl Into<MaterialLevelMap>,
         materials: &[MaterialId],
     ) -> Result<()> {
+        let map = map.into();
         let index = self.material_level.len();
         for &m in materials {
             let slot = &mut self.slots[m.index()];
@@ -81,7 +82,7 @@ impl<'r> MapSetBuilder<'r> {
             }
             slot.material_level = Some(index);
         }
-        self.material_level.push(Arc::new(map));
+        self.material_level.push(map);
         Ok(())
     }
 
@@ -89,9 +90,10 @@ impl<'r> MapSetBuilder<'r> {
     /// material's family size.
     pub fn add_curve_level(
         &mut self,
-        map: impl CurveLevel + 'static,
+        map: impl Into<CurveLevelMap>,
         material: MaterialId,
     ) -> Result<()> {
+        let map = map.into();
         let name = self.registry.name(material);
         map.check_family(name, self.registry.n_curves(material))?;
         let slot = &mut self.slots[material.index()];
@@ -106,7 +108,7 @@ impl<'r> MapSetBuilder<'r> {
             )));
         }
         slot.curve_level = Some(self.curve_level.len());
-        self.curve_level.push(Arc::new(map));
+        self.curve_level.push(map);
         Ok(())
     }
 
@@ -163,8 +165,8 @@ enum Visit {
 pub struct MapSet {
     names: Vec<String>,
     slots: Vec<Slots>,
-    material_level: Vec<Arc<dyn MaterialLevel>>,
-    curve_level: Vec<Arc<dyn CurveLevel>>,
+    material_level: Vec<MaterialLevelMap>,
+    curve_level: Vec<CurveLevelMap>,
     /// Per material: the first UV map reachable from it (map, material).
     uv_need: Vec<Option<(String, String)>>,
 }
@@ -196,25 +198,28 @@ impl MapSet {
             };
             let assignment = match self.material_level[i].choose(hit) {
                 Choice::Assign(a) => a,
-                blend @ Choice::Blend(_) => return self.walk(hit, m, blend),
+                Choice::Blend => return self.walk(hit, m, None),
             };
             match assignment {
                 Assignment::Keep => break,
                 Assignment::One(Target::Hole) => return Evaluation::HOLE,
                 Assignment::One(Target::Material(t)) if t == m => break,
                 Assignment::One(Target::Material(t)) => m = t,
-                mix @ Assignment::Mix { .. } => return self.walk(hit, m, Choice::Assign(mix)),
+                mix @ Assignment::Mix { .. } => return self.walk(hit, m, Some(mix)),
             }
         }
         Evaluation::one(m, self.curve(hit, m))
     }
 
-    /// The general walk from material `m` with weight 1, whose material-level map gave
-    /// `choice` at this hit.
+    /// The general walk from material `m` with weight 1; `assignment` is what `m`'s material
+    /// map gives at this hit when the caller has already computed it.
     #[inline(never)]
-    fn walk(&self, hit: &Hit, m: MaterialId, choice: Choice) -> Evaluation {
+    fn walk(&self, hit: &Hit, m: MaterialId, assignment: Option<Assignment>) -> Evaluation {
         let mut e = Evaluation::start();
-        self.chosen(hit, m, choice, 1.0, &mut e);
+        match assignment {
+            Some(a) => self.assigned(hit, m, a, 1.0, &mut e),
+            None => self.visit(hit, m, 1.0, &mut e),
+        }
         e.finish();
         e
     }
@@ -229,22 +234,23 @@ impl MapSet {
     fn visit(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
         match self.slots(m).material_level {
             None => self.leaf(hit, m, w, acc),
-            Some(i) => self.chosen(hit, m, self.material_level[i].choose(hit), w, acc),
+            Some(i) => {
+                let map = &self.material_level[i];
+                match map.choose(hit) {
+                    Choice::Assign(a) => self.assigned(hit, m, a, w, acc),
+                    Choice::Blend => self.blended(hit, m, map.blend(hit), w, acc),
+                }
+            }
         }
     }
 
-    /// Step 1 for material `m` whose material-level map gave `choice`.
-    fn chosen(&self, hit: &Hit, m: MaterialId, choice: Choice, w: f64, acc: &mut Evaluation) {
-        match choice {
-            Choice::Assign(a) => self.assigned(hit, m, a, w, acc),
-            Choice::Blend(blend) => {
-                for &(t, a) in blend.materials() {
-                    self.target(hit, m, Target::Material(t), w * a, acc);
-                }
-                if blend.keep > 0.0 {
-                    self.leaf(hit, m, w * blend.keep, acc);
-                }
-            }
+    /// Step 1 for material `m` whose material-level map gave the fractions `blend`.
+    fn blended(&self, hit: &Hit, m: MaterialId, blend: Blend, w: f64, acc: &mut Evaluation) {
+        for &(t, a) in blend.materials() {
+            self.target(hit, m, Target::Material(t), w * a, acc);
+        }
+        if blend.keep > 0.0 {
+            self.leaf(hit, m, w * blend.keep, acc);
         }
     }
 
@@ -494,12 +500,7 @@ mod tests {
             let y = (h >> 48) as f64 / 256.0 - 64.0;
             let hit = Hit::at_point(DVec3::new(x, y, 0.0), top);
             let fast = set.evaluate(&hit);
-            let general = {
-                let mut e = Evaluation::start();
-                set.visit(&hit, top, 1.0, &mut e);
-                e.finish();
-                e
-            };
+            let general = set.walk(&hit, top, None);
             // Bit for bit: the same entries, in the same order, with the same f32 weights.
             let bits = |e: &Evaluation| {
                 e.contributions()

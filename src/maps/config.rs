@@ -8,11 +8,18 @@ use std::path::Path;
 use super::{MAP_KINDS, MapConfig};
 use crate::project::ProjectorConfig;
 
-/// Generates, from the list of kinds (`"type" => Variant(Config)`, `Config` implementing
-/// [`MapKind`](super::MapKind)), the serde enum [`MapConfig`] tagged by `type`, the list [`MAP_KINDS`] of the
-/// names, and [`MapConfig::kind`], the one dispatch from a configuration to its kind.
+/// Generates, from the list of kinds — one line each,
+/// `"type" => Variant(Config) builds Level(Map)`, where `Config` implements
+/// [`MapKind`](super::MapKind) and `Map`, what it builds, implements `Level`
+/// ([`MaterialLevel`](super::MaterialLevel) or [`CurveLevel`](super::CurveLevel)):
+///
+/// - the serde enum [`MapConfig`] tagged by `type`, the list [`MAP_KINDS`] of the names, and
+///   [`MapConfig::kind`], the one dispatch from a configuration to its kind;
+/// - the enums `MaterialLevelMap` and `CurveLevelMap` of the built maps of each level, which
+///   implement their level by a `match` — a static dispatch the compiler inlines, which a
+///   `dyn` call would not be (measured: ~10 % of the evaluation time of a hit).
 macro_rules! map_kinds {
-    ($($type:literal => $variant:ident($config:ty),)+) => {
+    ($($type:literal => $variant:ident($config:ty) builds $level:ident($built:ty),)+) => {
         /// One map of the scene, as its `type` names it.
         #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
         #[serde(tag = "type")]
@@ -29,6 +36,104 @@ macro_rules! map_kinds {
             pub fn kind(&self) -> &dyn $crate::maps::MapKind {
                 match self {
                     $(MapConfig::$variant(c) => c,)+
+                }
+            }
+        }
+
+        $crate::maps::config::map_kinds!(@levels [] [] $($level $variant($built),)+);
+    };
+    // Sort the built maps into their levels, one kind at a time.
+    (@levels [$($m:tt)*] [$($c:tt)*] MaterialLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)* $v($b),] [$($c)*] $($rest)*);
+    };
+    (@levels [$($m:tt)*] [$($c:tt)*] CurveLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)* $v($b),] $($rest)*);
+    };
+    (@levels [$($mv:ident($mb:ty),)*] [$($cv:ident($cb:ty),)*]) => {
+        /// A built map that decides which materials are at a point, of any kind.
+        #[derive(Debug, Clone)]
+        pub enum MaterialLevelMap {
+            $($mv($mb),)*
+        }
+
+        $(impl From<$mb> for MaterialLevelMap {
+            fn from(map: $mb) -> Self {
+                MaterialLevelMap::$mv(map)
+            }
+        })*
+
+        impl $crate::maps::MaterialLevel for MaterialLevelMap {
+            fn name(&self) -> &str {
+                match self {
+                    $(MaterialLevelMap::$mv(m) => $crate::maps::MaterialLevel::name(m),)*
+                }
+            }
+            fn label(&self) -> &'static str {
+                match self {
+                    $(MaterialLevelMap::$mv(m) => $crate::maps::MaterialLevel::label(m),)*
+                }
+            }
+            fn projector(&self) -> &$crate::project::Projector {
+                match self {
+                    $(MaterialLevelMap::$mv(m) => $crate::maps::MaterialLevel::projector(m),)*
+                }
+            }
+            #[inline]
+            fn choose(&self, hit: &$crate::trace::Hit) -> $crate::maps::Choice {
+                match self {
+                    $(MaterialLevelMap::$mv(m) => $crate::maps::MaterialLevel::choose(m, hit),)*
+                }
+            }
+            #[inline]
+            fn blend(&self, hit: &$crate::trace::Hit) -> $crate::maps::Blend {
+                match self {
+                    $(MaterialLevelMap::$mv(m) => $crate::maps::MaterialLevel::blend(m, hit),)*
+                }
+            }
+            fn outcomes(&self) -> Vec<$crate::maps::Outcome> {
+                match self {
+                    $(MaterialLevelMap::$mv(m) => $crate::maps::MaterialLevel::outcomes(m),)*
+                }
+            }
+        }
+
+        /// A built map that decides which curve of a material's family is used, of any kind.
+        #[derive(Debug, Clone)]
+        pub enum CurveLevelMap {
+            $($cv($cb),)*
+        }
+
+        $(impl From<$cb> for CurveLevelMap {
+            fn from(map: $cb) -> Self {
+                CurveLevelMap::$cv(map)
+            }
+        })*
+
+        impl $crate::maps::CurveLevel for CurveLevelMap {
+            fn name(&self) -> &str {
+                match self {
+                    $(CurveLevelMap::$cv(m) => $crate::maps::CurveLevel::name(m),)*
+                }
+            }
+            fn label(&self) -> &'static str {
+                match self {
+                    $(CurveLevelMap::$cv(m) => $crate::maps::CurveLevel::label(m),)*
+                }
+            }
+            fn projector(&self) -> &$crate::project::Projector {
+                match self {
+                    $(CurveLevelMap::$cv(m) => $crate::maps::CurveLevel::projector(m),)*
+                }
+            }
+            fn check_family(&self, material: &str, n_curves: usize) -> $crate::error::Result<()> {
+                match self {
+                    $(CurveLevelMap::$cv(m) => $crate::maps::CurveLevel::check_family(m, material, n_curves),)*
+                }
+            }
+            #[inline]
+            fn curve_at(&self, hit: &$crate::trace::Hit) -> Option<u32> {
+                match self {
+                    $(CurveLevelMap::$cv(m) => $crate::maps::CurveLevel::curve_at(m, hit),)*
                 }
             }
         }

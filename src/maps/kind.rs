@@ -78,8 +78,15 @@ pub trait MaterialLevel: Debug + Send + Sync {
     /// How messages name the kind: `"material map"`.
     fn label(&self) -> &'static str;
     fn projector(&self) -> &Projector;
-    /// What the map gives at a hit.
+    /// What the map gives at a hit: an assignment, or [`Choice::Blend`] for fractions of
+    /// several materials, which [`MaterialLevel::blend`] then gives. (Two calls rather than one
+    /// value holding the fractions: the common assignment stays a small value in registers.)
     fn choose(&self, hit: &Hit) -> Choice;
+    /// The fractions at a hit where [`MaterialLevel::choose`] gives [`Choice::Blend`]; a map
+    /// that never blends keeps the whole surface.
+    fn blend(&self, _hit: &Hit) -> Blend {
+        Blend::kept()
+    }
     /// Every outcome some point of the map can give (for the chain checks at load time:
     /// cycles, depth, and how many contributions one hit can produce).
     fn outcomes(&self) -> Vec<Outcome>;
@@ -90,8 +97,9 @@ pub trait MaterialLevel: Debug + Send + Sync {
 pub enum Choice {
     /// One material, a hole, a two-way `mix`, or "keep" (a material map's LUT).
     Assign(Assignment),
-    /// Fractions of several materials, and of the surface's own (a mixture map).
-    Blend(Blend),
+    /// Fractions of several materials, and of the surface's own (a mixture map): see
+    /// [`MaterialLevel::blend`].
+    Blend,
 }
 
 /// One possible verdict of a material-level map, as the chain checks see it: the targets it

@@ -100,6 +100,15 @@ pub struct Blend {
 }
 
 impl Blend {
+    /// The whole weight stays with the surface's own material.
+    pub fn kept() -> Blend {
+        Blend {
+            items: [(MaterialId(0), 0.0); MAX_CONTRIBUTIONS],
+            len: 0,
+            keep: 1.0,
+        }
+    }
+
     /// (material, weight) pairs with non-zero weight; with [`Blend::keep`] they sum to 1.
     pub fn materials(&self) -> &[(MaterialId, f64)] {
         &self.items[..self.len]
@@ -264,8 +273,12 @@ impl MaterialLevel for MixtureMap {
         &self.projector
     }
     #[inline]
-    fn choose(&self, hit: &Hit) -> Choice {
-        Choice::Blend(self.blend(hit))
+    fn choose(&self, _hit: &Hit) -> Choice {
+        Choice::Blend
+    }
+    #[inline]
+    fn blend(&self, hit: &Hit) -> Blend {
+        MixtureMap::blend(self, hit)
     }
     /// One outcome: every listed material, plus the surface's own share where a texel's
     /// abundances are all zero or a point is off the image under `extend = "none"`.

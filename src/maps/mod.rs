@@ -33,10 +33,10 @@ mod mixture_map;
 mod texture_map;
 
 config::map_kinds! {
-    "material" => Material(material_map::MaterialMapConfig),
-    "texture" => Texture(texture_map::TextureMapConfig),
-    "mixture" => Mixture(mixture_map::MixtureMapConfig),
-    "curve" => Curve(curve_map::CurveMapConfig),
+    "material" => Material(material_map::MaterialMapConfig) builds MaterialLevel(material_map::MaterialMap),
+    "texture" => Texture(texture_map::TextureMapConfig) builds CurveLevel(texture_map::TextureMap),
+    "mixture" => Mixture(mixture_map::MixtureMapConfig) builds MaterialLevel(mixture_map::MixtureMap),
+    "curve" => Curve(curve_map::CurveMapConfig) builds CurveLevel(curve_map::CurveMap),
 }
 
 pub use chain::{MAX_CHAIN_DEPTH, MapSet, MapSetBuilder};
