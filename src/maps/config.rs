@@ -143,7 +143,12 @@ pub(super) use map_kinds;
 
 /// The kinds for a message: `"material", "texture", "mixture" or "curve"`.
 pub fn map_kinds_message() -> String {
-    let quoted: Vec<String> = MAP_KINDS.iter().map(|k| format!("\"{k}\"")).collect();
+    or_list(MAP_KINDS)
+}
+
+/// `["a", "b", "c"]` → `"a", "b" or "c"`.
+fn or_list(words: &[&str]) -> String {
+    let quoted: Vec<String> = words.iter().map(|k| format!("\"{k}\"")).collect();
     match quoted.split_last() {
         Some((last, [])) => last.clone(),
         Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
@@ -176,10 +181,12 @@ mod tests {
 
     #[test]
     fn the_kinds_message_lists_every_kind() {
+        assert_eq!(or_list(&["a"]), "\"a\"");
         assert_eq!(
-            map_kinds_message(),
+            or_list(&["material", "texture", "mixture", "curve"]),
             "\"material\", \"texture\", \"mixture\" or \"curve\""
         );
+        assert_eq!(map_kinds_message(), or_list(MAP_KINDS));
     }
 
     /// The fuzzers' scene dictionary and the map documentation know every kind of
