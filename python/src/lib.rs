@@ -377,6 +377,9 @@ impl Scene {
                 width: 1,
                 height: 1,
             }),
+            // The headers are ENVI's, whatever the scene's `[output]` format.
+            format: Some(mottle::io::cube_format::CubeFormat::Envi),
+            products: None,
         };
         let (w, h) = (self.width() as usize, self.height() as usize);
         py.detach(|| -> mottle::Result<Vec<(String, String)>> {

@@ -118,6 +118,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         allow_empty: false,
         window: None,
         overrides: Vec::new(),
+        format: None,
+        products: None,
     };
     let report = render_file(&scene, &args.output, &job, g)?;
     if !g.quiet {

@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use super::Global;
 use super::signals::{self, Watchdog};
 use mottle::Result;
+use mottle::io::cube_format::CubeFormat;
 use mottle::render::{RenderOptions, RenderReport, Window, check_output_dir, render_scene};
 use mottle::scene::{Override, Scene};
 
@@ -30,8 +31,16 @@ use mottle::scene::{Override, Scene};
 /// changes one value of the scene by its dotted path (render.seed=7, illumination.sun_zenith=30,
 /// object.1.translate=[10,0,0]) before it is read, checked like the file.
 ///
+/// --format geotiff|cog writes every image product (cubes, label images) as a tiled,
+/// DEFLATE-compressed, band-interleaved GeoTIFF NAME.tif with its map registration, no-data value
+/// and band descriptions (cog: laid out as a Cloud-Optimized GeoTIFF, without overviews); the
+/// PNG pictures stay. --products names the products to write (the list below), replacing the
+/// scene's [output] products; [output] also sets the cubes' data type (float32, or uint16
+/// reflectance × 10000) and ENVI interleave (docs/scene-format.md).
+///
 /// Example: mottle render scene.toml -o out
 ///          mottle render scene.toml -o tile-0-0 --window 0,0,256,256 --set render.seed=7
+///          mottle render scene.toml -o out --format cog --products reflectance,mask
 #[derive(clap::Args, Debug)]
 #[command(after_help = format!("Products (name (files): content):\n{}", mottle::render::products_help()))]
 pub struct Args {
@@ -69,6 +78,33 @@ pub struct Args {
     /// value: 7, 30.5, true, "text", [1, 2, 3]; other text is a string).
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
     pub set: Vec<Override>,
+
+    /// File format of the cubes and label images: envi (data + .hdr), geotiff (NAME.tif, tiled,
+    /// DEFLATE) or cog (a Cloud-Optimized GeoTIFF). Default: the scene's [output] format, else
+    /// envi.
+    #[arg(long, value_name = "FORMAT", value_parser = parse_format)]
+    pub format: Option<CubeFormat>,
+
+    /// Write only these products (comma-separated names from the list below), replacing the
+    /// scene's [output] products. Default: every product the scene has.
+    #[arg(long, value_name = "A,B,…", value_delimiter = ',', value_parser = parse_product)]
+    pub products: Option<Vec<String>>,
+}
+
+fn parse_format(s: &str) -> std::result::Result<CubeFormat, String> {
+    s.parse()
+}
+
+fn parse_product(s: &str) -> std::result::Result<String, String> {
+    let known = mottle::render::product_names();
+    if known.contains(&s.trim()) {
+        Ok(s.trim().to_string())
+    } else {
+        Err(format!(
+            "unknown product '{s}': expected some of {}",
+            known.join(", ")
+        ))
+    }
 }
 
 fn parse_window(s: &str) -> std::result::Result<Window, String> {
@@ -87,6 +123,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         allow_empty: args.allow_empty,
         window: args.window,
         overrides: args.set,
+        format: args.format,
+        products: args.products,
     };
     render_file(&args.scene, &args.output, &job, g).map(|_| ())
 }
@@ -99,6 +137,8 @@ pub struct RenderJob {
     pub allow_empty: bool,
     pub window: Option<Window>,
     pub overrides: Vec<Override>,
+    pub format: Option<CubeFormat>,
+    pub products: Option<Vec<String>>,
 }
 
 /// Load, render and report: shared by `render` and `demo`.
@@ -135,6 +175,8 @@ pub fn render_file(
             allow_empty: job.allow_empty,
             stop,
             window: job.window,
+            format: job.format,
+            products: job.products.clone(),
         },
         &mut |done, _| bar.set_position(done as u64),
     );

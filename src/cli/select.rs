@@ -54,9 +54,15 @@ pub struct RawArgs {
     pub bandpass: Vec<String>,
 
     /// The output cube: name.bil (or .bsq/.bip: that interleave), name.hdr (data beside it), or
-    /// any other name for the data file (its header is name.hdr).
+    /// any other name for the data file (its header is name.hdr); name.tif writes a GeoTIFF.
     #[arg(short, long, value_name = "CUBE")]
     pub output: PathBuf,
+
+    /// File format of the cube: envi (data + .hdr), geotiff (one tiled, DEFLATE-compressed,
+    /// band-interleaved .tif) or cog (the same laid out as a Cloud-Optimized GeoTIFF). Default:
+    /// geotiff for a .tif name, else envi.
+    #[arg(long, value_name = "FORMAT", value_parser = parse_format)]
+    pub format: Option<mottle::io::cube_format::CubeFormat>,
 
     /// Also write the chosen curve (0-based) of every pixel: a 16-bit PNG for .png, else a
     /// one-band ENVI uint16 image.
@@ -97,6 +103,10 @@ pub struct RawArgs {
     /// renderer's curve of every texel.
     #[arg(long, requires = "random")]
     pub material: Option<String>,
+}
+
+fn parse_format(s: &str) -> std::result::Result<mottle::io::cube_format::CubeFormat, String> {
+    s.parse()
 }
 
 /// Cube interleave on the command line.
@@ -168,6 +178,7 @@ pub fn run(args: Args, g: Global) -> Result<()> {
         &a.output,
         a.interleave.map(Into::into),
         a.index_map.as_deref(),
+        a.format,
     )?;
     let (data_path, header_path, interleave) =
         (plan.data_path(), plan.header_path(), plan.interleave());
@@ -259,7 +270,8 @@ pub fn run(args: Args, g: Global) -> Result<()> {
             "command": "select",
             "family": fam_name,
             "cube": data_path.display().to_string(),
-            "header": header_path.display().to_string(),
+            "header": header_path.map(|h| h.display().to_string()),
+            "format": plan.format().name(),
             "interleave": interleave.name(),
             "index_map": plan.index_map().map(|p| p.files()[0].display().to_string()),
         });
@@ -292,7 +304,10 @@ pub fn run(args: Args, g: Global) -> Result<()> {
             "wrote {} ({width}×{height}, {} bands, {}): {} of {} curves used",
             data_path.display(),
             family.n_bands(),
-            interleave.name(),
+            match plan.format() {
+                mottle::io::cube_format::CubeFormat::Envi => interleave.name(),
+                f => f.name(),
+            },
             report.curves_used,
             report.curves_in_family
         );

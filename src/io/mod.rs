@@ -2,8 +2,10 @@
 //! atomic-write discipline every writer follows.
 
 pub mod atomic;
+pub mod cube_format;
 pub mod curves;
 pub mod envi;
 pub mod georef;
+pub mod geotiff;
 pub mod raster;
 pub mod text;

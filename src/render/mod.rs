@@ -40,7 +40,7 @@ pub use pixel::{NO_CURVE, Pixel, PixelLabels, PixelLayout, PixelMut, PixelScratc
 pub use product::{Commit, OutputFile, OutputSpec, Product, ProductKind, Strip};
 pub use products::{
     CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, PREVIEW, PRODUCTS, REFLECTANCE, REPORT, SHADED,
-    all_outputs, envi_data_files, products_help,
+    all_outputs, data_file_name, envi_data_files, product_names, products_help, wanted_products,
 };
 pub use renderer::{
     RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,

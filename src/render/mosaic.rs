@@ -154,6 +154,17 @@ pub fn mosaic(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MosaicReport>
         .into_iter()
         .filter(|n| tiles[0].dir.join(n).is_file())
         .collect();
+    // GeoTIFF tiles are not assembled: say so rather than make a mosaic without them.
+    if let Some(tif) = super::all_outputs()
+        .into_iter()
+        .find(|n| n.ends_with(".tif") && tiles[0].dir.join(n).is_file())
+    {
+        return Err(Error::usage(format!(
+            "{}: holds {tif}: mottle mosaic assembles ENVI outputs only; render the windows with \
+             --format envi, mosaic them, and convert the mosaic (e.g. gdal_translate -of COG)",
+            tiles[0].dir.display()
+        )));
+    }
     super::check_output_dir(out, true)?;
     if !force {
         super::refuse_existing(out, names.iter().flat_map(|n| [n.to_string(), hdr_name(n)]))?;

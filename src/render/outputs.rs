@@ -10,7 +10,7 @@ use super::material_png::{LegendEntry, legend};
 use super::product::{Commit, OutputSpec, Product, Strip};
 use super::products::PRODUCTS;
 use super::stop::StopFlag;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::io::atomic::Staged;
 use crate::render::pixel::PixelLayout;
 
@@ -45,9 +45,23 @@ pub struct Outputs {
 impl Outputs {
     /// Open every product of `spec`'s render in `spec.dir` (which must exist).
     pub fn create(spec: &OutputSpec<'_>) -> Result<Outputs> {
+        let wanted = super::products::wanted_products(spec.output)?;
         let mut products = Vec::new();
         for kind in PRODUCTS {
-            products.extend((kind.open)(spec)?);
+            if wanted.as_ref().is_some_and(|w| !w.contains(&kind.name)) {
+                continue;
+            }
+            match (kind.open)(spec)? {
+                Some(p) => products.push(p),
+                None if wanted.is_some() => {
+                    return Err(Error::usage(format!(
+                        "{}: '{}' is asked for, but this scene has no such output ({}): leave \
+                         it out of the list",
+                        spec.output.products_origin, kind.name, kind.help
+                    )));
+                }
+                None => {}
+            }
         }
         Ok(Outputs {
             layout: spec.layout,

@@ -12,7 +12,7 @@ use super::pixel::{Pixel, PixelLayout};
 use crate::error::Result;
 use crate::io::atomic::Staged;
 use crate::io::georef::Georef;
-use crate::scene::Sensor;
+use crate::scene::{OutputSettings, Sensor};
 
 /// When a file is renamed onto its final name, relative to the others of the render: every
 /// product's data first, then the headers (a header never points at missing data), then the
@@ -96,6 +96,9 @@ pub struct OutputSpec<'a> {
     pub nodata: f64,
     /// The scene's materials, in its file's order.
     pub material_names: &'a [String],
+    /// Which products, in which format, data type and interleave (`[output]`, `--format`,
+    /// `--products`).
+    pub output: &'a OutputSettings,
 }
 
 /// `rows` whole rows of pixel records, top to bottom, as a product reads them.
@@ -121,7 +124,8 @@ pub trait Product {
     /// there are.
     fn write_strip(&mut self, strip: &Strip<'_>, scratch: &mut Vec<u8>) -> Result<()>;
 
-    /// Register the product on the map grid `georef` (ENVI products; pictures have none).
+    /// Register the product on the map grid `georef` (ENVI and GeoTIFF products; pictures have
+    /// none).
     fn set_georef(&mut self, _georef: &Georef) {}
 
     /// Complete every file under its temporary name; `tally` is what all the strips added up

@@ -16,6 +16,7 @@ use super::stop::StopFlag;
 use super::window::{Window, shade_window};
 use crate::error::{Error, Result};
 use crate::io::atomic::{Staged, stage_atomic};
+use crate::io::cube_format::CubeFormat;
 use crate::scene::Scene;
 use crate::trace::thread_pool;
 
@@ -39,6 +40,10 @@ pub struct RenderOptions {
     pub stop: StopFlag,
     /// Render only this part of the image (the outputs are window-sized; `None` = the whole).
     pub window: Option<Window>,
+    /// The format of the image products (`--format`), replacing the scene's `[output] format`.
+    pub format: Option<CubeFormat>,
+    /// The products to write (`--products`), replacing the scene's `[output] products`.
+    pub products: Option<Vec<String>>,
 }
 
 /// Create `dir` if it is missing (not its parents); refuse a path that is not a folder.
@@ -122,6 +127,8 @@ pub fn render_scene(
         .window
         .unwrap_or(Window::full(camera.width(), camera.height()))
         .inside(camera.width(), camera.height())?;
+    let output = output_settings(scene, options);
+    super::products::wanted_products(&output)?;
     let shading = ShadingMaterials::prepare(scene);
     let prepare_seconds = start.elapsed().as_secs_f64();
     stop.check()?;
@@ -135,7 +142,7 @@ pub fn render_scene(
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
     let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
-    let mut out = Outputs::create(&OutputSpec {
+    let out = Outputs::create(&OutputSpec {
         dir: &options.out_dir,
         layout,
         sensor: &scene.sensor,
@@ -144,6 +151,13 @@ pub fn render_scene(
         rays_per_pixel: camera.rays_per_pixel(),
         nodata: scene.render.nodata,
         material_names: &names,
+        output: &output,
+    });
+    // A product the scene cannot have (`shaded` without a sun) leaves no folder behind.
+    let mut out = out.inspect_err(|_| {
+        if created_dir {
+            let _ = std::fs::remove_dir(&options.out_dir);
+        }
     })?;
     if let Some(georef) = scene.registration() {
         out.set_georef(&georef.window(window.col, window.row));
@@ -256,6 +270,19 @@ pub fn render_scene(
     let report_file = stage_atomic(options.out_dir.join(REPORT), format!("{json}\n").as_bytes())?;
     stop.commit(|| commit_set(&options.out_dir, staged, report_file))?;
     Ok(report)
+}
+
+/// The scene's `[output]` with the command line's `--format` and `--products` applied.
+fn output_settings(scene: &Scene, options: &RenderOptions) -> crate::scene::OutputSettings {
+    let mut output = scene.output.clone();
+    if let Some(f) = options.format {
+        output.format = f;
+    }
+    if let Some(p) = &options.products {
+        output.products = Some(p.clone());
+        output.products_origin = "--products".to_string();
+    }
+    output
 }
 
 /// Millions of `rays` per second of `seconds`; `None` when the time is not known or too short

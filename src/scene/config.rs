@@ -37,6 +37,8 @@ pub struct SceneFile {
     pub render: Option<Spanned<RenderConfig>>,
     #[serde(default)]
     pub illumination: Option<Spanned<IlluminationConfig>>,
+    #[serde(default)]
+    pub output: Option<Spanned<OutputConfig>>,
 }
 
 /// `[sensor]`: the output bands. Exactly one of `start`/`stop`/`step`, `wavelengths` or `bands`.
@@ -168,6 +170,20 @@ fn default_rays_per_pixel() -> u32 {
 }
 fn default_nodata() -> f64 {
     -9999.0
+}
+
+/// `[output]`: which products a render writes and how (docs/scene-format.md).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Product names (`reflectance`, `mask`, …); `None` = every product the scene has.
+    pub products: Option<Spanned<Vec<String>>>,
+    /// `float32` or `uint16` for the cubes on the sensor's bands.
+    pub data_type: Option<Spanned<String>>,
+    /// `bil`, `bsq` or `bip` for the ENVI cubes of several bands.
+    pub interleave: Option<Spanned<String>>,
+    /// `envi`, `geotiff` or `cog`.
+    pub format: Option<Spanned<String>>,
 }
 
 /// `[illumination]`: an optional sun.

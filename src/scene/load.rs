@@ -13,6 +13,7 @@ mod camera;
 mod maps;
 mod materials;
 mod objects;
+mod output;
 mod render_settings;
 mod sensor;
 mod view_check;
@@ -35,6 +36,7 @@ use crate::geometry::Geometry;
 use crate::io::georef::{Crs, GeoTransform, Georef};
 use crate::trace::{Tracer, thread_pool};
 
+pub use output::{OutputSettings, REFLECTANCE_SCALE_FACTOR};
 pub use render_settings::RenderSettings;
 
 /// The name [`Scene::from_toml`] gives scene text in messages (inside its base folder).
@@ -59,6 +61,8 @@ pub struct Scene {
     pub tracer: Tracer,
     pub render: RenderSettings,
     pub illumination: Option<Illumination>,
+    /// `[output]`: the products to write, their format, data type and interleave.
+    pub output: OutputSettings,
     /// The map coordinate system of the scene's world x, y when any input is georeferenced
     /// (see [`MapFrame`]).
     pub crs: Option<Crs>,
@@ -151,6 +155,7 @@ struct Loader<'a> {
 impl Loader<'_> {
     fn load(mut self, file: SceneFile) -> Result<Scene> {
         let render = self.render(&file)?;
+        let output = self.output(&file)?;
         let sensor = self.sensor(&file.sensor)?;
         let mut maps = self.maps(&file.maps)?;
         let materials = self.materials(&file.materials, &sensor, &maps, render.seed)?;
@@ -213,6 +218,7 @@ impl Loader<'_> {
             tracer,
             render,
             illumination,
+            output,
             crs: self.frame.borrow().crs(),
             warnings: self.warnings,
             inputs: self.inputs.into_inner(),

@@ -24,10 +24,11 @@ pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
 pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
-    ObjectKindConfig, OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
+    ObjectKindConfig, OneOrMany, OutputConfig, RenderConfig, SceneFile, SceneSource, SensorConfig,
+    Wavelength,
 };
 pub use illumination::Illumination;
-pub use load::{RenderSettings, SCENE_TEXT_NAME, Scene};
+pub use load::{OutputSettings, REFLECTANCE_SCALE_FACTOR, RenderSettings, SCENE_TEXT_NAME, Scene};
 pub use material::{ExpandRequest, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
 pub use sampling::PixelSampler;

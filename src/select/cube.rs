@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::io::envi::{CubeWriter, DataType, EnviHeader, Interleave};
+use crate::io::geotiff::GeoTiffWriter;
 use crate::spectral::{CurveFamily, WavelengthUnit};
 
 /// Target size of one block of lines (bytes); a block is at least one line.
@@ -182,18 +183,7 @@ pub fn write_selection_cube(
             family.n_bands()
         )));
     }
-    if let Some((p, &i)) = index
-        .iter()
-        .enumerate()
-        .find(|&(_, &i)| i as usize >= family.n_curves())
-    {
-        return Err(Error::invalid(format!(
-            "pixel (col {}, row {}) chooses curve {i}, but the family has {} curves",
-            p % h.samples,
-            p / h.samples,
-            family.n_curves()
-        )));
-    }
+    check_choices(family, index, h.samples)?;
     let gather = Gather::new(family, h.samples, h.interleave);
     let line_len = gather.line_len();
     let lines_per_block = (BLOCK_BYTES / (line_len * 4)).clamp(1, h.lines);
@@ -243,6 +233,57 @@ pub fn write_selection_cube(
     written.finish()
 }
 
+/// Every chosen curve must be one of the family's.
+fn check_choices(family: &CurveFamily, index: &[u32], width: usize) -> Result<()> {
+    match index
+        .iter()
+        .enumerate()
+        .find(|&(_, &i)| i as usize >= family.n_curves())
+    {
+        Some((p, &i)) => Err(Error::invalid(format!(
+            "pixel (col {}, row {}) chooses curve {i}, but the family has {} curves",
+            p % width,
+            p / width,
+            family.n_curves()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// Write the selection of `index` (row-major, the image's width × height) as the GeoTIFF
+/// `tiff` and commit it: each pixel's spectrum is handed over straight from an f32 copy of the
+/// family, a strip of tile rows at a time (the writer compresses each strip's tiles in
+/// parallel). `progress` is called with the lines written after each strip. On any error
+/// nothing appears under the file's name.
+pub fn write_selection_tiff(
+    mut tiff: GeoTiffWriter,
+    family: &CurveFamily,
+    index: &[u32],
+    mut progress: impl FnMut(usize),
+) -> Result<()> {
+    let (width, b) = (tiff.width(), family.n_bands());
+    if tiff.bands() != b || index.len() != width * tiff.height() {
+        return Err(Error::invalid(format!(
+            "selection GeoTIFF: an image of {width}×{}×{} cannot hold {} chosen curves of a \
+             {b}-band family",
+            tiff.height(),
+            tiff.bands(),
+            index.len()
+        )));
+    }
+    check_choices(family, index, width)?;
+    let table: Vec<f32> = family.values().iter().map(|&v| v as f32).collect();
+    let mut scratch = Vec::new();
+    for rows in index.chunks(tiff.tile_size() * width) {
+        let pixels = rows
+            .iter()
+            .map(|&i| &table[i as usize * b..(i as usize + 1) * b]);
+        tiff.write_pixels_with(pixels, &mut scratch)?;
+        progress(rows.len() / width);
+    }
+    tiff.stage()?.commit()
+}
+
 /// ENVI data here is little endian; f32 values are already in that order on little-endian
 /// machines, and byte-swapped in place on the others.
 #[inline]
@@ -257,6 +298,7 @@ fn to_little_endian(values: &mut [f32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::geotiff::TiffLayout;
     use crate::spectral::Wavelengths;
 
     fn family() -> CurveFamily {
@@ -328,6 +370,42 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_geotiff_selection_holds_the_chosen_curves() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.tif");
+        let f = family();
+        let (w, h) = (300, 260);
+        let index: Vec<u32> = (0..w * h).map(|p| ((p * 7) % 11 % 2) as u32).collect();
+        for layout in [TiffLayout::Streamed, TiffLayout::CloudOptimized] {
+            let header = cube_header(&f, w, h, Interleave::Bil);
+            let t = GeoTiffWriter::create(&p, &header, layout).unwrap();
+            write_selection_tiff(t, &f, &index, |_| {}).unwrap();
+            let r =
+                crate::io::raster::read_raster(&p, crate::io::raster::BandSelection::All).unwrap();
+            for (px, &i) in index.iter().enumerate() {
+                for k in 0..3 {
+                    let want = f.curve(i as usize)[k] as f32 as f64;
+                    assert_eq!(
+                        r.value(k, px % w, px / w),
+                        want,
+                        "{layout:?} pixel {px} band {k}"
+                    );
+                }
+            }
+        }
+        let t = GeoTiffWriter::create(
+            &p,
+            &cube_header(&f, 2, 1, Interleave::Bil),
+            TiffLayout::Streamed,
+        )
+        .unwrap();
+        let e = write_selection_tiff(t, &f, &[0, 2], |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("(col 1, row 0) chooses curve 2"), "{e}");
     }
 
     #[test]

@@ -19,7 +19,7 @@ mod rule;
 mod selector;
 
 pub use bandpass::{bandpass_indices, bandpass_mean};
-pub use cube::{BLOCK_BYTES, BUFFERS, cube_header, write_selection_cube};
+pub use cube::{BLOCK_BYTES, BUFFERS, cube_header, write_selection_cube, write_selection_tiff};
 pub use index_map::{IndexMapPath, MAX_INDEXED_CURVES, PendingIndexMap};
 pub use moments::{BandMoments, mean_std, texture_mean_std, z};
 pub use plan::SelectPlan;

@@ -4,7 +4,7 @@
 #
 #   tests/interop/run.sh [VENV]        (default VENV: /tmp/mottle-interop-venv)
 #
-# Creates the venv if it is missing and pip-installs numpy, spectral and rasterio into it
+# Creates the venv if it is missing and pip-installs numpy, spectral, rasterio and rio-cogeo into it
 # (rasterio's wheels bundle GDAL, so no system GDAL is needed). Exits non-zero on any mismatch.
 set -euo pipefail
 
@@ -16,7 +16,8 @@ if [[ ! -x "$venv/bin/python" ]]; then
     echo "creating venv $venv" >&2
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy spectral rasterio
+# rio-cogeo: `rio cogeo validate` for check_geotiff.py.
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy spectral rasterio rio-cogeo
 
 out="$(mktemp -d "${TMPDIR:-/tmp}/mottle-interop.XXXXXX")"
 trap 'rm -rf "$out"' EXIT

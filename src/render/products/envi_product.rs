@@ -1,36 +1,84 @@
-//! What every ENVI product shares: a header, and a [`CubeWriter`] streaming one slice of each
-//! pixel (a spectrum, a label) strip by strip through the one strided writer
-//! ([`CubeWriter::write_pixels`]), with no copy of the pixel records.
+//! What every image product (cube or label image) shares: a header, and a writer streaming one
+//! slice of each pixel (a spectrum, a label) strip by strip with no copy of the pixel records —
+//! the strided ENVI writer ([`CubeWriter`]) or, with `--format geotiff|cog`, the tiled
+//! [`GeoTiffWriter`], both fed by the one strided encoder. The product's header says what the
+//! image holds; `[output]` decides its format, the interleave of an ENVI image of several bands,
+//! and the data type of the cubes on the sensor's bands ([`sensor_cube_header`]).
 
 use crate::error::Result;
 use crate::io::atomic::Staged;
 use crate::io::envi::{CubeWriter, DataType, EnviHeader, Interleave, Sample};
 use crate::io::georef::Georef;
+use crate::io::geotiff::{GeoTiffWriter, SCALE_FACTOR_KEY};
 use crate::render::outputs::Tally;
 use crate::render::pixel::Pixel;
 use crate::render::product::{Commit, OutputSpec, Product, Strip};
+use crate::scene::REFLECTANCE_SCALE_FACTOR;
 use crate::spectral::WavelengthUnit;
 
 /// The values of a pixel that a product holds (its `bands` values, in the header's order).
 pub(super) type Values<T> = for<'r> fn(&Pixel<'r>) -> &'r [T];
 
-/// An ENVI image written from one slice of every pixel.
+/// Where an image product's values go.
+enum Sink {
+    Envi(CubeWriter),
+    Tiff(GeoTiffWriter),
+}
+
+/// A cube stored as scaled integers: stored = value × factor, `nodata` → `stored_nodata`.
+#[derive(Clone, Copy)]
+struct Scaling {
+    factor: f32,
+    nodata: f32,
+    stored_nodata: f32,
+}
+
+/// An image written from one slice of every pixel.
 pub(super) struct EnviProduct<T: 'static> {
-    writer: CubeWriter,
+    sink: Sink,
     values: Values<T>,
+    scaling: Option<Scaling>,
+    /// The scaled values of one strip (scaled cubes only).
+    scaled: Vec<f32>,
 }
 
 impl<T: Sample + 'static> EnviProduct<T> {
-    /// Open `file` in `spec.dir` with `header`, holding `values` of every pixel.
+    /// Open the product whose ENVI data file is `file` in `spec.dir`, described by `header`,
+    /// holding `values` of every pixel: as `file` itself, or under the name of the `[output]`
+    /// interleave (`reflectance.bsq`) for an image of several bands, or as `name.tif`
+    /// ([`super::data_file_name`]). A header with a `reflectance scale factor` and a `data
+    /// ignore value` stores value × factor, nodata as the ignore value.
     pub(super) fn create(
         spec: &OutputSpec<'_>,
-        file: &str,
-        header: EnviHeader,
+        file: &'static str,
+        mut header: EnviHeader,
         values: Values<T>,
     ) -> Result<Box<dyn Product>> {
+        let o = spec.output;
+        let scaling = header
+            .extra
+            .iter()
+            .find(|(k, _)| k == SCALE_FACTOR_KEY)
+            .and_then(|(_, v)| v.parse::<f32>().ok())
+            .map(|factor| Scaling {
+                factor,
+                nodata: spec.nodata as f32,
+                stored_nodata: header.data_ignore_value.unwrap_or(0.0) as f32,
+            });
+        if header.bands > 1 {
+            header.interleave = o.interleave;
+        }
+        let name = super::data_file_name(file, o.format, header.interleave);
+        let path = spec.dir.join(name);
+        let sink = match o.format.tiff_layout() {
+            Some(layout) => Sink::Tiff(GeoTiffWriter::create(path, &header, layout)?),
+            None => Sink::Envi(CubeWriter::create(path, header)?),
+        };
         Ok(Box::new(EnviProduct {
-            writer: CubeWriter::create(spec.dir.join(file), header)?,
+            sink,
             values,
+            scaling,
+            scaled: Vec::new(),
         }))
     }
 }
@@ -38,29 +86,65 @@ impl<T: Sample + 'static> EnviProduct<T> {
 impl<T: Sample + 'static> Product for EnviProduct<T> {
     fn write_strip(&mut self, strip: &Strip<'_>, scratch: &mut Vec<u8>) -> Result<()> {
         let values = self.values;
-        self.writer
-            .write_pixels_with(strip.pixels().map(|p| values(&p)), scratch)
+        if let Some(s) = self.scaling {
+            // Scaled integers: value × factor below the nodata code, nodata as the code.
+            let top = s.stored_nodata - 1.0;
+            self.scaled.clear();
+            let mut bands = 0;
+            for p in strip.pixels() {
+                let v = values(&p);
+                bands = v.len();
+                self.scaled.extend(v.iter().map(|&x| {
+                    let x = x.to_f32();
+                    if x == s.nodata {
+                        s.stored_nodata
+                    } else {
+                        (x * s.factor).clamp(0.0, top)
+                    }
+                }));
+            }
+            let pixels = self.scaled.chunks_exact(bands.max(1));
+            return match &mut self.sink {
+                Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
+                Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
+            };
+        }
+        let pixels = strip.pixels().map(|p| values(&p));
+        match &mut self.sink {
+            Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
+            Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
+        }
     }
 
     fn set_georef(&mut self, georef: &Georef) {
-        self.writer.set_georef(georef);
+        match &mut self.sink {
+            Sink::Envi(w) => w.set_georef(georef),
+            Sink::Tiff(w) => w.set_georef(georef),
+        }
     }
 
     fn finish(self: Box<Self>, _tally: &Tally) -> Result<Vec<(Commit, Staged)>> {
-        let [data, header] = self.writer.stage()?;
-        Ok(vec![(Commit::Data, data), (Commit::Header, header)])
+        match self.sink {
+            Sink::Envi(w) => {
+                let [data, header] = w.stage()?;
+                Ok(vec![(Commit::Data, data), (Commit::Header, header)])
+            }
+            Sink::Tiff(w) => Ok(vec![(Commit::Data, w.stage()?)]),
+        }
     }
 }
 
-/// The header of a float32 BIL cube on the sensor's bands (`wavelength`, `fwhm`, `band
-/// names`, `data ignore value` = nodata), described as `what`.
+/// The header of a cube on the sensor's bands (`wavelength`, `fwhm`, `band names`, `data
+/// ignore value` = nodata), described as `what`: float32, or with `[output] data_type =
+/// "uint16"` reflectance × [`REFLECTANCE_SCALE_FACTOR`] with `reflectance scale factor` and
+/// nodata 65535.
 pub(super) fn sensor_cube_header(spec: &OutputSpec<'_>, what: &str) -> EnviHeader {
     let wl = spec.sensor.wavelengths().as_slice();
     let mut h = EnviHeader::new(
         spec.width,
         spec.height,
         wl.len(),
-        DataType::F32,
+        spec.output.data_type,
         Interleave::Bil,
     );
     h.wavelength_units = Some(WavelengthUnit::Micrometers);
@@ -69,6 +153,13 @@ pub(super) fn sensor_cube_header(spec: &OutputSpec<'_>, what: &str) -> EnviHeade
     h.band_names = Some(wl.iter().map(|w| format!("{w} um")).collect());
     h.data_ignore_value = Some(spec.nodata);
     h.description = Some(format!("mottle render: {what}"));
+    if spec.output.data_type == DataType::U16 {
+        h.data_ignore_value = Some(u16::MAX as f64);
+        h.extra.push((
+            SCALE_FACTOR_KEY.to_string(),
+            REFLECTANCE_SCALE_FACTOR.to_string(),
+        ));
+    }
     h
 }
 

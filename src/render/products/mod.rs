@@ -18,9 +18,16 @@ pub use preview::PREVIEW;
 pub use reflectance::REFLECTANCE;
 pub use shaded::SHADED;
 
+use std::path::Path;
+use std::sync::LazyLock;
+
 #[cfg(doc)]
 use super::product::Product;
 use super::product::{Commit, ProductKind};
+use crate::error::{Error, Result};
+use crate::io::cube_format::CubeFormat;
+use crate::io::envi::Interleave;
+use crate::scene::OutputSettings;
 
 /// The render's products, in the order their files are listed and committed within a phase.
 pub const PRODUCTS: &[ProductKind] = &[
@@ -37,22 +44,125 @@ pub const PRODUCTS: &[ProductKind] = &[
 pub const REPORT: &str = "report.json";
 
 /// Every file a render may write, in the order a finished render renames them onto their final
-/// names: the data files, then their headers (a header never points at missing data), the
+/// names: the data files (each ENVI data file also under its other names: the interleaves of a
+/// `.bil` cube and `.tif`), then their headers (a header never points at missing data), the
 /// pictures and legend (`report.json`, last, is not in the list).
 pub fn all_outputs() -> Vec<&'static str> {
     let mut files: Vec<_> = PRODUCTS.iter().flat_map(|p| p.files).collect();
     files.sort_by_key(|f| f.commit); // stable: product order within a phase
-    files.into_iter().map(|f| f.name).collect()
+    files
+        .into_iter()
+        .flat_map(|f| match f.commit {
+            Commit::Data => name_variants(f.name),
+            _ => vec![f.name],
+        })
+        .collect()
 }
 
-/// The ENVI data files of the products (what `mottle mosaic` assembles), in commit order.
+/// The ENVI data files of the products (what `mottle mosaic` assembles), in commit order, each
+/// under every interleave's name.
 pub fn envi_data_files() -> Vec<&'static str> {
     PRODUCTS
         .iter()
         .flat_map(|p| p.files)
         .filter(|f| f.commit == Commit::Data)
-        .map(|f| f.name)
+        .flat_map(|f| name_variants(f.name))
+        .filter(|n| !n.ends_with(".tif"))
         .collect()
+}
+
+/// The name of a product's data file, declared as `declared` (`reflectance.bil`, `mask.img`),
+/// in `format`: `name.tif` for GeoTIFF and COG; for ENVI the declared name, with the extension
+/// of `interleave` when it is a `.bil`/`.bsq`/`.bip` name.
+pub fn data_file_name(
+    declared: &'static str,
+    format: CubeFormat,
+    interleave: Interleave,
+) -> &'static str {
+    let variants = name_variants(declared);
+    let stem = |ext: &str| {
+        variants
+            .iter()
+            .copied()
+            .find(|v| Path::new(v).extension().is_some_and(|e| e == ext))
+    };
+    let wanted = match format {
+        CubeFormat::Envi if Interleave::parse(extension(declared)).is_some() => interleave.name(),
+        CubeFormat::Envi => return declared,
+        CubeFormat::GeoTiff | CubeFormat::Cog => "tif",
+    };
+    stem(wanted).unwrap_or(declared)
+}
+
+fn extension(name: &str) -> &str {
+    Path::new(name)
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+}
+
+/// `declared` and its other names (see [`all_outputs`]), each made once for the process.
+fn name_variants(declared: &'static str) -> Vec<&'static str> {
+    static NAMES: LazyLock<Vec<(&'static str, Vec<&'static str>)>> = LazyLock::new(|| {
+        PRODUCTS
+            .iter()
+            .flat_map(|p| p.files)
+            .filter(|f| f.commit == Commit::Data)
+            .map(|f| {
+                let ext = extension(f.name);
+                let stem = &f.name[..f.name.len() - ext.len()];
+                let mut names = vec![f.name];
+                if Interleave::parse(ext).is_some() {
+                    for il in ["bil", "bsq", "bip"].into_iter().filter(|&e| e != ext) {
+                        names.push(&*format!("{stem}{il}").leak());
+                    }
+                }
+                names.push(&*format!("{stem}tif").leak());
+                (f.name, names)
+            })
+            .collect()
+    });
+    NAMES
+        .iter()
+        .find(|(d, _)| *d == declared)
+        .map_or_else(|| vec![declared], |(_, v)| v.clone())
+}
+
+/// The products `output` asks for, checked against the table: `None` = every product the scene
+/// has. An unknown name is an error naming where the list came from and listing the known ones.
+pub fn wanted_products(output: &OutputSettings) -> Result<Option<Vec<&'static str>>> {
+    let Some(list) = &output.products else {
+        return Ok(None);
+    };
+    let mut out = Vec::new();
+    for name in list {
+        let kind = PRODUCTS
+            .iter()
+            .find(|p| p.name == name.trim())
+            .ok_or_else(|| {
+                Error::usage(format!(
+                    "{}: unknown product '{name}': expected some of {}",
+                    output.products_origin,
+                    product_names().join(", ")
+                ))
+            })?;
+        if !out.contains(&kind.name) {
+            out.push(kind.name);
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::usage(format!(
+            "{}: the list is empty: name at least one of {}",
+            output.products_origin,
+            product_names().join(", ")
+        )));
+    }
+    Ok(Some(out))
+}
+
+/// The products' names, in the table's order.
+pub fn product_names() -> Vec<&'static str> {
+    PRODUCTS.iter().map(|p| p.name).collect()
 }
 
 /// One line per product: its files and what it holds (for `--help` and the docs).
@@ -75,9 +185,17 @@ mod tests {
             all_outputs(),
             [
                 "reflectance.bil",
+                "reflectance.bsq",
+                "reflectance.bip",
+                "reflectance.tif",
                 "shaded.bil",
+                "shaded.bsq",
+                "shaded.bip",
+                "shaded.tif",
                 "curve-index.img",
+                "curve-index.tif",
                 "mask.img",
+                "mask.tif",
                 "reflectance.hdr",
                 "shaded.hdr",
                 "curve-index.hdr",
@@ -91,10 +209,28 @@ mod tests {
             envi_data_files(),
             [
                 "reflectance.bil",
+                "reflectance.bsq",
+                "reflectance.bip",
                 "shaded.bil",
+                "shaded.bsq",
+                "shaded.bip",
                 "curve-index.img",
                 "mask.img"
             ]
+        );
+        let (bsq, tif) = (Interleave::Bsq, CubeFormat::GeoTiff);
+        assert_eq!(
+            data_file_name("reflectance.bil", CubeFormat::Envi, bsq),
+            "reflectance.bsq"
+        );
+        assert_eq!(
+            data_file_name("mask.img", CubeFormat::Envi, bsq),
+            "mask.img"
+        );
+        assert_eq!(data_file_name("mask.img", tif, bsq), "mask.tif");
+        assert_eq!(
+            data_file_name("shaded.bil", CubeFormat::Cog, bsq),
+            "shaded.tif"
         );
         let mut names: Vec<&str> = PRODUCTS.iter().map(|p| p.name).collect();
         names.sort_unstable();
