@@ -17,9 +17,12 @@
 //! one of those reads would decompress all bands of each tile. A whole spectrum costs one small
 //! tile per band instead, which is the price of this choice.
 //!
-//! **Compression**: DEFLATE (`Compression` = 8, zlib streams) at level [`DEFLATE_LEVEL`] with
-//! the TIFF predictor that suits the samples: floating-point (3) for float samples, horizontal
-//! differencing (2) for integers — both as GDAL writes them with `PREDICTOR=3` / `2`.
+//! **Compression**: DEFLATE (`Compression` = 8, zlib streams) at level [`DEFLATE_LEVEL`], no
+//! predictor. Measured on the demo's two cubes (tiles of 256², zlib-rs): level 1 compresses at
+//! 54–65 MB/s to 1.54–1.75 : 1, level 6 (GDAL's default `ZLEVEL`) at 10 MB/s to 1.58–1.85 : 1 —
+//! 5–6 times the time for 3–6 % smaller files. The floating-point predictor (3) made the files
+//! 3–10 % *larger* and 15 % slower: mottle's spectra are means of a few curves of a family, so
+//! neighbouring pixels repeat exact values, which DEFLATE finds without a predictor.
 //!
 //! **Streaming.** Lines are gathered into one strip of tile rows ([`STRIP_BUDGET`] at most,
 //! whatever the image height); when the strip is full its tiles are compressed in parallel and
@@ -55,8 +58,8 @@ use crate::io::georef::Georef;
 
 /// Largest strip of tile rows held in memory (bytes, uncompressed).
 pub const STRIP_BUDGET: usize = 128 << 20;
-/// zlib level of the tiles (GDAL's default `ZLEVEL`).
-pub const DEFLATE_LEVEL: u32 = 6;
+/// zlib level of the tiles (module docs: 5–6 times faster than level 6, files 3–6 % larger).
+pub const DEFLATE_LEVEL: u32 = 1;
 /// The ENVI key a scaled integer cube names its scale by: physical = stored / factor.
 pub const SCALE_FACTOR_KEY: &str = "reflectance scale factor";
 
@@ -336,10 +339,10 @@ impl GeoTiffWriter {
                 self.strip[from..to].fill(0);
             }
         }
-        let (strip, data_type) = (&self.strip, self.data_type);
+        let strip = &self.strip;
         let compressed: Vec<std::io::Result<Vec<u8>>> = (0..g.bands * g.across)
             .into_par_iter()
-            .map(|j| compress_tile(strip, g, j / g.across, j % g.across, data_type))
+            .map(|j| compress_tile(strip, g, j / g.across, j % g.across))
             .collect();
         for (j, bytes) in compressed.into_iter().enumerate() {
             let bytes = bytes.map_err(|e| self.io_error(e))?;
@@ -359,12 +362,12 @@ impl GeoTiffWriter {
     /// The image's directory with the tile offsets `offsets` (table order).
     fn directory(&self, offsets: &[u64], bigtiff: bool) -> Ifd {
         let g = self.grid;
-        let (bits, format, predictor) = match self.data_type {
-            DataType::U8 => (8, 1, 2),
-            DataType::U16 => (16, 1, 2),
-            DataType::I16 => (16, 2, 2),
-            DataType::F32 => (32, 3, 3),
-            DataType::F64 => (64, 3, 3),
+        let (bits, format) = match self.data_type {
+            DataType::U8 => (8, 1),
+            DataType::U16 => (16, 1),
+            DataType::I16 => (16, 2),
+            DataType::F32 => (32, 3),
+            DataType::F64 => (64, 3),
         };
         let mut ifd = Ifd::default();
         ifd.longs(256, &[g.width as u32]); // ImageWidth
@@ -374,7 +377,6 @@ impl GeoTiffWriter {
         ifd.shorts(262, &[1]); // PhotometricInterpretation: BlackIsZero
         ifd.shorts(277, &[g.bands as u16]); // SamplesPerPixel
         ifd.shorts(284, &[2]); // PlanarConfiguration: separate planes (band interleave)
-        ifd.shorts(317, &[predictor]); // Predictor
         ifd.longs(322, &[g.tile as u32]); // TileWidth
         ifd.longs(323, &[g.tile as u32]); // TileLength
         ifd.offsets(324, offsets, bigtiff); // TileOffsets
@@ -493,24 +495,13 @@ fn spool_file(path: &Path) -> Result<File> {
     Ok(file)
 }
 
-/// Tile (`band`, `col`) of the strip, with the predictor of `data_type` applied row by row,
-/// as one zlib stream.
-fn compress_tile(
-    strip: &[u8],
-    g: TileGrid,
-    band: usize,
-    col: usize,
-    data_type: DataType,
-) -> std::io::Result<Vec<u8>> {
+/// Tile (`band`, `col`) of the strip as one zlib stream.
+fn compress_tile(strip: &[u8], g: TileGrid, band: usize, col: usize) -> std::io::Result<Vec<u8>> {
     let row = g.tile * g.size;
     let mut tile = Vec::with_capacity(g.tile * row);
     for r in 0..g.tile {
         let at = (band * g.tile + r) * g.strip_row() + col * row;
         tile.extend_from_slice(&strip[at..at + row]);
-    }
-    let mut planes = vec![0u8; row];
-    for r in tile.chunks_exact_mut(row) {
-        predict(r, data_type, &mut planes);
     }
     let mut z = ZlibEncoder::new(
         Vec::with_capacity(row * g.tile / 2),
@@ -518,41 +509,4 @@ fn compress_tile(
     );
     z.write_all(&tile)?;
     z.finish()
-}
-
-/// Apply the TIFF predictor of `data_type` to one row of little-endian samples, in place.
-///
-/// * Integers, horizontal differencing (Predictor 2, TIFF 6.0 §14): each sample minus the one
-///   before it, modulo 2ⁿ.
-/// * Floats, floating-point prediction (Predictor 3, Adobe TIFF Technical Note 3): the row's
-///   bytes regrouped into byte planes, most significant first (all sign-and-exponent bytes,
-///   then the next …), then each byte minus the one before it.
-fn predict(row: &mut [u8], data_type: DataType, planes: &mut [u8]) {
-    match data_type {
-        DataType::U8 => {
-            for i in (1..row.len()).rev() {
-                row[i] = row[i].wrapping_sub(row[i - 1]);
-            }
-        }
-        DataType::U16 | DataType::I16 => {
-            for i in (1..row.len() / 2).rev() {
-                let v = u16::from_le_bytes([row[2 * i], row[2 * i + 1]]);
-                let p = u16::from_le_bytes([row[2 * i - 2], row[2 * i - 1]]);
-                row[2 * i..2 * i + 2].copy_from_slice(&v.wrapping_sub(p).to_le_bytes());
-            }
-        }
-        DataType::F32 | DataType::F64 => {
-            let size = data_type.size();
-            let n = row.len() / size;
-            for (i, sample) in row.chunks_exact(size).enumerate() {
-                for (b, &byte) in sample.iter().enumerate() {
-                    planes[(size - 1 - b) * n + i] = byte;
-                }
-            }
-            row.copy_from_slice(planes);
-            for i in (1..row.len()).rev() {
-                row[i] = row[i].wrapping_sub(row[i - 1]);
-            }
-        }
-    }
 }
