@@ -111,6 +111,9 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
     );
     assert_eq!(size("mask.img"), (SIDE * SIDE) as u64);
     assert_eq!(size("curve-index.img"), (SIDE * SIDE * 2) as u64);
+    // The truth streams like the cube: one material and `none` (float32), the object ids.
+    assert_eq!(size("abundance.bil"), (SIDE * SIDE * 2 * 4) as u64);
+    assert_eq!(size("object-id.img"), (SIDE * SIDE * 2) as u64);
     let mut cube = std::fs::File::open(big.join("reflectance.bil")).unwrap();
     for (x, y) in [
         (0, 0),

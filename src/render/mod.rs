@@ -39,8 +39,9 @@ pub use outputs::{Outputs, Tally};
 pub use pixel::{NO_CURVE, Pixel, PixelLabels, PixelLayout, PixelMut, PixelScratch, PixelShader};
 pub use product::{Commit, OutputFile, OutputSpec, Product, ProductKind, Strip};
 pub use products::{
-    CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, PREVIEW, PRODUCTS, REFLECTANCE, REPORT, SHADED,
-    all_outputs, envi_data_files, products_help,
+    ABUNDANCE, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, NONE_BAND, OBJECT_ID, OBJECTS, ObjectEntry,
+    PREVIEW, PRODUCTS, REFLECTANCE, REPORT, SHADED, SHADOW, all_outputs, envi_data_files,
+    products_help,
 };
 pub use renderer::{
     RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,

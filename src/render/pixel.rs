@@ -1,5 +1,6 @@
 //! One pixel: the mean over its rays of the hit's (weighted) curve, the sunlit version of it,
-//! and the labels of its centre ray — everything a function of (seed, pixel, sample) only.
+//! its ground truth (each material's share of its rays, its share in shadow) and the labels of
+//! its centre ray — everything a function of (seed, pixel, sample) only.
 
 use glam::DVec3;
 
@@ -22,6 +23,12 @@ pub struct Pixel<'r> {
     pub reflectance: &'r [f32],
     /// The shaded reflectance factor, when the scene has a sun.
     pub shaded: Option<&'r [f32]>,
+    /// Each material's share of the pixel's rays (scene order), then the share that hit
+    /// nothing, when the abundance truth is on (`PixelLayout::abundance` values, sum 1).
+    pub abundance: Option<&'r [f32]>,
+    /// The share of the pixel's hits that the sun does not reach (one value; `nodata` where no
+    /// ray hit), when the scene has a sun and the shadow truth is on.
+    pub shadow: Option<&'r [f32]>,
     pub labels: &'r PixelLabels,
 }
 
@@ -30,11 +37,13 @@ pub struct Pixel<'r> {
 pub struct PixelMut<'r> {
     pub reflectance: &'r mut [f32],
     pub shaded: Option<&'r mut [f32]>,
+    pub abundance: Option<&'r mut [f32]>,
+    pub shadow: Option<&'r mut [f32]>,
     pub labels: &'r mut PixelLabels,
 }
 
 /// The whole-number values of a pixel: its centre ray's labels and its ray counts. Stored in
-/// the record's last four slots as `u32` bit patterns (`bytemuck`: same size and alignment).
+/// the record's last slots as `u32` bit patterns (`bytemuck`: same size and alignment).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct PixelLabels {
@@ -46,48 +55,64 @@ pub struct PixelLabels {
     pub hits: u32,
     /// Number of shadow rays the pixel traced.
     pub shadow_rays: u32,
+    /// Object index + 1 of the centre ray (0: none) — the value of `object-id.img`.
+    pub object: u32,
 }
 
 /// Record slots of the labels.
 const LABEL_SLOTS: usize = std::mem::size_of::<PixelLabels>() / std::mem::size_of::<f32>();
 
-/// The shape of the per-pixel record: how many bands its spectra have and which spectra it
-/// carries. The record is the reflectance bands, the shaded bands when there is a sun, then
-/// the [`PixelLabels`].
+/// The shape of the per-pixel record: how many bands its spectra have and which parts it
+/// carries. The record is the reflectance bands, the shaded bands when there is a sun, the
+/// abundance values and the shadow value when those truths are on, then the [`PixelLabels`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PixelLayout {
     pub n_bands: usize,
     pub shaded: bool,
+    /// Abundance values: one per material and `none`, or 0 without the abundance truth.
+    pub abundance: usize,
+    /// Whether the record carries the shadow fraction.
+    pub shadow: bool,
 }
 
 impl PixelLayout {
-    /// The layout of `scene`'s pixels: its sensor's bands, shaded bands when it has a sun.
+    /// The layout of `scene`'s pixels: its sensor's bands, shaded bands when it has a sun, and
+    /// the truths its `[truth]` section keeps (the shadow one only with a sun).
     pub fn for_scene(scene: &Scene) -> Self {
+        let sun = scene.illumination.is_some();
         PixelLayout {
             n_bands: scene.sensor.n_bands(),
-            shaded: scene.illumination.is_some(),
+            shaded: sun,
+            abundance: if scene.truth.abundance {
+                scene.materials.len() + 1
+            } else {
+                0
+            },
+            shadow: sun && scene.truth.shadow,
         }
     }
 
     /// Length of one record, in `f32` slots.
     pub fn values_per_pixel(&self) -> usize {
-        self.n_bands * (1 + self.shaded as usize) + LABEL_SLOTS
+        self.n_bands * (1 + self.shaded as usize)
+            + self.abundance
+            + self.shadow as usize
+            + LABEL_SLOTS
     }
 
     /// The parts of one `record` (of [`values_per_pixel`](Self::values_per_pixel) slots).
     #[inline]
     pub fn pixel<'r>(&self, record: &'r [f32]) -> Pixel<'r> {
         let (reflectance, rest) = record.split_at(self.n_bands);
-        let (shaded, rest) = if self.shaded {
-            let (s, rest) = rest.split_at(self.n_bands);
-            (Some(s), rest)
-        } else {
-            (None, rest)
-        };
+        let (shaded, rest) = optional_part(rest, self.shaded, self.n_bands);
+        let (abundance, rest) = optional_part(rest, self.abundance > 0, self.abundance);
+        let (shadow, rest) = optional_part(rest, self.shadow, 1);
         let labels: &[f32; LABEL_SLOTS] = rest.try_into().expect("a whole pixel record");
         Pixel {
             reflectance,
             shaded,
+            abundance,
+            shadow,
             labels: bytemuck::cast_ref(labels),
         }
     }
@@ -96,16 +121,15 @@ impl PixelLayout {
     #[inline]
     pub fn pixel_mut<'r>(&self, record: &'r mut [f32]) -> PixelMut<'r> {
         let (reflectance, rest) = record.split_at_mut(self.n_bands);
-        let (shaded, rest) = if self.shaded {
-            let (s, rest) = rest.split_at_mut(self.n_bands);
-            (Some(s), rest)
-        } else {
-            (None, rest)
-        };
+        let (shaded, rest) = optional_part_mut(rest, self.shaded, self.n_bands);
+        let (abundance, rest) = optional_part_mut(rest, self.abundance > 0, self.abundance);
+        let (shadow, rest) = optional_part_mut(rest, self.shadow, 1);
         let labels: &mut [f32; LABEL_SLOTS] = rest.try_into().expect("a whole pixel record");
         PixelMut {
             reflectance,
             shaded,
+            abundance,
+            shadow,
             labels: bytemuck::cast_mut(labels),
         }
     }
@@ -116,6 +140,32 @@ impl PixelLayout {
         records
             .chunks_exact(self.values_per_pixel())
             .map(move |r| layout.pixel(r))
+    }
+}
+
+/// The first `len` slots of `rest` when `present`, and what follows.
+#[inline]
+fn optional_part(rest: &[f32], present: bool, len: usize) -> (Option<&[f32]>, &[f32]) {
+    if present {
+        let (part, rest) = rest.split_at(len);
+        (Some(part), rest)
+    } else {
+        (None, rest)
+    }
+}
+
+/// [`optional_part`], to fill.
+#[inline]
+fn optional_part_mut(
+    rest: &mut [f32],
+    present: bool,
+    len: usize,
+) -> (Option<&mut [f32]>, &mut [f32]) {
+    if present {
+        let (part, rest) = rest.split_at_mut(len);
+        (Some(part), rest)
+    } else {
+        (None, rest)
     }
 }
 
@@ -157,11 +207,18 @@ impl<'a> PixelShader<'a> {
     /// multiplied by `cos θᵢ · visible + f`, cos θᵢ = max(0, n·s) with n the normal facing the
     /// camera and `visible` the shadow ray's verdict, for the shaded reflectance factor. A pixel
     /// no ray of which hits anything is `nodata` in every band.
+    ///
+    /// The truth, over all N rays of the pixel: abundance of material m = (1/N) Σ over the rays
+    /// that hit of the weights wₖ of m's contributions (holes are passed through, so a ray
+    /// counts as what it hit behind them), abundance of `none` = (rays that hit nothing) / N;
+    /// shadow = (hits the sun does not reach: shadow ray blocked or surface turned away) / n.
     pub fn shade(&self, scratch: &mut PixelScratch, col: u32, row: u32, out: &mut [f32]) {
         out.fill(0.0);
         let PixelMut {
             reflectance,
             mut shaded,
+            mut abundance,
+            shadow,
             labels,
         } = self.layout.pixel_mut(out);
         self.camera.pixel_rays(col, row, &mut scratch.rays);
@@ -169,9 +226,13 @@ impl<'a> PixelShader<'a> {
         let sky = self.illumination.map_or(0.0, |i| i.sky_fraction as f32);
         let mut hits = 0u32;
         let mut shadow_rays = 0u32;
+        let mut in_shadow = 0u32;
         let mut first: Option<SurfaceHit> = None;
         for (s, ray) in scratch.rays.iter().enumerate() {
             let Some(surface) = self.surfaces.closest(ray) else {
+                if let Some(a) = abundance.as_deref_mut() {
+                    *a.last_mut().expect("a `none` value") += 1.0;
+                }
                 continue;
             };
             if s == 0 {
@@ -181,8 +242,15 @@ impl<'a> PixelShader<'a> {
             self.surfaces
                 .shading
                 .accumulate(&surface.evaluation, 1.0, reflectance);
+            if let Some(a) = abundance.as_deref_mut() {
+                for c in surface.evaluation.contributions() {
+                    a[c.material.index()] += c.weight;
+                }
+            }
             if let Some(to_sun) = to_sun {
-                let factor = self.sun_factor(&surface, to_sun, &mut shadow_rays) + sky;
+                let direct = self.sun_factor(&surface, to_sun, &mut shadow_rays);
+                in_shadow += u32::from(direct == 0.0);
+                let factor = direct + sky;
                 if let Some(shaded) = shaded.as_deref_mut() {
                     self.surfaces
                         .shading
@@ -197,6 +265,19 @@ impl<'a> PixelShader<'a> {
                 let inv = 1.0 / hits as f32;
                 spectrum.iter_mut().for_each(|v| *v *= inv);
             }
+        }
+        // Divided (not multiplied by 1/N), so that k rays of one material give k/N correctly
+        // rounded: exactly 1 for a pixel all of whose rays hit it.
+        if let Some(a) = abundance {
+            let n = scratch.rays.len() as f32;
+            a.iter_mut().for_each(|v| *v /= n);
+        }
+        if let Some([s]) = shadow {
+            *s = if hits == 0 {
+                self.nodata
+            } else {
+                in_shadow as f32 / hits as f32
+            };
         }
         // The centre ray: the first ray itself when a pixel has one ray (it is the centre).
         let centre = if scratch.rays.len() == 1 {
@@ -214,10 +295,11 @@ impl<'a> PixelShader<'a> {
             curve,
             hits,
             shadow_rays,
+            object: centre.map_or(0, |c| c.hit.object + 1),
         };
     }
 
-    /// cos θᵢ · visible for one hit.
+    /// cos θᵢ · visible for one hit (0: the hit is in shadow).
     #[inline]
     fn sun_factor(&self, surface: &SurfaceHit, to_sun: DVec3, shadow_rays: &mut u32) -> f32 {
         let cos = surface.hit.normal.dot(to_sun);

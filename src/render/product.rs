@@ -9,10 +9,11 @@ use std::path::Path;
 
 use super::outputs::Tally;
 use super::pixel::{Pixel, PixelLayout};
+use super::products::ObjectEntry;
 use crate::error::Result;
 use crate::io::atomic::Staged;
 use crate::io::georef::Georef;
-use crate::scene::Sensor;
+use crate::scene::{Sensor, TruthConfig};
 
 /// When a file is renamed onto its final name, relative to the others of the render: every
 /// product's data first, then the headers (a header never points at missing data), then the
@@ -96,6 +97,10 @@ pub struct OutputSpec<'a> {
     pub nodata: f64,
     /// The scene's materials, in its file's order.
     pub material_names: &'a [String],
+    /// The scene's objects, in its file's order (for the object-id legend).
+    pub objects: &'a [ObjectEntry],
+    /// Which truth products the scene's `[truth]` section keeps.
+    pub truth: TruthConfig,
 }
 
 /// `rows` whole rows of pixel records, top to bottom, as a product reads them.

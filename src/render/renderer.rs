@@ -10,7 +10,7 @@ use super::materials::ShadingMaterials;
 use super::outputs::Outputs;
 use super::pixel::PixelLayout;
 use super::product::OutputSpec;
-use super::products::{REPORT, all_outputs};
+use super::products::{ObjectEntry, REPORT, all_outputs};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
 use super::window::{Window, shade_window};
@@ -135,6 +135,7 @@ pub fn render_scene(
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
     let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let objects = ObjectEntry::for_scene(scene);
     let mut out = Outputs::create(&OutputSpec {
         dir: &options.out_dir,
         layout,
@@ -144,6 +145,8 @@ pub fn render_scene(
         rays_per_pixel: camera.rays_per_pixel(),
         nodata: scene.render.nodata,
         material_names: &names,
+        objects: &objects,
+        truth: scene.truth,
     })?;
     if let Some(georef) = scene.registration() {
         out.set_georef(&georef.window(window.col, window.row));

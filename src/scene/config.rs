@@ -37,6 +37,8 @@ pub struct SceneFile {
     pub render: Option<Spanned<RenderConfig>>,
     #[serde(default)]
     pub illumination: Option<Spanned<IlluminationConfig>>,
+    #[serde(default)]
+    pub truth: TruthConfig,
 }
 
 /// `[sensor]`: the output bands. Exactly one of `start`/`stop`/`step`, `wavelengths` or `bands`.
@@ -185,6 +187,29 @@ pub struct IlluminationConfig {
 
 fn default_sky_fraction() -> f64 {
     0.2
+}
+
+/// `[truth]`: which ground-truth products a render writes beside the cube (all by default;
+/// `docs/render.md`, "Truth").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TruthConfig {
+    /// `abundance.hdr/.bil`: each material's share of the pixel's rays.
+    pub abundance: bool,
+    /// `object-id.hdr/.img` and `objects.json`: the object of each pixel's centre ray.
+    pub object_id: bool,
+    /// `shadow.hdr/.img` (scenes with a sun): the share of the pixel's hits in shadow.
+    pub shadow: bool,
+}
+
+impl Default for TruthConfig {
+    fn default() -> Self {
+        TruthConfig {
+            abundance: true,
+            object_id: true,
+            shadow: true,
+        }
+    }
 }
 
 /// A wavelength: a number in µm, or a string with a unit suffix (`"550nm"`, `"0.55um"`).

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::camera::Camera;
-use super::config::{IlluminationConfig, SceneFile, SceneSource};
+use super::config::{IlluminationConfig, SceneFile, SceneSource, TruthConfig};
 use super::illumination::Illumination;
 use super::map_frame::MapFrame;
 use super::material::{MapEntry, Material};
@@ -59,6 +59,8 @@ pub struct Scene {
     pub tracer: Tracer,
     pub render: RenderSettings,
     pub illumination: Option<Illumination>,
+    /// `[truth]`: the ground-truth products to write.
+    pub truth: TruthConfig,
     /// The map coordinate system of the scene's world x, y when any input is georeferenced
     /// (see [`MapFrame`]).
     pub crs: Option<Crs>,
@@ -213,6 +215,7 @@ impl Loader<'_> {
             tracer,
             render,
             illumination,
+            truth: file.truth,
             crs: self.frame.borrow().crs(),
             warnings: self.warnings,
             inputs: self.inputs.into_inner(),

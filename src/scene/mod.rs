@@ -24,7 +24,8 @@ pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
 pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
-    ObjectKindConfig, OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, Wavelength,
+    ObjectKindConfig, OneOrMany, RenderConfig, SceneFile, SceneSource, SensorConfig, TruthConfig,
+    Wavelength,
 };
 pub use illumination::Illumination;
 pub use load::{RenderSettings, SCENE_TEXT_NAME, Scene};

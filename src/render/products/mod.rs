@@ -3,20 +3,26 @@
 //! in [`PRODUCTS`]; the output folder's checks, the commit order, the mosaic's cubes and the
 //! list in `--help` follow from the table (`docs/render.md`, "Adding an output product").
 
+mod abundance;
 mod curve_index;
 mod envi_product;
 mod mask;
 mod material;
+mod object_id;
 mod preview;
 mod reflectance;
 mod shaded;
+mod shadow;
 
+pub use abundance::{ABUNDANCE, NONE_BAND};
 pub use curve_index::CURVE_INDEX;
 pub use mask::MASK;
 pub use material::{LEGEND, MATERIAL_PNG};
+pub use object_id::{OBJECT_ID, OBJECTS, ObjectEntry};
 pub use preview::PREVIEW;
 pub use reflectance::REFLECTANCE;
 pub use shaded::SHADED;
+pub use shadow::SHADOW;
 
 #[cfg(doc)]
 use super::product::Product;
@@ -30,6 +36,9 @@ pub const PRODUCTS: &[ProductKind] = &[
     mask::KIND,
     material::KIND,
     preview::KIND,
+    abundance::KIND,
+    object_id::KIND,
+    shadow::KIND,
 ];
 
 /// `report.json`, written last by the renderer: its presence says the folder holds a render's
@@ -78,13 +87,20 @@ mod tests {
                 "shaded.bil",
                 "curve-index.img",
                 "mask.img",
+                "abundance.bil",
+                "object-id.img",
+                "shadow.img",
                 "reflectance.hdr",
                 "shaded.hdr",
                 "curve-index.hdr",
                 "mask.hdr",
+                "abundance.hdr",
+                "object-id.hdr",
+                "shadow.hdr",
                 "material.png",
                 "materials.json",
                 "preview.png",
+                "objects.json",
             ]
         );
         assert_eq!(
@@ -93,7 +109,10 @@ mod tests {
                 "reflectance.bil",
                 "shaded.bil",
                 "curve-index.img",
-                "mask.img"
+                "mask.img",
+                "abundance.bil",
+                "object-id.img",
+                "shadow.img"
             ]
         );
         let mut names: Vec<&str> = PRODUCTS.iter().map(|p| p.name).collect();

@@ -75,7 +75,7 @@ fn an_earlier_render_is_refused_without_force_and_only_its_files_replaced_with_i
     // Nothing was written outside DIR: not next to the scene, not in the working folder.
     assert_eq!(snapshot(&d.path("scene")), scene_before);
     assert!(snapshot(&cwd).is_empty());
-    assert_eq!(files_in(&out).len(), 12);
+    assert_eq!(files_in(&out).len(), 19, "12 and the 7 truth files");
 
     // The user's own files in DIR.
     d.write("out/notes.txt", "mine");
@@ -102,7 +102,8 @@ fn an_earlier_render_is_refused_without_force_and_only_its_files_replaced_with_i
     assert_eq!(after["notes.txt"], b"mine");
     assert_eq!(after["sub/more.txt"], b"mine too");
     assert!(!after.contains_key("shaded.bil") && !after.contains_key("shaded.hdr"));
-    assert_eq!(after.len(), 10 + 2);
+    assert!(!after.contains_key("shadow.img") && !after.contains_key("shadow.hdr"));
+    assert_eq!(after.len(), 15 + 2);
     let report = String::from_utf8_lossy(&after["report.json"]).into_owned();
     assert!(report.contains("\"sun\": null"), "{report}");
 }

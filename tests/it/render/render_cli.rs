@@ -59,7 +59,11 @@ fn a_good_scene_renders_and_a_blind_camera_fails_leaving_the_folder_alone() {
         "{}",
         String::from_utf8_lossy(&ok.stderr)
     );
-    assert_eq!(files_in(&d.path("out")).len(), 10, "no sun: no shaded cube");
+    assert_eq!(
+        files_in(&d.path("out")).len(),
+        15,
+        "no sun: no shaded cube, no shadow truth"
+    );
     let blind = [
         SENSOR,
         &CAMERA.replace("[0.0, 0.0]", "[500.0, 0.0]"),

@@ -266,6 +266,9 @@ fn cli_windows_and_mosaic_give_the_full_render() {
         "shaded.bil",
         "curve-index.img",
         "mask.img",
+        "abundance.bil",
+        "object-id.img",
+        "shadow.img",
     ] {
         let a = std::fs::read(Path::new(&full).join(f)).unwrap();
         let b = std::fs::read(Path::new(&mos).join(f)).unwrap();
@@ -275,6 +278,13 @@ fn cli_windows_and_mosaic_give_the_full_render() {
     assert_eq!(
         hdr,
         std::fs::read_to_string(Path::new(&full).join("reflectance.hdr")).unwrap()
+    );
+    // The multi-band abundance truth keeps its band names.
+    let hdr = std::fs::read_to_string(Path::new(&mos).join("abundance.hdr")).unwrap();
+    assert!(hdr.contains("bands = 9"), "{hdr}");
+    assert_eq!(
+        hdr,
+        std::fs::read_to_string(Path::new(&full).join("abundance.hdr")).unwrap()
     );
 
     // A missing tile and an overlapping one are refused, with nothing written.
