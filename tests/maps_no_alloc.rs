@@ -1,6 +1,7 @@
 //! Map evaluation allocates nothing per hit: a counting global allocator watches this thread
 //! while hits go through the benchmark's chain (drape → material map → image and random texture
-//! maps) and through a chain that takes the general walk (`mix` rule, mixture map).
+//! maps) and through a chain that takes the general walk (`mix` rule, mixture map); and a whole
+//! pixel of the renderer, truth included, allocates nothing either.
 
 #[path = "it/support/maps.rs"]
 mod maps_support;
@@ -173,3 +174,33 @@ const _: () = {
     const fn send_sync<T: Send + Sync>() {}
     send_sync::<MapSet>();
 };
+
+/// A whole pixel — camera rays, hole-aware hits, map evaluation, shadow rays and the truth
+/// (abundance, shadow, object id) — allocates nothing once the worker's scratch has grown: the
+/// demo scene (material, texture and UV maps, holes, a sun), every truth product on.
+#[test]
+fn shading_pixels_with_their_truth_allocates_nothing() {
+    use mottle::render::{PixelScratch, PixelShader, ShadingMaterials};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("demo/demo.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("width = 512\nheight = 512", "width = 64\nheight = 64");
+    let scene = mottle::scene::Scene::from_text(&text, &path).unwrap();
+    let shading = ShadingMaterials::prepare(&scene);
+    let shader = PixelShader::for_scene(&scene, &shading);
+    assert!(shader.layout.abundance > 0 && shader.layout.shadow);
+    let mut record = vec![0.0f32; shader.layout.values_per_pixel()];
+    let mut scratch = PixelScratch::default();
+    shader.shade(&mut scratch, 0, 0, &mut record); // the scratch grows here, once
+    let before = allocations();
+    for row in 0..64 {
+        for col in 0..64 {
+            shader.shade(&mut scratch, col, row, &mut record);
+        }
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations while shading 4096 pixels"
+    );
+}

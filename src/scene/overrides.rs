@@ -161,11 +161,23 @@ fn set_in(
             "'{name}' is a value, not a table: it has no key '{}'",
             rest[0]
         )),
+        None if walked.is_empty() && rest.len() == 1 && DEFAULTED_SECTIONS.contains(part) => {
+            table.insert(part, Item::Table(toml_edit::Table::new()));
+            match table.get_mut(part) {
+                Some(Item::Table(t)) => set_in(t, rest, &name, o),
+                _ => unreachable!("the table was just inserted"),
+            }
+        }
         None => Err(format!(
             "the scene has no '{name}': an override changes or adds a key of an existing table (the keys are listed in docs/scene-format.md)"
         )),
     }
 }
+
+/// The optional sections every key of which has a default: an override of one of their keys
+/// adds the section when the file has none (`--set truth.shadow=false`). Other sections must be
+/// in the file (a misspelt `sensr.start` is an error, not a new table).
+const DEFAULTED_SECTIONS: &[&str] = &["render", "truth"];
 
 /// `part` as an index into an array of `len` items.
 fn index(part: &str, len: usize, walked: &str) -> std::result::Result<usize, String> {

@@ -12,7 +12,9 @@ user would, and checks that both read the same numbers and that the outputs agre
   ρ·(cos θ·visible + sky), the pixel value the mean over its rays), where both are valid;
 - curve-index (uint16): 65535 exactly where the centre ray hit nothing (material.png value 0);
 - material.png (read by GDAL's PNG driver): value counts equal the `pixels` of materials.json;
-- preview.png: 3 bands of the cube's size.
+- preview.png: 3 bands of the cube's size;
+- abundance (truth, when written): float32, band names = report.json's materials + `none`,
+  SPy array == GDAL array, every pixel's bands sum to 1, `none` is 1 exactly where mask is 0.
 
 usage: check_render.py DIR     (exit 0 when every check passes; prints one line a check)
 """
@@ -46,6 +48,23 @@ def open_cube(hdr, data):
         nodata = ds.nodata
         dtypes = set(ds.dtypes)
     return img, spy, gdal, nodata, dtypes
+
+
+def check_abundance(out, report, mask):
+    """abundance.hdr/.bil read by SPy and GDAL: one band per material and `none`, sums of 1."""
+    img, spy, gdal, _, dtypes = open_cube(out / "abundance.hdr", out / "abundance.bil")
+    names = [m["name"] for m in report["materials"]] + ["none"]
+    check(img.metadata.get("band names") == names,
+          f"abundance: band names {img.metadata.get('band names')} == materials + none")
+    check(spy.shape == (report["height"], report["width"], len(names)),
+          f"abundance: SPy shape {spy.shape}")
+    check(dtypes == {"float32"} and np.array_equal(spy, gdal),
+          "abundance: GDAL reads float32, identical to SPy")
+    sums = spy.sum(axis=2)
+    check(bool(np.all(np.abs(sums - 1.0) < 1e-5)),
+          f"abundance: bands sum to 1 (range {sums.min():.7f}–{sums.max():.7f})")
+    check(np.array_equal(spy[:, :, -1] == 1.0, mask == 0),
+          "abundance: none = 1 exactly where no ray hit (mask 0)")
 
 
 def main(out):
@@ -116,6 +135,9 @@ def main(out):
     with rasterio.open(out / "preview.png") as ds:
         check(ds.count == 3 and ds.width == w and ds.height == h,
               f"preview.png: {ds.count} bands, {ds.width} × {ds.height}")
+
+    if (out / "abundance.hdr").exists():
+        check_abundance(out, report, mask)
 
     print(f"{len(failures)} failure(s)")
     return 1 if failures else 0

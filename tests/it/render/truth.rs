@@ -319,6 +319,29 @@ fn the_truth_section_switches_each_product() {
     d.render(&no_sun, "nosun", 1).unwrap();
     assert!(!d.path("nosun/shadow.img").exists());
     assert!(d.path("nosun/abundance.bil").exists());
+    // `--set` adds the section to a file without one.
+    d.write("cli.toml", &base);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mottle"))
+        .arg("render")
+        .arg(d.path("cli.toml"))
+        .arg("-o")
+        .arg(d.path("cli"))
+        .args([
+            "--quiet",
+            "--set",
+            "truth.abundance=false",
+            "--set",
+            "truth.shadow=false",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!d.path("cli/abundance.bil").exists() && !d.path("cli/shadow.img").exists());
+    assert!(d.path("cli/object-id.img").exists());
     // A misspelt key.
     let bad = format!("{base}[truth]\nabundnce = false\n");
     let line = bad[..bad.find("abundnce").unwrap()].matches('\n').count() + 1;
