@@ -193,9 +193,14 @@ fn a_utm_dem_and_map_place_themselves_and_the_outputs_are_map_registered() {
     d.render(&scene(c0, r0, w, h, "", ""), "out", 2).unwrap();
 
     // Every ENVI output carries the camera's grid in EPSG:32633.
-    for name in ["reflectance", "shaded", "curve-index", "mask"] {
+    let names = ["reflectance", "shaded", "curve-index", "mask"];
+    for name in names
+        .into_iter()
+        .chain(["abundance", "object-id", "shadow"])
+    {
         let hdr = d.path(&format!("out/{name}.hdr"));
         if !hdr.exists() {
+            assert!(["shaded", "shadow"].contains(&name), "{name} is written");
             continue;
         }
         let text = std::fs::read_to_string(&hdr).unwrap();
