@@ -258,7 +258,7 @@ fn killed_renders_leave_the_previous_outputs_or_none() {
     assert!(child.wait().unwrap().success(), "{}", stderr_of(&mut child));
     let run = t.elapsed();
     let mut previous = final_files(&out);
-    assert_eq!(previous.len(), 12, "{previous:?}");
+    assert_eq!(previous.len(), 19, "12 and the 7 truth files: {previous:?}");
 
     // Another seed, killed at five points spread over a run, SIGINT and SIGKILL in turn.
     for (k, fraction) in [0.05, 0.25, 0.5, 0.75, 0.95].into_iter().enumerate() {
