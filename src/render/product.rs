@@ -9,10 +9,11 @@ use std::path::Path;
 
 use super::outputs::Tally;
 use super::pixel::{Pixel, PixelLayout};
+use super::products::ObjectEntry;
 use crate::error::Result;
 use crate::io::atomic::Staged;
 use crate::io::georef::Georef;
-use crate::scene::{OutputSettings, Sensor};
+use crate::scene::{OutputSettings, Sensor, TruthConfig};
 
 /// When a file is renamed onto its final name, relative to the others of the render: every
 /// product's data first, then the headers (a header never points at missing data), then the
@@ -99,6 +100,10 @@ pub struct OutputSpec<'a> {
     /// Which products, in which format, data type and interleave (`[output]`, `--format`,
     /// `--products`).
     pub output: &'a OutputSettings,
+    /// The scene's objects, in its file's order (for the object-id legend).
+    pub objects: &'a [ObjectEntry],
+    /// Which truth products the scene's `[truth]` section keeps.
+    pub truth: TruthConfig,
 }
 
 /// `rows` whole rows of pixel records, top to bottom, as a product reads them.

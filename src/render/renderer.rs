@@ -10,7 +10,7 @@ use super::materials::ShadingMaterials;
 use super::outputs::Outputs;
 use super::pixel::PixelLayout;
 use super::product::OutputSpec;
-use super::products::{REPORT, all_outputs};
+use super::products::{ObjectEntry, REPORT, all_outputs};
 use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
 use super::stop::StopFlag;
 use super::window::{Window, shade_window};
@@ -142,6 +142,7 @@ pub fn render_scene(
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
     let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let objects = ObjectEntry::for_scene(scene);
     let out = Outputs::create(&OutputSpec {
         dir: &options.out_dir,
         layout,
@@ -152,6 +153,8 @@ pub fn render_scene(
         nodata: scene.render.nodata,
         material_names: &names,
         output: &output,
+        objects: &objects,
+        truth: scene.truth,
     });
     // A product the scene cannot have (`shaded` without a sun) leaves no folder behind.
     let mut out = out.inspect_err(|_| {

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::camera::Camera;
-use super::config::{IlluminationConfig, SceneFile, SceneSource};
+use super::config::{IlluminationConfig, SceneFile, SceneSource, TruthConfig};
 use super::illumination::Illumination;
 use super::map_frame::MapFrame;
 use super::material::{MapEntry, Material};
@@ -63,6 +63,8 @@ pub struct Scene {
     pub illumination: Option<Illumination>,
     /// `[output]`: the products to write, their format, data type and interleave.
     pub output: OutputSettings,
+    /// `[truth]`: the ground-truth products to write.
+    pub truth: TruthConfig,
     /// The map coordinate system of the scene's world x, y when any input is georeferenced
     /// (see [`MapFrame`]).
     pub crs: Option<Crs>,
@@ -219,6 +221,7 @@ impl Loader<'_> {
             render,
             illumination,
             output,
+            truth: file.truth,
             crs: self.frame.borrow().crs(),
             warnings: self.warnings,
             inputs: self.inputs.into_inner(),

@@ -25,6 +25,7 @@ pub use camera::{Camera, Projection};
 pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
     ObjectKindConfig, OneOrMany, OutputConfig, RenderConfig, SceneFile, SceneSource, SensorConfig,
+    TruthConfig,
     Wavelength,
 };
 pub use illumination::Illumination;

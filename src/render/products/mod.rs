@@ -3,20 +3,26 @@
 //! in [`PRODUCTS`]; the output folder's checks, the commit order, the mosaic's cubes and the
 //! list in `--help` follow from the table (`docs/render.md`, "Adding an output product").
 
+mod abundance;
 mod curve_index;
 mod envi_product;
 mod mask;
 mod material;
+mod object_id;
 mod preview;
 mod reflectance;
 mod shaded;
+mod shadow;
 
+pub use abundance::{ABUNDANCE, NONE_BAND};
 pub use curve_index::CURVE_INDEX;
 pub use mask::MASK;
 pub use material::{LEGEND, MATERIAL_PNG};
+pub use object_id::{OBJECT_ID, OBJECTS, ObjectEntry};
 pub use preview::PREVIEW;
 pub use reflectance::REFLECTANCE;
 pub use shaded::SHADED;
+pub use shadow::SHADOW;
 
 use std::path::Path;
 use std::sync::LazyLock;
@@ -37,6 +43,9 @@ pub const PRODUCTS: &[ProductKind] = &[
     mask::KIND,
     material::KIND,
     preview::KIND,
+    abundance::KIND,
+    object_id::KIND,
+    shadow::KIND,
 ];
 
 /// `report.json`, written last by the renderer: its presence says the folder holds a render's
@@ -196,13 +205,25 @@ mod tests {
                 "curve-index.tif",
                 "mask.img",
                 "mask.tif",
+                "abundance.bil",
+                "abundance.bsq",
+                "abundance.bip",
+                "abundance.tif",
+                "object-id.img",
+                "object-id.tif",
+                "shadow.img",
+                "shadow.tif",
                 "reflectance.hdr",
                 "shaded.hdr",
                 "curve-index.hdr",
                 "mask.hdr",
+                "abundance.hdr",
+                "object-id.hdr",
+                "shadow.hdr",
                 "material.png",
                 "materials.json",
                 "preview.png",
+                "objects.json",
             ]
         );
         assert_eq!(
@@ -215,7 +236,12 @@ mod tests {
                 "shaded.bsq",
                 "shaded.bip",
                 "curve-index.img",
-                "mask.img"
+                "mask.img",
+                "abundance.bil",
+                "abundance.bsq",
+                "abundance.bip",
+                "object-id.img",
+                "shadow.img"
             ]
         );
         let (bsq, tif) = (Interleave::Bsq, CubeFormat::GeoTiff);
