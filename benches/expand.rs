@@ -10,7 +10,9 @@
 //!
 //! - `expand_5x1856`: 5 conifer-needle curves × 1856 bands → 100 curves (compute only);
 //! - `synthesis_19x2151x32`: the back-transform kernel alone, AVX2-dispatched and baseline;
-//! - `csv_row_10000`: printing one CSV row of 10 000 values (7 decimals, and shortest).
+//! - `csv_row_10000`: printing one CSV row of 10 000 values (7 decimals, and shortest);
+//! - `ems_text_61x2151`: the `.ems` text of one streamed block, 61 curves × 2151 bands (7
+//!   decimals, and full precision).
 //!
 //! The two large jobs have `compute` (build the expansion and draw the family, in memory) and
 //! `end_to_end` (read the input CSV, expand, draw band by band and write the CSV at 7 decimals —
@@ -193,7 +195,30 @@ fn bench_row_text(c: &mut Criterion) {
     g.finish();
 }
 
+/// The `.ems` text of 61 curves × 2151 bands (one block of the streamed writer: 1 MiB of values)
+/// of reflectances uniform in 0..1, rounded to 7 decimals as `mottle expand` writes them, and at
+/// full precision.
+fn bench_ems_text(c: &mut Criterion) {
+    use mottle::io::curves::ems::format_ems;
+    use mottle::io::curves::numerals::round_to_decimals;
+    let (n, b) = (61, 2151);
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(5);
+    let wl = Wavelengths::new((0..b).map(|i| 0.35 + 0.001 * i as f64).collect()).unwrap();
+    let full: Vec<f64> = (0..n * b).map(|_| rng.random::<f64>()).collect();
+    let rounded = full.iter().map(|&v| round_to_decimals(v, 7)).collect();
+    let names: Vec<String> = (0..n).map(|i| format!("c{i}")).collect();
+    let mut g = c.benchmark_group("ems_text_61x2151");
+    for (name, values) in [("decimals_7", rounded), ("full_precision", full)] {
+        let family = CurveFamily::new(wl.clone(), names.clone(), values).unwrap();
+        g.bench_function(name, |bch| {
+            bch.iter(|| black_box(format_ems(&family).len()))
+        });
+    }
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_ems_text(c);
     bench_row_text(c);
     bench_kernel(c);
     bench_small(c);

@@ -7,8 +7,9 @@
 //! draws single curves by (seed, index). Here every output element is the same sequence of IEEE
 //! operations whatever the block size: start at location_b, then add z_cj·L_jb for j = 0, 1, …
 //! in that order (Rust never fuses a multiply and an add on its own, so the vector and scalar
-//! parts agree too). Register blocking over 8 bands and cache blocking over (basis rows × bands)
-//! keep it within a small factor of a BLAS product for the ranks that occur here.
+//! parts agree too). Register blocking over 8 bands × 4 curves (each loading read once for 4
+//! curves) and cache blocking over (basis rows × bands) keep it within a small factor of a BLAS
+//! product for the ranks that occur here.
 
 /// Bands per register tile.
 const LANES: usize = 8;
@@ -57,14 +58,26 @@ fn synthesise_body(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64
     for row in out.chunks_exact_mut(b) {
         row.copy_from_slice(location);
     }
+    let mut zt = [0.0; ROW_BLOCK * CURVES];
     for j0 in (0..r).step_by(ROW_BLOCK) {
         let j1 = (j0 + ROW_BLOCK).min(r);
+        let rows = &loadings[j0 * b..j1 * b];
         for t0 in (0..b).step_by(BAND_BLOCK) {
-            let t1 = (t0 + BAND_BLOCK).min(b);
-            for c in 0..c_count {
-                let zc = &z[c * r + j0..c * r + j1];
-                let oc = &mut out[c * b + t0..c * b + t1];
-                accumulate(oc, t0, b, &loadings[j0 * b..j1 * b], zc);
+            let bands = t0..(t0 + BAND_BLOCK).min(b);
+            let mut curves = out.chunks_exact_mut(CURVES * b);
+            for (g, group) in (&mut curves).enumerate() {
+                // The group's draws for rows j0..j1, interleaved: zt[j·CURVES + q].
+                for (q, zq) in z[g * CURVES * r..].chunks(r).take(CURVES).enumerate() {
+                    for (j, &v) in zq[j0..j1].iter().enumerate() {
+                        zt[j * CURVES + q] = v;
+                    }
+                }
+                accumulate_group(group, bands.clone(), b, rows, &zt[..(j1 - j0) * CURVES]);
+            }
+            let done = c_count - c_count % CURVES;
+            for (c, oc) in curves.into_remainder().chunks_exact_mut(b).enumerate() {
+                let zc = &z[(done + c) * r + j0..(done + c) * r + j1];
+                accumulate(&mut oc[bands.clone()], t0, b, rows, zc);
             }
         }
     }
@@ -94,6 +107,54 @@ fn accumulate(out: &mut [f64], offset: usize, stride: usize, rows: &[f64], z: &[
             acc += zj * rows[j * stride + offset + ii];
         }
         *o = acc;
+    }
+}
+
+/// Curves per register tile of [`accumulate_group`]: each loading read serves this many curves.
+const CURVES: usize = 4;
+
+/// [`accumulate`] for [`CURVES`] curves at once (`out`: their B values each, one after the
+/// other) over `bands`, with `zt[j·CURVES + q]` the draw of curve q for row j: every loading
+/// read from memory is used for the [`CURVES`] curves while it is in a register. Each output
+/// value is still its own accumulator that adds z·L for j ascending, the same operations as
+/// [`accumulate`] in the same order, so the bits are those of one curve at a time.
+#[inline(always)]
+fn accumulate_group(
+    out: &mut [f64],
+    bands: std::ops::Range<usize>,
+    stride: usize,
+    rows: &[f64],
+    zt: &[f64],
+) {
+    let n = bands.len();
+    let full = bands.start + n - n % LANES;
+    let mut i = bands.start;
+    while i < full {
+        let mut acc = [[0.0f64; LANES]; CURVES];
+        for (q, a) in acc.iter_mut().enumerate() {
+            a.copy_from_slice(&out[q * stride + i..q * stride + i + LANES]);
+        }
+        for (j, zj) in zt.chunks_exact(CURVES).enumerate() {
+            let l = &rows[j * stride + i..j * stride + i + LANES];
+            for (a, &zq) in acc.iter_mut().zip(zj) {
+                for k in 0..LANES {
+                    a[k] += zq * l[k];
+                }
+            }
+        }
+        for (q, a) in acc.iter().enumerate() {
+            out[q * stride + i..q * stride + i + LANES].copy_from_slice(a);
+        }
+        i += LANES;
+    }
+    for q in 0..CURVES {
+        for t in full..bands.end {
+            let mut acc = out[q * stride + t];
+            for (j, zj) in zt.chunks_exact(CURVES).enumerate() {
+                acc += zj[q] * rows[j * stride + t];
+            }
+            out[q * stride + t] = acc;
+        }
     }
 }
 
@@ -127,6 +188,8 @@ mod tests {
             (1030, 70, 3),
             (17, 130, 5),
             (2100, 5, 1),
+            (2151, 19, 11),
+            (1031, 65, 8),
         ] {
             let location: Vec<f64> = (0..b).map(|k| 0.1 + 1e-3 * k as f64).collect();
             let loadings: Vec<f64> = (0..r * b)

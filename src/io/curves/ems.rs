@@ -29,6 +29,9 @@ use std::path::Path;
 use super::CurveFile;
 use super::block_writer::BlockWriter;
 use super::decimal::complement;
+#[cfg(target_arch = "x86_64")]
+use super::numerals::eight_digits_of_x4;
+use super::numerals::seven_digits;
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
 use crate::spectral::{CurveFamily, Wavelengths};
@@ -419,18 +422,27 @@ pub fn write_ems_blocks(
         let curves = per_block.min(n_curves - first);
         let block = &mut values[..curves * b];
         fill(first, block)?;
-        if let Some(v) = block.iter().find(|v| !v.is_finite()) {
+        let mut texts = writer.spare().unwrap_or_default();
+        texts.resize_with(curves, CurveText::default);
+        // Each curve is checked where it is formatted (a loop without an early exit, which
+        // vectorises), so the check costs no pass of its own over the block.
+        let finite = texts
+            .par_iter_mut()
+            .zip(block.par_chunks_exact(b))
+            .map(|(text, curve)| {
+                let finite = curve.iter().fold(true, |all, v| all & v.is_finite());
+                if finite {
+                    text.format(&rows, curve);
+                }
+                finite
+            })
+            .reduce(|| true, |a, b| a & b);
+        if let (false, Some(v)) = (finite, block.iter().find(|v| !v.is_finite())) {
             return Err(Error::invalid(format!(
                 "{}: reflectance {v} cannot be written as an emissivity: expected finite values",
                 path.display()
             )));
         }
-        let mut texts = writer.spare().unwrap_or_default();
-        texts.resize_with(curves, CurveText::default);
-        texts
-            .par_iter_mut()
-            .zip(block.par_chunks_exact(b))
-            .for_each(|(text, curve)| text.format(&rows, curve));
         writer.send(texts)?;
         first += curves;
     }
@@ -448,7 +460,13 @@ struct RowPrefixes {
     texts: Vec<String>,
     /// The padded prefixes, when every one fits [`PREFIX`] bytes (any wavelength of fewer than
     /// 31 characters, that is every grid that occurs).
-    padded: Option<Vec<[u8; PREFIX]>>,
+    padded: Option<Vec<Prefix>>,
+}
+
+/// A row prefix padded to [`PREFIX`] bytes, and how many of them are its text.
+struct Prefix {
+    bytes: [u8; PREFIX],
+    len: usize,
 }
 
 impl RowPrefixes {
@@ -461,9 +479,12 @@ impl RowPrefixes {
         let padded = texts
             .iter()
             .map(|t| {
-                let mut p = [0u8; PREFIX];
-                p.get_mut(..t.len())?.copy_from_slice(t.as_bytes());
-                Some(p)
+                let mut bytes = [0u8; PREFIX];
+                bytes.get_mut(..t.len())?.copy_from_slice(t.as_bytes());
+                Some(Prefix {
+                    bytes,
+                    len: t.len(),
+                })
             })
             .collect();
         RowPrefixes { texts, padded }
@@ -476,8 +497,6 @@ impl RowPrefixes {
 struct CurveText {
     bytes: Vec<u8>,
     len: usize,
-    /// Per band, k of the integer path ([`integer_path`]) as an `f64`, or NaN for the text path.
-    scaled: Vec<f64>,
 }
 
 impl AsRef<[u8]> for CurveText {
@@ -486,49 +505,97 @@ impl AsRef<[u8]> for CurveText {
     }
 }
 
+/// Bytes a row with a padded prefix may touch: the wavelength text (shorter than [`PREFIX`]), a
+/// sign, a 16-byte store of the emissivity's digits and its newline, or the [`PREFIX`] copy.
+const ROW_ROOM: usize = PREFIX + 18;
+
 impl CurveText {
     /// `CURVE_BEGIN`, then a row per band: the wavelength prefix and the emissivity of each
     /// reflectance (the complement of its shortest text, [`CurveText::push_emissivity`]).
     fn format(&mut self, rows: &RowPrefixes, curve: &[f64]) {
         const BEGIN: &[u8] = b"CURVE_BEGIN\n";
-        // Which values take the integer path, for the whole curve at once: a loop without
-        // branches that the compiler turns into vector instructions.
-        self.scaled.resize(curve.len(), 0.0);
-        for (k, &r) in self.scaled.iter_mut().zip(curve) {
-            *k = integer_path(r);
-        }
-        let scaled = std::mem::take(&mut self.scaled);
         self.len = 0;
         self.push_slice(BEGIN);
         match &rows.padded {
             Some(padded) => {
-                for (((prefix, text), &r), &k) in
-                    padded.iter().zip(&rows.texts).zip(curve).zip(&scaled)
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("lzcnt")
                 {
-                    self.room(PREFIX + DIGITS + 1);
-                    let n = self.len;
-                    self.bytes[n..n + PREFIX].copy_from_slice(prefix);
-                    self.len = n + text.len();
-                    self.push_emissivity(r, k);
+                    // SAFETY: the CPU supports AVX2 and LZCNT, checked just above.
+                    unsafe { self.push_rows_avx2(padded, curve) };
+                    return;
                 }
+                self.push_rows(padded, curve);
             }
             None => {
-                for ((text, &r), &k) in rows.texts.iter().zip(curve).zip(&scaled) {
+                for (text, &r) in rows.texts.iter().zip(curve) {
                     self.push_slice(text.as_bytes());
-                    self.push_emissivity(r, k);
+                    self.push_emissivity(r);
                 }
             }
         }
-        self.scaled = scaled;
+    }
+
+    /// The rows of `curve` after padded prefixes, one value at a time (the reference for
+    /// [`CurveText::push_rows_avx2`]).
+    fn push_rows(&mut self, padded: &[Prefix], curve: &[f64]) {
+        for (prefix, &r) in padded.iter().zip(curve) {
+            self.room(ROW_ROOM);
+            let n = self.len;
+            self.bytes[n..n + PREFIX].copy_from_slice(&prefix.bytes);
+            self.len = n + prefix.len;
+            self.push_emissivity(r);
+        }
+    }
+
+    /// [`CurveText::push_rows`] for CPUs with AVX2, the same bytes: the emissivity digits of 4
+    /// values at a time ([`emissivity_digits_x4`]), [`CHUNK`] values computed before any is
+    /// written so that their multiply chains overlap, then the chunk's rows written into a
+    /// window of the buffer with room for all of them. A chunk with a value off the integer
+    /// path or outside 0 ≤ ε < 10, and the last values that do not fill a chunk, go one at a
+    /// time.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,lzcnt")]
+    fn push_rows_avx2(&mut self, padded: &[Prefix], curve: &[f64]) {
+        for (prefixes, chunk) in padded.chunks(CHUNK).zip(curve.chunks(CHUNK)) {
+            let Some(words) = chunk.try_into().ok().and_then(|c| chunk_digits(c)) else {
+                self.push_rows(prefixes, chunk);
+                continue;
+            };
+            self.room(CHUNK * ROW_ROOM);
+            let start = self.len;
+            let window = &mut self.bytes[start..start + CHUNK * ROW_ROOM];
+            let mut used = 0;
+            for (prefix, w) in prefixes.iter().zip(words.into_iter().flatten()) {
+                window[used..used + PREFIX].copy_from_slice(&prefix.bytes);
+                used += prefix.len;
+                // A '-' that the next store overwrites unless ε < 0 (bit 7 of the word).
+                window[used] = b'-';
+                used += (w >> 7 & 1) as usize;
+                // Byte 0 is the whole digit, bytes 1–7 the fraction digits (values 0–9): the
+                // zero bytes at the top are the trailing zero digits (at most 7, as byte 0 is
+                // kept out of the count).
+                let trailing_zeros = ((w | 0xFF).leading_zeros() / 8) as usize;
+                let ascii = (w & !0x80) + 0x3030_3030_3030_3030;
+                used += put_units(window, used, (w & 0x0F) as u32, ascii >> 8, trailing_zeros);
+            }
+            self.len = start + used;
+        }
     }
 
     /// Make room for `extra` more bytes after `len`.
-    #[inline]
+    #[inline(always)]
     fn room(&mut self, extra: usize) {
         if self.len + extra > self.bytes.len() {
-            let want = (self.len + extra).max(2 * self.bytes.len()).max(4096);
-            self.bytes.resize(want, 0);
+            self.grow(extra);
         }
+    }
+
+    #[inline(never)]
+    fn grow(&mut self, extra: usize) {
+        let want = (self.len + extra).max(2 * self.bytes.len()).max(4096);
+        self.bytes.resize(want, 0);
     }
 
     fn push_slice(&mut self, s: &[u8]) {
@@ -537,12 +604,13 @@ impl CurveText {
         self.len += s.len();
     }
 
-    /// Append `complement(shortest text of r)` and the newline (see [`complement`]); `k` is
-    /// [`integer_path`]`(r)`. On the integer path the complement is (10⁷ − k)·10⁻⁷, printed from
+    /// Append `complement(shortest text of r)` and the newline (see [`complement`]). On the
+    /// integer path ([`integer_path`]) the complement is e·10⁻⁷ with e = 10⁷ − k, printed from
     /// the integer as [`complement`] prints it; every other value takes the text path. `tests`
     /// check both paths agree.
     #[inline]
-    fn push_emissivity(&mut self, r: f64, k: f64) {
+    fn push_emissivity(&mut self, r: f64) {
+        let k = integer_path(r);
         if k.is_nan() {
             let e = complement(&format!("{r}")).expect("Rust prints finite f64 as a numeral");
             self.push_slice(e.as_bytes());
@@ -551,13 +619,110 @@ impl CurveText {
         }
         self.room(DIGITS + 1);
         let n = self.len;
-        let slot: &mut [u8; DIGITS] = (&mut self.bytes[n..n + DIGITS])
-            .try_into()
-            .expect("DIGITS bytes");
-        let len = scaled_digits(slot, SEVEN - k as i64);
-        self.bytes[n + len] = b'\n';
-        self.len = n + len + 1;
+        let e = SEVEN - k as i64;
+        self.len += if e.unsigned_abs() < 10 * SEVEN as u64 {
+            // |ε| < 10: the sign, one whole digit and seven fraction digits, from the table.
+            let m = e.unsigned_abs();
+            let (whole, frac) = ((m / SEVEN as u64) as u32, (m % SEVEN as u64) as u32);
+            let (digits, trailing_zeros) = seven_digits(frac);
+            let sign = usize::from(e < 0);
+            self.bytes[n] = b'-';
+            sign + put_units(&mut self.bytes, n + sign, whole, digits, trailing_zeros)
+        } else {
+            let slot: &mut [u8; DIGITS] = (&mut self.bytes[n..n + DIGITS])
+                .try_into()
+                .expect("DIGITS bytes");
+            let len = scaled_digits(slot, e);
+            self.bytes[n + len] = b'\n';
+            len + 1
+        };
     }
+}
+
+/// Write `i.ddddddd` and the newline at `out[at..]` — `whole` = i < 10, `digits` the seven
+/// ASCII fraction digits in bytes 0–6 of a little-endian word, `trailing_zeros` how many of them
+/// are '0' — as two word stores, the text then cut after its last non-zero digit (and before
+/// the point when there is no fraction): what [`scaled_digits`] prints for 0 ≤ e < 10⁸. Writes
+/// 16 bytes; returns the length of the text with its newline.
+#[inline(always)]
+fn put_units(out: &mut [u8], at: usize, whole: u32, digits: u64, trailing_zeros: usize) -> usize {
+    let head = u64::from(b'0' + whole as u8) | 0x2E00 | digits << 16;
+    out[at..at + 8].copy_from_slice(&head.to_le_bytes());
+    out[at + 8..at + 16].copy_from_slice(&(digits >> 48).to_le_bytes());
+    let len = 9 - trailing_zeros - usize::from(trailing_zeros == 7);
+    out[at + len] = b'\n';
+    len + 1
+}
+
+/// Values per chunk of [`CurveText::push_rows_avx2`].
+#[cfg(target_arch = "x86_64")]
+const CHUNK: usize = 32;
+
+/// [`emissivity_digits_x4`] for the `CHUNK / 4` blocks of `chunk`, or `None` if any block has a
+/// value off the fast path.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn chunk_digits(chunk: &[f64; CHUNK]) -> Option<[[u64; 4]; CHUNK / 4]> {
+    let mut words = [[0; 4]; CHUNK / 4];
+    for (block, w) in chunk.as_chunks::<4>().0.iter().zip(&mut words) {
+        *w = emissivity_digits_x4(block)?;
+    }
+    Some(words)
+}
+
+/// The 8 digits of |e|, e = 10⁷ − k, for the 4 reflectances r of `block`, where k is
+/// [`integer_path`]`(r)` — lane j's digit values in the bytes of word j, the whole digit first
+/// ([`eight_digits_of_x4`]), bit 7 of byte 0 set when e < 0 — or `None` unless every r is on
+/// the integer path with |e| < 10⁸ (|ε| < 10, that is −9 < r < 11).
+///
+/// k comes as in [`integer_path`], r·10⁷ rounded by the [`MAGIC`] sum; as an integer it is the
+/// bits of r·10⁷ + 1.5·2⁵² minus those of 1.5·2⁵², which for |r·10⁷| ≥ 2⁵¹, infinities and NaN
+/// gives a difference ≥ 2⁵¹ or a negative one of magnitude ≥ 2⁵¹ (in wrapping 64-bit
+/// arithmetic), so the range check on e refuses them. Within the range k is exact, and the
+/// test k / 10⁷ = r is [`integer_path`]'s.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn emissivity_digits_x4(block: &[f64; 4]) -> Option<[u64; 4]> {
+    use std::arch::x86_64::*;
+    // SAFETY: `block` is 4 readable f64 (32 bytes); the load has no alignment requirement.
+    let r = unsafe { _mm256_loadu_pd(block.as_ptr()) };
+    let seven = SEVEN as f64;
+    let sum = _mm256_add_pd(
+        _mm256_mul_pd(r, _mm256_set1_pd(seven)),
+        _mm256_set1_pd(MAGIC),
+    );
+    let k = _mm256_sub_epi64(
+        _mm256_castpd_si256(sum),
+        _mm256_set1_epi64x(MAGIC.to_bits() as i64),
+    );
+    let exact = _mm256_cmp_pd::<_CMP_EQ_OQ>(
+        _mm256_div_pd(
+            _mm256_sub_pd(sum, _mm256_set1_pd(MAGIC)),
+            _mm256_set1_pd(seven),
+        ),
+        r,
+    );
+    let e = _mm256_sub_epi64(_mm256_set1_epi64x(SEVEN), k);
+    // |e| = (e ^ s) − s with s = −1 where e < 0 (AVX2 has no 64-bit absolute value); for e =
+    // −2⁶³ it stays negative, and the range check refuses it.
+    let negative = _mm256_cmpgt_epi64(_mm256_setzero_si256(), e);
+    let magnitude = _mm256_sub_epi64(_mm256_xor_si256(e, negative), negative);
+    let in_range = _mm256_and_si256(
+        _mm256_cmpgt_epi64(_mm256_set1_epi64x(10 * SEVEN), magnitude),
+        _mm256_cmpgt_epi64(magnitude, _mm256_set1_epi64x(-1)),
+    );
+    let fast = _mm256_and_pd(exact, _mm256_castsi256_pd(in_range));
+    if _mm256_movemask_pd(fast) != 0b1111 {
+        return None;
+    }
+    let sign = _mm256_and_si256(negative, _mm256_set1_epi64x(0x80));
+    let mut words = [0u64; 4];
+    let digits = _mm256_or_si256(eight_digits_of_x4(magnitude), sign);
+    // SAFETY: `words` is 32 writable bytes; the store has no alignment requirement.
+    unsafe { _mm256_storeu_si256(words.as_mut_ptr().cast(), digits) };
+    Some(words)
 }
 
 /// 1.5·2⁵²: (x + M) − M rounds x to an integer (ties to even) for |x| < 2⁵¹.
@@ -663,7 +828,7 @@ mod tests {
         let slow = |r: f64| complement(&format!("{r}")).unwrap();
         let fast = |r: f64| {
             let mut t = CurveText::default();
-            t.push_emissivity(r, integer_path(r));
+            t.push_emissivity(r);
             let s = String::from_utf8(t.as_ref().to_vec()).unwrap();
             s.strip_suffix('\n').unwrap().to_string()
         };
@@ -692,8 +857,103 @@ mod tests {
             let rounded = (r * 1e7).round() / 1e7;
             assert_eq!(fast(rounded), slow(rounded), "{rounded}");
         }
+        // Every 997th 7-decimal value where the table path ends (|ε| < 10: −9 < r < 11) and
+        // the values on both sides of its ends.
+        for k in (-90_000_100i64..=110_000_100).step_by(997) {
+            let r = k as f64 / 1e7;
+            assert_eq!(fast(r), slow(r), "k = {k}");
+        }
+        for k in [
+            -90_000_001i64,
+            -90_000_000,
+            -89_999_999,
+            109_999_999,
+            110_000_000,
+        ] {
+            let r = k as f64 / 1e7;
+            assert_eq!(fast(r), slow(r), "k = {k}");
+        }
         for r in [0.0, -0.0, 1.0, 2.0, -1.0, 1e-7, 5e-8, 123456.7654321] {
             assert_eq!(fast(r), slow(r), "{r}");
+        }
+    }
+
+    /// The text of `curve`'s rows after `rows`' padded prefixes, from the portable row writer
+    /// and (where the CPU has AVX2) from the vector one.
+    fn both_row_writers(rows: &RowPrefixes, curve: &[f64]) -> (Vec<u8>, Option<Vec<u8>>) {
+        let padded = rows.padded.as_ref().expect("short prefixes");
+        let mut portable = CurveText::default();
+        portable.push_rows(padded, curve);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("lzcnt")
+        {
+            let mut simd = CurveText::default();
+            // SAFETY: the CPU supports AVX2 and LZCNT, checked just above.
+            unsafe { simd.push_rows_avx2(padded, curve) };
+            return (portable.as_ref().to_vec(), Some(simd.as_ref().to_vec()));
+        }
+        (portable.as_ref().to_vec(), None)
+    }
+
+    /// The AVX2 row writer gives the portable one's bytes for every 7-decimal reflectance from
+    /// −1 to 2 (k·10⁻⁷ for every k in that range) and for every one within 0.1 of the ends of
+    /// its vector path (|10⁷ − k| < 10⁸, k·10⁻⁷ from −9 to 11), in rows of a million. (Its
+    /// digits are those of every k < 10⁸, tested in `numerals`.)
+    #[test]
+    fn simd_rows_equal_portable_rows_for_seven_decimal_values() {
+        let len = 1_000_000;
+        let rows = RowPrefixes::new(
+            &Wavelengths::new((0..len).map(|i| 0.3 + 1e-6 * i as f64).collect()).unwrap(),
+        );
+        let mut curve = vec![0.0; len];
+        let starts = (-10_000_000i64..20_000_000)
+            .chain(-91_000_000..-89_000_000)
+            .chain(109_000_000..111_000_000)
+            .step_by(len);
+        for k0 in starts {
+            for (i, r) in curve.iter_mut().enumerate() {
+                *r = (k0 + i as i64) as f64 / 1e7;
+            }
+            let (portable, simd) = both_row_writers(&rows, &curve);
+            if let Some(simd) = simd {
+                assert!(simd == portable, "rows from k = {k0}");
+            }
+        }
+    }
+
+    /// Rows where values off the vector path (far, full-precision, non-finite-free extremes,
+    /// the ends of the range) fall at every position of a chunk: the AVX2 writer, the portable
+    /// one and the plain formatting of every row agree.
+    #[test]
+    fn simd_rows_equal_portable_rows_for_mixed_values() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        let grid: Vec<f64> = (0..300).map(|i| 0.35 + 0.01 * i as f64).collect();
+        let rows = RowPrefixes::new(&Wavelengths::new(grid.clone()).unwrap());
+        for _ in 0..3000 {
+            let len = rng.random_range(0..300);
+            let curve: Vec<f64> = (0..len)
+                .map(|_| match rng.random_range(0..12) {
+                    0 => rng.random::<f64>() * 20.0 - 9.5,
+                    1 => (rng.random_range(-1000..1000) as f64 - 9e7) / 1e7,
+                    2 => (rng.random_range(-1000..1000) as f64 + 1.1e8) / 1e7,
+                    3 => 10f64.powi(rng.random_range(-30..20)),
+                    4 => -(rng.random_range(0..1_000_000_000) as f64) / 1e7,
+                    5 => [0.0, -0.0, 1.0, -1.0, 11.0, -9.0][rng.random_range(0..6)],
+                    _ => (rng.random::<f64>() * 1.2e7).round() / 1e7,
+                })
+                .collect();
+            let (portable, simd) = both_row_writers(&rows, &curve);
+            let plain: String = grid
+                .iter()
+                .zip(&curve)
+                .map(|(w, r)| format!("{w}\t{}\n", complement(&format!("{r}")).unwrap()))
+                .collect();
+            assert!(portable == plain.as_bytes(), "{curve:?}");
+            if let Some(simd) = simd {
+                assert!(simd == portable, "{curve:?}");
+            }
         }
     }
 

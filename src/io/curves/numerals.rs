@@ -304,6 +304,20 @@ fn eight_digits_x4(block: &[f64; 4], scale: f64, ten: i64, to_seven: i64) -> Opt
         1 => big,
         _ => _mm256_mul_epu32(big, _mm256_set1_epi64x(to_seven)),
     };
+    let mut words = [0u64; 4];
+    // SAFETY: `words` is 32 writable bytes; the store has no alignment requirement.
+    unsafe { _mm256_storeu_si256(words.as_mut_ptr().cast(), eight_digits_of_x4(k)) };
+    Some(words)
+}
+
+/// The 8 decimal digits of each of the 4 integers k < 10⁸ in the 64-bit lanes of `k`: lane j's
+/// digit values (0–9) in its bytes, most significant in byte 0 (see [`eight_digits_x4`] for the
+/// scheme). The `.ems` writer prints its emissivities with it too.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(super) fn eight_digits_of_x4(k: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
     let hi = _mm256_srli_epi64(_mm256_mul_epu32(k, _mm256_set1_epi64x(3_518_437_209)), 45);
     let lo = _mm256_sub_epi64(k, _mm256_mul_epu32(hi, _mm256_set1_epi64x(10_000)));
     // 16-bit lanes: hi, 0, lo, 0.
@@ -315,11 +329,7 @@ fn eight_digits_x4(block: &[f64; 4], scale: f64, ten: i64, to_seven: i64) -> Opt
     let tens = _mm256_mulhi_epu16(pairs, _mm256_set1_epi16(6554));
     let units = _mm256_sub_epi16(pairs, _mm256_mullo_epi16(tens, _mm256_set1_epi16(10)));
     // Bytes: tens then units of each pair.
-    let digits = _mm256_or_si256(tens, _mm256_slli_epi16(units, 8));
-    let mut words = [0u64; 4];
-    // SAFETY: `words` is 32 writable bytes; the store has no alignment requirement.
-    unsafe { _mm256_storeu_si256(words.as_mut_ptr().cast(), digits) };
-    Some(words)
+    _mm256_or_si256(tens, _mm256_slli_epi16(units, 8))
 }
 
 /// Append `0.ddddddd` (k·10⁻⁷, 0 < k < 10⁷) with trailing zeros removed — the text
@@ -338,7 +348,7 @@ fn push_fraction(out: &mut Vec<u8>, k: u32) {
 /// lookups in a table of the 10⁴ four-digit groups (40 kB, like the `itoa` crate's digit-pair
 /// table but one level up): k = hi·10⁴ + lo with hi < 1000, whose group starts with a '0'.
 #[inline(always)]
-fn seven_digits(k: u32) -> (u64, usize) {
+pub(super) fn seven_digits(k: u32) -> (u64, usize) {
     let (hi, lo) = (k / 10_000, k % 10_000);
     let digits =
         u64::from(FOUR_DIGITS[hi as usize] >> 8) | u64::from(FOUR_DIGITS[lo as usize]) << 24;
