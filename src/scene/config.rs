@@ -39,6 +39,7 @@ pub struct SceneFile {
     pub illumination: Option<Spanned<IlluminationConfig>>,
     #[serde(default)]
     pub output: Option<Spanned<OutputConfig>>,
+    #[serde(default)]
     pub truth: TruthConfig,
 }
 

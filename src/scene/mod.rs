@@ -25,8 +25,7 @@ pub use camera::{Camera, Projection};
 pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
     ObjectKindConfig, OneOrMany, OutputConfig, RenderConfig, SceneFile, SceneSource, SensorConfig,
-    TruthConfig,
-    Wavelength,
+    TruthConfig, Wavelength,
 };
 pub use illumination::Illumination;
 pub use load::{OutputSettings, REFLECTANCE_SCALE_FACTOR, RenderSettings, SCENE_TEXT_NAME, Scene};

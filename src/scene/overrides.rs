@@ -177,7 +177,7 @@ fn set_in(
 /// The optional sections every key of which has a default: an override of one of their keys
 /// adds the section when the file has none (`--set truth.shadow=false`). Other sections must be
 /// in the file (a misspelt `sensr.start` is an error, not a new table).
-const DEFAULTED_SECTIONS: &[&str] = &["render", "truth"];
+const DEFAULTED_SECTIONS: &[&str] = &["render", "truth", "output"];
 
 /// `part` as an index into an array of `len` items.
 fn index(part: &str, len: usize, walked: &str) -> std::result::Result<usize, String> {

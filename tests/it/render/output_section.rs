@@ -84,8 +84,12 @@ fn geotiff_and_cog_hold_the_envi_values_of_every_image_product() {
                 "shaded.tif",
                 "curve-index.tif",
                 "mask.tif",
+                "abundance.tif",
+                "object-id.tif",
+                "shadow.tif",
                 "material.png",
                 "materials.json",
+                "objects.json",
                 "preview.png",
                 "report.json"
             ]),
@@ -96,6 +100,9 @@ fn geotiff_and_cog_hold_the_envi_values_of_every_image_product() {
             ("shaded", "shaded.hdr"),
             ("curve-index", "curve-index.hdr"),
             ("mask", "mask.hdr"),
+            ("abundance", "abundance.hdr"),
+            ("object-id", "object-id.hdr"),
+            ("shadow", "shadow.hdr"),
         ] {
             let e = envi(&d.path(&format!("envi/{hdr}")));
             let t =
