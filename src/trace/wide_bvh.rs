@@ -10,7 +10,7 @@
 //!
 //! `obvhs`'s CWBVH decodes quantised child boxes at every node (a layout made for GPU memory
 //! bandwidth), and PLOC's bottom-up clusters of grid cells have ragged, overlapping boxes; a
-//! top-down split of a terrain gives clean rectangles. The target — half of Embree's
+//! top-down split of a terrain gives clean rectangles. The target — half of Embree's
 //! throughput — needs both changes. The code stays safe Rust: the node test is fixed 4-lane
 //! min/max loops that the compiler turns into SSE.
 //!
