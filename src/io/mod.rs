@@ -2,6 +2,7 @@
 //! atomic-write discipline every writer follows.
 
 pub mod atomic;
+pub(crate) mod block_writer;
 pub mod cube_format;
 pub mod curves;
 pub mod envi;

@@ -161,8 +161,8 @@ impl ExpandPlan {
                     ExpandStage::DrawingAndWritingCurves,
                     Some(self.count as u64),
                 );
-                let mut total = ClipCounts::default();
-                let mut fill = |first: usize, block: &mut [f64]| -> Result<()> {
+                let total = Mutex::new(ClipCounts::default());
+                let fill = |first: usize, block: &mut [f64]| -> Result<()> {
                     let c = expansion.draw_into(
                         first as u64,
                         self.seed,
@@ -173,7 +173,9 @@ impl ExpandPlan {
                             progress.advance((vals.len() / b) as u64);
                         },
                     )?;
-                    total = total + c;
+                    if let Ok(mut total) = total.lock() {
+                        *total = *total + c;
+                    }
                     Ok(())
                 };
                 if format == CurveFormat::Sli {
@@ -183,11 +185,12 @@ impl ExpandPlan {
                         &names,
                         Some(description),
                         self.count,
-                        &mut fill,
+                        &fill,
                     )?;
                 } else {
-                    write_ems_blocks(&self.output, expansion.wavelengths(), self.count, &mut fill)?;
+                    write_ems_blocks(&self.output, expansion.wavelengths(), self.count, &fill)?;
                 }
+                let total = total.into_inner().unwrap_or_default();
                 (None, total)
             }
             ExpandRoute::BandRows => {

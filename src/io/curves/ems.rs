@@ -23,17 +23,16 @@
 //! `.ems → CSV → .ems → CSV` is byte-identical. Wavelengths are printed with Rust's shortest
 //! round-trip formatting, which is exact too.
 
-use rayon::prelude::*;
 use std::path::Path;
 
 use super::CurveFile;
-use super::block_writer::BlockWriter;
 use super::decimal::complement;
 #[cfg(target_arch = "x86_64")]
 use super::numerals::eight_digits_of_x4;
 use super::numerals::seven_digits;
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
+use crate::io::block_writer::{CurveBlocks, write_curve_blocks};
 use crate::spectral::{CurveFamily, Wavelengths};
 
 /// Number of angular weights after the curve count (0° to 90° inclusive).
@@ -384,69 +383,60 @@ pub fn write_ems(path: &Path, family: &CurveFamily) -> Result<()> {
         path,
         family.wavelengths(),
         family.n_curves(),
-        &mut |first, block| {
+        &|first, block| {
             block.copy_from_slice(&family.values()[first * b..first * b + block.len()]);
             Ok(())
         },
     )
 }
 
-/// Values per block of [`write_ems_blocks`] (whole curves; 1 MiB of `f64`).
-const BLOCK_VALUES: usize = 1 << 17;
+/// Curves per block of [`write_ems_blocks`]: 64 curves of 2151 bands are about 2.2 MB of text
+/// (in buffers of 7 MB, with room for fixed-size copies), and a few blocks are in memory at once.
+const BLOCK_CURVES: usize = 64;
 
-/// [`write_ems`] without the family in memory: `fill(first, block)` writes curves `first,
-/// first + 1, …` (curve after curve, `wavelengths.len()` values each) into `block`, and each block
-/// is formatted and written as it comes, so memory is a few blocks whatever `n_curves` is. The
-/// bytes are those of [`format_ems`] on the same values.
+/// [`write_ems`] without the family in memory: `fill(first, values)` writes curves `first,
+/// first + 1, …` (curve after curve, `wavelengths.len()` values each), called from any thread
+/// for a few curves at a time, and each curve is formatted as soon as it is filled; memory is a
+/// few blocks of text whatever `n_curves` is. The bytes are those of [`format_ems`] on the same
+/// values.
 ///
-/// Curves are formatted in parallel, each into a text buffer of its own that is reused from
-/// block to block, and a second thread writes block k while block k + 1 is drawn and formatted
-/// ([`BlockWriter`]).
+/// Curves are filled and formatted in parallel, each into a text buffer of its own that is
+/// reused from block to block, and a second thread writes block k while block k + 1 is filled
+/// and formatted ([`write_curve_blocks`]).
 pub fn write_ems_blocks(
     path: &Path,
     wavelengths: &Wavelengths,
     n_curves: usize,
-    fill: &mut dyn FnMut(usize, &mut [f64]) -> Result<()>,
+    fill: &(dyn Fn(usize, &mut [f64]) -> Result<()> + Sync),
 ) -> Result<()> {
-    let b = wavelengths.len();
     let rows = RowPrefixes::new(wavelengths);
-    let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
-    let mut values = vec![0.0f64; per_block * b];
     let mut header = Vec::new();
     let mut f = AtomicFile::create(path)?;
     push_header(&mut header, n_curves);
     f.write_all(&header)?;
-    let mut writer = BlockWriter::<CurveText>::new(f);
-    let mut first = 0;
-    while first < n_curves {
-        let curves = per_block.min(n_curves - first);
-        let block = &mut values[..curves * b];
-        fill(first, block)?;
-        let mut texts = writer.spare().unwrap_or_default();
-        texts.resize_with(curves, CurveText::default);
-        // Each curve is checked where it is formatted (a loop without an early exit, which
-        // vectorises), so the check costs no pass of its own over the block.
-        let finite = texts
-            .par_iter_mut()
-            .zip(block.par_chunks_exact(b))
-            .map(|(text, curve)| {
-                let finite = curve.iter().fold(true, |all, v| all & v.is_finite());
-                if finite {
-                    text.format(&rows, curve);
-                }
-                finite
-            })
-            .reduce(|| true, |a, b| a & b);
-        if let (false, Some(v)) = (finite, block.iter().find(|v| !v.is_finite())) {
+    let encode = |_: usize, curve: &[f64], text: &mut CurveText| {
+        // A loop without an early exit (it vectorises); the value is looked for only on failure.
+        if !curve.iter().fold(true, |all, v| all & v.is_finite()) {
+            let v = curve
+                .iter()
+                .find(|v| !v.is_finite())
+                .expect("a value is not finite");
             return Err(Error::invalid(format!(
                 "{}: reflectance {v} cannot be written as an emissivity: expected finite values",
                 path.display()
             )));
         }
-        writer.send(texts)?;
-        first += curves;
-    }
-    writer.finish()?.commit()
+        text.format(&rows, curve);
+        Ok(())
+    };
+    let blocks = CurveBlocks {
+        bands: wavelengths.len(),
+        curves: n_curves,
+        per_block: BLOCK_CURVES,
+        fill,
+        encode: &encode,
+    };
+    write_curve_blocks(f, blocks)?.commit()
 }
 
 /// Bytes of a row prefix copied at once (a wavelength's shortest text and the tab).

@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::spectral::CurveFamily;
 
-pub(crate) mod block_writer;
 pub mod csv;
 mod decimal;
 pub mod ems;

@@ -16,6 +16,7 @@ use super::header::{DataType, EnviHeader, Interleave};
 use super::reader::{check_data_size, locate_envi_files};
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
+use crate::io::block_writer::{CurveBlocks, write_curve_blocks};
 use crate::spectral::{CurveFamily, WavelengthUnit, Wavelengths};
 
 /// Read an ENVI spectral library (the `.sli` path, or its header).
@@ -130,28 +131,29 @@ pub fn write_sli(path: &Path, family: &CurveFamily, description: Option<&str>) -
         family.names(),
         description,
         family.n_curves(),
-        &mut |first, block| {
+        &|first, block| {
             block.copy_from_slice(&family.values()[first * b..first * b + block.len()]);
             Ok(())
         },
     )
 }
 
-/// Curves a block of [`write_sli_blocks`] holds at most: about 1 MiB of `f64` values.
-const BLOCK_VALUES: usize = 1 << 17;
+/// Curves per block of [`write_sli_blocks`]: 256 curves of 2151 bands are 2.2 MB of `f32`.
+const BLOCK_CURVES: usize = 256;
 
-/// [`write_sli`] without the family in memory: `fill(first, block)` writes curves `first,
-/// first + 1, …` (curve after curve, `wavelengths.len()` values each) into `block`, and each block
-/// is converted and written as it comes. A library is curve-major (one curve's bands
-/// contiguous), so blocks of whole curves are written in order; memory is one block whatever
-/// `n_curves` is. The bytes are those of [`write_sli`] on the same values.
+/// [`write_sli`] without the family in memory: `fill(first, values)` writes curves `first,
+/// first + 1, …` (curve after curve, `wavelengths.len()` values each), called from any thread
+/// for a few curves at a time, and each curve is converted as soon as it is filled. A library is
+/// curve-major (one curve's bands contiguous), so blocks of whole curves are written in order, by
+/// a thread of their own ([`write_curve_blocks`]); memory is a few blocks whatever `n_curves`
+/// is. The bytes are those of [`write_sli`] on the same values.
 pub fn write_sli_blocks(
     path: &Path,
     wavelengths: &Wavelengths,
     names: &[String],
     description: Option<&str>,
     n_curves: usize,
-    fill: &mut dyn FnMut(usize, &mut [f64]) -> Result<()>,
+    fill: &(dyn Fn(usize, &mut [f64]) -> Result<()> + Sync),
 ) -> Result<()> {
     let header_path = super::header_path_for(path);
     if header_path == path {
@@ -175,36 +177,49 @@ pub fn write_sli_blocks(
     h.spectra_names = Some(names.to_vec());
     h.description = description.map(str::to_string);
 
-    let per_block = (BLOCK_VALUES / b.max(1)).clamp(1, n_curves.max(1));
-    let mut values = vec![0.0f64; per_block * b];
-    let mut bytes = Vec::with_capacity(values.len() * 4);
-    let mut data = AtomicFile::create(path)?;
-    let mut first = 0;
-    while first < n_curves {
-        let curves = per_block.min(n_curves - first);
-        let block = &mut values[..curves * b];
-        fill(first, block)?;
-        if let Some((i, v)) = block
-            .iter()
-            .enumerate()
-            .find(|(_, v)| v.abs() > f32::MAX as f64)
-        {
-            return Err(Error::invalid(format!(
-                "{}: curve '{}' has {v} at {} µm, which does not fit a float32 library",
-                path.display(),
-                names[first + i / b],
-                wavelengths.as_slice()[i % b]
-            )));
+    let encode = |index: usize, curve: &[f64], piece: &mut LittleEndianF32| {
+        // One pass that converts and checks without an early exit (it vectorises); the value
+        // is looked for only on failure.
+        piece.0.resize(curve.len(), 0.0);
+        let mut too_large = false;
+        for (out, &v) in piece.0.iter_mut().zip(curve) {
+            too_large |= v.abs() > f32::MAX as f64;
+            *out = f32::from_bits((v as f32).to_bits().to_le());
         }
-        bytes.clear();
-        bytes.extend(block.iter().flat_map(|&v| (v as f32).to_le_bytes()));
-        data.write_all(&bytes)?;
-        first += curves;
-    }
+        match curve.iter().position(|v| v.abs() > f32::MAX as f64) {
+            Some(k) if too_large => Err(Error::invalid(format!(
+                "{}: curve '{}' has {:e} at {} µm, which does not fit a float32 library",
+                path.display(),
+                names[index],
+                curve[k],
+                wavelengths.as_slice()[k]
+            ))),
+            _ => Ok(()),
+        }
+    };
+    let blocks = CurveBlocks {
+        bands: b,
+        curves: n_curves,
+        per_block: BLOCK_CURVES,
+        fill,
+        encode: &encode,
+    };
+    let data = write_curve_blocks(AtomicFile::create(path)?, blocks)?;
     let mut hdr = AtomicFile::create(&header_path)?;
     hdr.write_all(h.to_text().as_bytes())?;
     data.commit()?;
     hdr.commit()
+}
+
+/// A curve's values as `f32` whose bytes in memory are little-endian (the library's byte
+/// order) on any host.
+#[derive(Default)]
+struct LittleEndianF32(Vec<f32>);
+
+impl AsRef<[u8]> for LittleEndianF32 {
+    fn as_ref(&self) -> &[u8] {
+        bytemuck::cast_slice(&self.0)
+    }
 }
 
 #[cfg(test)]
@@ -232,5 +247,46 @@ mod tests {
         );
         assert_eq!(std::fs::metadata(&p).unwrap().len(), 24);
         assert_eq!(h.description.as_deref(), Some("seed 1"));
+    }
+
+    /// The data file is each value as a little-endian `f32`, curve after curve: compared with
+    /// that plain conversion for counts that cross the block and task boundaries.
+    #[test]
+    fn data_is_the_plain_f32_conversion_across_blocks() {
+        let dir = tempfile::tempdir().unwrap();
+        let b = 7;
+        let wl = Wavelengths::new((0..b).map(|k| 0.4 + 0.1 * k as f64).collect()).unwrap();
+        for n in [1, 15, 16, 17, BLOCK_CURVES - 1, BLOCK_CURVES + 1, 2 * BLOCK_CURVES + 33] {
+            let values: Vec<f64> = (0..n * b).map(|i| (i as f64 * 0.618).sin() * 0.7).collect();
+            let names = (0..n).map(|i| format!("c{i}")).collect();
+            let f = CurveFamily::new(wl.clone(), names, values.clone()).unwrap();
+            let p = dir.path().join(format!("lib{n}.sli"));
+            write_sli(&p, &f, None).unwrap();
+            let naive: Vec<u8> = values.iter().flat_map(|&v| (v as f32).to_le_bytes()).collect();
+            assert_eq!(std::fs::read(&p).unwrap(), naive, "{n} curves");
+            let back = read_sli(&p).unwrap();
+            assert_eq!(back.n_curves(), n);
+        }
+    }
+
+    /// A value too large for `f32` is reported for the first curve that has one, in curve
+    /// order (whichever thread meets it first), and nothing is written.
+    #[test]
+    fn a_value_beyond_f32_names_the_first_curve_and_writes_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let b = 3;
+        let n = 3 * BLOCK_CURVES;
+        let wl = Wavelengths::new(vec![0.4, 0.5, 0.6]).unwrap();
+        let mut values = vec![0.5; n * b];
+        values[(BLOCK_CURVES + 40) * b + 1] = 1e300;
+        values[(2 * BLOCK_CURVES + 2) * b] = -1e300;
+        let names = (0..n).map(|i| format!("c{i}")).collect();
+        let f = CurveFamily::new(wl, names, values).unwrap();
+        let p = dir.path().join("lib.sli");
+        let e = write_sli(&p, &f, None).unwrap_err().to_string();
+        let first = format!("curve 'c{}' has 1e300 at 0.5 µm", BLOCK_CURVES + 40);
+        assert!(e.contains(&first), "{e}");
+        assert!(e.contains("does not fit a float32 library"), "{e}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 }

@@ -1,9 +1,12 @@
-//! Streamed curve files written on a second thread.
+//! Streamed curve files: curves drawn, encoded and written in blocks, the writing on a second
+//! thread.
 //!
-//! The `.ems` writer formats a block of curves, then writes it. Written on the thread that
-//! formats, the kernel's copy of block k into the file (340 MB of text for 10 000 curves of 2151
-//! bands) leaves the formatting threads idle; [`BlockWriter`] hands each block to a writer thread
-//! instead, so block k is written while block k + 1 is drawn and formatted.
+//! [`write_curve_blocks`] is the loop of the curve-major writers (`.sli`, `.ems`): for each block
+//! of curves, tasks of [`TASK_CURVES`] curves run in parallel, each filling its curves' values and
+//! encoding them at once (while they are in cache), and the encoded block goes to a
+//! [`BlockWriter`]. The kernel's copy of block k into the file (340 MB of text for 10 000 `.ems`
+//! curves of 2151 bands) then overlaps the drawing and encoding of block k + 1 instead of leaving
+//! the drawing threads idle.
 //!
 //! Blocks are written in the order they are sent, so the bytes are those of writing them one
 //! after the other. At most [`IN_FLIGHT`] blocks wait, so memory stays a few blocks whatever the
@@ -15,6 +18,8 @@
 use std::io::{IoSlice, Write};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
+
+use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::io::atomic::AtomicFile;
@@ -99,6 +104,80 @@ impl<T: AsRef<[u8]> + Send + 'static> Drop for BlockWriter<T> {
             let _ = thread.join();
         }
     }
+}
+
+/// Curves one parallel task fills and encodes: few enough that their values (16 × 2151 bands of
+/// `f64`, 275 KB) stay in the core's cache between the two steps.
+pub(crate) const TASK_CURVES: usize = 16;
+
+/// `fill(first, values)` of [`CurveBlocks`].
+pub(crate) type FillCurves<'a> = &'a (dyn Fn(usize, &mut [f64]) -> Result<()> + Sync);
+/// `encode(index, values, piece)` of [`CurveBlocks`].
+pub(crate) type EncodeCurve<'a, T> = &'a (dyn Fn(usize, &[f64], &mut T) -> Result<()> + Sync);
+
+/// How [`write_curve_blocks`] makes a curve-major file's body.
+pub(crate) struct CurveBlocks<'a, T> {
+    /// Values per curve.
+    pub bands: usize,
+    /// Number of curves.
+    pub curves: usize,
+    /// Curves per block sent to the writer thread (memory: a few blocks of encoded curves).
+    pub per_block: usize,
+    /// `fill(first, values)`: the values of curves `first, first + 1, …` (curve after curve,
+    /// `bands` each). Called from any thread, for tasks of at most [`TASK_CURVES`] curves.
+    pub fill: FillCurves<'a>,
+    /// `encode(index, values, piece)`: curve `index`'s bytes into `piece` (a buffer reused from
+    /// block to block). Called from any thread.
+    pub encode: EncodeCurve<'a, T>,
+}
+
+/// Append the curves of `blocks` to `file` (after what was written to it already), one piece
+/// per curve, in curve order; the file, ready to commit. The bytes do not depend on the number
+/// of threads or the block size. A failure of `fill` or `encode` is reported for the first
+/// curve that failed (in curve order, whatever thread met it).
+pub(crate) fn write_curve_blocks<T>(
+    file: AtomicFile,
+    blocks: CurveBlocks<'_, T>,
+) -> Result<AtomicFile>
+where
+    T: AsRef<[u8]> + Default + Send + 'static,
+{
+    let CurveBlocks {
+        bands,
+        curves,
+        per_block,
+        fill,
+        encode,
+    } = blocks;
+    let per_block = per_block.max(1);
+    let mut writer = BlockWriter::<T>::new(file);
+    let mut first = 0;
+    while first < curves {
+        let n = per_block.min(curves - first);
+        let mut pieces = writer.spare().unwrap_or_default();
+        pieces.resize_with(n, T::default);
+        let outcomes: Vec<Result<()>> = pieces
+            .par_chunks_mut(TASK_CURVES)
+            .enumerate()
+            .map_init(Vec::new, |values: &mut Vec<f64>, (k, task)| {
+                let start = first + k * TASK_CURVES;
+                values.resize(task.len() * bands, 0.0);
+                fill(start, values)?;
+                for (i, (piece, curve)) in task
+                    .iter_mut()
+                    .zip(values.chunks_exact(bands.max(1)))
+                    .enumerate()
+                {
+                    encode(start + i, curve, piece)?;
+                }
+                Ok(())
+            })
+            .collect();
+        outcomes.into_iter().collect::<Result<()>>()?;
+        writer.send(pieces)?;
+        first += n;
+    }
+    writer.finish()
 }
 
 /// Write every piece of a block, in order, with as few system calls as the kernel allows.
