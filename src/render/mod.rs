@@ -22,11 +22,13 @@
 pub mod material_png;
 mod materials;
 mod mosaic;
+mod noise;
 mod outputs;
 mod pixel;
 pub mod preview;
 mod product;
 mod products;
+mod psf;
 mod renderer;
 mod report;
 mod stop;
@@ -35,14 +37,17 @@ mod window;
 
 pub use materials::{ShadingMaterial, ShadingMaterials};
 pub use mosaic::{MosaicReport, mosaic};
+pub use noise::SensorNoise;
 pub use outputs::{Outputs, Tally};
 pub use pixel::{NO_CURVE, Pixel, PixelLabels, PixelLayout, PixelMut, PixelScratch, PixelShader};
 pub use product::{Commit, OutputFile, OutputSpec, Product, ProductKind, Strip};
 pub use products::{
-    ABUNDANCE, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, NONE_BAND, OBJECT_ID, OBJECTS, ObjectEntry,
-    PREVIEW, PRODUCTS, REFLECTANCE, REPORT, SHADED, SHADOW, all_outputs, data_file_name,
-    envi_data_files, product_names, products_help, wanted_products,
+    ABUNDANCE, CURVE_INDEX, DN_NODATA, LEGEND, MASK, MATERIAL_PNG, NONE_BAND, OBJECT_ID, OBJECTS,
+    ObjectEntry, PREVIEW, PRODUCTS, REFLECTANCE, REFLECTANCE_IDEAL, REPORT, SHADED, SHADED_IDEAL,
+    SHADOW, all_outputs, data_file_name, envi_data_files, product_names, products_help,
+    wanted_products,
 };
+pub use psf::PsfStream;
 pub use renderer::{
     RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,
     render_scene,

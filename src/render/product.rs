@@ -13,7 +13,7 @@ use super::products::ObjectEntry;
 use crate::error::Result;
 use crate::io::atomic::Staged;
 use crate::io::georef::Georef;
-use crate::scene::{OutputSettings, Sensor, TruthConfig};
+use crate::scene::{OutputSettings, Sensor, SensorStage, TruthConfig};
 
 /// When a file is renamed onto its final name, relative to the others of the render: every
 /// product's data first, then the headers (a header never points at missing data), then the
@@ -104,6 +104,11 @@ pub struct OutputSpec<'a> {
     pub objects: &'a [ObjectEntry],
     /// Which truth products the scene's `[truth]` section keeps.
     pub truth: TruthConfig,
+    /// What the sensor does to the cubes that take it (PSF, noise, quantisation).
+    pub sensor_stage: &'a SensorStage,
+    /// The image's top-left pixel in the camera's image (a window's `col`, `row`), which
+    /// keys the noise draws.
+    pub origin: (u32, u32),
 }
 
 /// `rows` whole rows of pixel records, top to bottom, as a product reads them.

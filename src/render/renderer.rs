@@ -155,6 +155,8 @@ pub fn render_scene(
         output: &output,
         objects: &objects,
         truth: scene.truth,
+        sensor_stage: &scene.sensor_stage,
+        origin: (window.col, window.row),
     });
     // A product the scene cannot have (`shaded` without a sun) leaves no folder behind.
     let mut out = out.inspect_err(|_| {

@@ -64,6 +64,21 @@ fn read_envi_bands(path: &Path) -> Result<BandTable> {
     Ok(BandTable { centres, fwhm })
 }
 
+/// The wavelength unit a CSV header cell names (`wavelength_nm`, `nm`, `um` …), if any.
+pub(crate) fn declared_unit(cell: &str) -> Option<WavelengthUnit> {
+    let first = cell.to_ascii_lowercase();
+    if first.contains("nm") || first.contains("nanomet") {
+        Some(WavelengthUnit::Nanometers)
+    } else if ["um", "µm", "μm", "microm", "micron"]
+        .iter()
+        .any(|u| first.contains(u))
+    {
+        Some(WavelengthUnit::Micrometers)
+    } else {
+        None
+    }
+}
+
 /// Bands from a CSV table: a header row, then one band per row — the centre in the first column
 /// and, optionally, the FWHM in the second. The unit comes from the first header cell
 /// (`wavelength_nm`, `nm`, `um` …) or, without one, from the unit rule of docs/theory.md §1; FWHM
@@ -106,17 +121,7 @@ fn read_csv_bands(path: &Path) -> Result<BandTable> {
         ));
     }
     let has_fwhm = header.len() == 2;
-    let first = header[0].to_ascii_lowercase();
-    let declared = if first.contains("nm") || first.contains("nanomet") {
-        Some(WavelengthUnit::Nanometers)
-    } else if ["um", "µm", "μm", "microm", "micron"]
-        .iter()
-        .any(|u| first.contains(u))
-    {
-        Some(WavelengthUnit::Micrometers)
-    } else {
-        None
-    };
+    let declared = declared_unit(&header[0]);
     let (mut centres, mut fwhm) = (Vec::new(), Vec::new());
     for rec in records {
         let rec = rec.map_err(csv_err)?;

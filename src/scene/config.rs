@@ -55,6 +55,40 @@ pub struct SensorConfig {
     pub bands: Option<Spanned<String>>,
     /// One FWHM for every band, or one per band (µm or with a unit suffix).
     pub fwhm: Option<OneOrMany<Wavelength>>,
+    /// The sensor's point spread function (off when absent).
+    pub psf: Option<Spanned<PsfConfig>>,
+    /// The sensor's noise (off when absent), drawn with `noise_seed`.
+    pub noise: Option<Spanned<NoiseConfig>>,
+    pub noise_seed: Option<u64>,
+    /// Digital numbers DN = round(gain·value + offset) (off when absent).
+    #[serde(alias = "quantize")]
+    pub quantise: Option<Spanned<QuantiseConfig>>,
+}
+
+/// `[sensor] psf = { fwhm = 1.5 }` (pixels, Gaussian) or `{ kernel = "psf.png" }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PsfConfig {
+    pub fwhm: Option<f64>,
+    pub kernel: Option<Spanned<String>>,
+}
+
+/// `[sensor] noise = { nedl = 0.05 }`, `{ snr = 200 }` or `{ table = "noise.csv" }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseConfig {
+    pub nedl: Option<f64>,
+    pub snr: Option<f64>,
+    pub table: Option<Spanned<String>>,
+}
+
+/// `[sensor] quantise = { gain = 10000, offset = 0 }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuantiseConfig {
+    pub gain: f64,
+    #[serde(default)]
+    pub offset: f64,
 }
 
 /// `[camera]`.

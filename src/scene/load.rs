@@ -30,6 +30,7 @@ use super::map_frame::MapFrame;
 use super::material::{MapEntry, Material};
 use super::overrides::{Override, apply_overrides};
 use super::sensor::Sensor;
+use super::sensor_stage::SensorStage;
 use super::shading::SceneShading;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
@@ -49,6 +50,8 @@ pub struct Scene {
     /// The folder relative paths are resolved against (the scene file's folder).
     pub base_dir: PathBuf,
     pub sensor: Sensor,
+    /// What the sensor does to the ideal cubes: PSF, noise, quantisation (`[sensor]`).
+    pub sensor_stage: SensorStage,
     /// Camera with the `[render]` sampling applied.
     pub camera: Camera,
     /// Materials in file order; a triangle's material slot indexes this list.
@@ -159,6 +162,9 @@ impl Loader<'_> {
         let render = self.render(&file)?;
         let output = self.output(&file)?;
         let sensor = self.sensor(&file.sensor)?;
+        let cam = file.camera.get_ref();
+        let sensor_stage =
+            self.sensor_stage(&file.sensor, &sensor, render.seed, (cam.width, cam.height))?;
         let mut maps = self.maps(&file.maps)?;
         let materials = self.materials(&file.materials, &sensor, &maps, render.seed)?;
         let map_warnings = self.type_maps(&file, &mut maps, &materials)?;
@@ -213,6 +219,7 @@ impl Loader<'_> {
             path: self.src.path.to_path_buf(),
             base_dir: self.base_dir,
             sensor,
+            sensor_stage,
             camera,
             materials,
             maps,

@@ -18,6 +18,7 @@ mod material;
 mod overrides;
 mod sampling;
 mod sensor;
+mod sensor_stage;
 mod shading;
 
 pub use bands::{BandTable, read_bands};
@@ -33,4 +34,7 @@ pub use material::{ExpandRequest, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};
+pub use sensor_stage::{
+    FWHM_PER_SIGMA, Noise, PSF_CUTOFF_SIGMA, Psf, Quantisation, SensorStage, noise_at_bands,
+};
 pub use shading::SceneShading;

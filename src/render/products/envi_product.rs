@@ -51,9 +51,19 @@ impl<T: Sample + 'static> EnviProduct<T> {
     pub(super) fn create(
         spec: &OutputSpec<'_>,
         file: &'static str,
-        mut header: EnviHeader,
+        header: EnviHeader,
         values: Values<T>,
     ) -> Result<Box<dyn Product>> {
+        Ok(Box::new(Self::open(spec, file, header, values)?))
+    }
+
+    /// [`create`](Self::create), as the concrete product (for a product that wraps it).
+    pub(super) fn open(
+        spec: &OutputSpec<'_>,
+        file: &'static str,
+        mut header: EnviHeader,
+        values: Values<T>,
+    ) -> Result<EnviProduct<T>> {
         let o = spec.output;
         let scaling = header
             .extra
@@ -74,12 +84,54 @@ impl<T: Sample + 'static> EnviProduct<T> {
             Some(layout) => Sink::Tiff(GeoTiffWriter::create(path, &header, layout)?),
             None => Sink::Envi(CubeWriter::create(path, header)?),
         };
-        Ok(Box::new(EnviProduct {
+        Ok(EnviProduct {
             sink,
             values,
             scaling,
             scaled: Vec::new(),
-        }))
+        })
+    }
+}
+
+impl EnviProduct<f32> {
+    /// Write whole rows given pixel by pixel (each item one pixel's bands), as
+    /// [`Product::write_strip`] writes the values it takes from the pixel records.
+    pub(super) fn write_values<'a>(
+        &mut self,
+        pixels: impl ExactSizeIterator<Item = &'a [f32]>,
+        scratch: &mut Vec<u8>,
+    ) -> Result<()> {
+        match self.scaling {
+            Some(s) => {
+                self.scaled.clear();
+                let mut bands = 0;
+                for v in pixels {
+                    bands = v.len();
+                    self.scaled.extend(v.iter().map(|&x| s.store(x)));
+                }
+                let pixels = self.scaled.chunks_exact(bands.max(1));
+                match &mut self.sink {
+                    Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
+                    Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
+                }
+            }
+            None => match &mut self.sink {
+                Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
+                Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
+            },
+        }
+    }
+}
+
+impl Scaling {
+    /// The stored value of `x`: x × factor below the nodata code, nodata as the code.
+    #[inline]
+    fn store(&self, x: f32) -> f32 {
+        if x == self.nodata {
+            self.stored_nodata
+        } else {
+            (x * self.factor).clamp(0.0, self.stored_nodata - 1.0)
+        }
     }
 }
 
@@ -88,20 +140,12 @@ impl<T: Sample + 'static> Product for EnviProduct<T> {
         let values = self.values;
         if let Some(s) = self.scaling {
             // Scaled integers: value × factor below the nodata code, nodata as the code.
-            let top = s.stored_nodata - 1.0;
             self.scaled.clear();
             let mut bands = 0;
             for p in strip.pixels() {
                 let v = values(&p);
                 bands = v.len();
-                self.scaled.extend(v.iter().map(|&x| {
-                    let x = x.to_f32();
-                    if x == s.nodata {
-                        s.stored_nodata
-                    } else {
-                        (x * s.factor).clamp(0.0, top)
-                    }
-                }));
+                self.scaled.extend(v.iter().map(|&x| s.store(x.to_f32())));
             }
             let pixels = self.scaled.chunks_exact(bands.max(1));
             return match &mut self.sink {

@@ -11,6 +11,7 @@ mod material;
 mod object_id;
 mod preview;
 mod reflectance;
+mod sensed;
 mod shaded;
 mod shadow;
 
@@ -20,8 +21,9 @@ pub use mask::MASK;
 pub use material::{LEGEND, MATERIAL_PNG};
 pub use object_id::{OBJECT_ID, OBJECTS, ObjectEntry};
 pub use preview::PREVIEW;
-pub use reflectance::REFLECTANCE;
-pub use shaded::SHADED;
+pub use reflectance::{REFLECTANCE, REFLECTANCE_IDEAL};
+pub use sensed::DN_NODATA;
+pub use shaded::{SHADED, SHADED_IDEAL};
 pub use shadow::SHADOW;
 
 use std::path::Path;
@@ -197,10 +199,18 @@ mod tests {
                 "reflectance.bsq",
                 "reflectance.bip",
                 "reflectance.tif",
+                "reflectance-ideal.bil",
+                "reflectance-ideal.bsq",
+                "reflectance-ideal.bip",
+                "reflectance-ideal.tif",
                 "shaded.bil",
                 "shaded.bsq",
                 "shaded.bip",
                 "shaded.tif",
+                "shaded-ideal.bil",
+                "shaded-ideal.bsq",
+                "shaded-ideal.bip",
+                "shaded-ideal.tif",
                 "curve-index.img",
                 "curve-index.tif",
                 "mask.img",
@@ -214,7 +224,9 @@ mod tests {
                 "shadow.img",
                 "shadow.tif",
                 "reflectance.hdr",
+                "reflectance-ideal.hdr",
                 "shaded.hdr",
+                "shaded-ideal.hdr",
                 "curve-index.hdr",
                 "mask.hdr",
                 "abundance.hdr",
@@ -232,9 +244,15 @@ mod tests {
                 "reflectance.bil",
                 "reflectance.bsq",
                 "reflectance.bip",
+                "reflectance-ideal.bil",
+                "reflectance-ideal.bsq",
+                "reflectance-ideal.bip",
                 "shaded.bil",
                 "shaded.bsq",
                 "shaded.bip",
+                "shaded-ideal.bil",
+                "shaded-ideal.bsq",
+                "shaded-ideal.bip",
                 "curve-index.img",
                 "mask.img",
                 "abundance.bil",
