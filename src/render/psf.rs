@@ -62,8 +62,8 @@ impl PsfStream {
     }
 
     /// Take the next input row (`width × bands` values, BIP; `valid[x]`: pixel x has data) and
-    /// hand every row that is now complete to `emit(row, values, valid)`; invalid pixels' values
-    /// are left as they came in (the caller writes its nodata there).
+    /// hand every row that is now complete to `emit(row, values, valid)`; the values of pixels
+    /// without data mean nothing there (the caller writes its nodata).
     pub fn push_row(
         &mut self,
         values: &[f32],
@@ -155,8 +155,9 @@ impl PsfStream {
         for x in 0..w {
             let o = &mut self.out[x * b..(x + 1) * b];
             if !self.out_valid[x] {
-                o.copy_from_slice(&own[x * b..(x + 1) * b]);
-            } else if self.sums[x] > 0.0 {
+                continue;
+            }
+            if self.sums[x] > 0.0 {
                 let inv = 1.0 / self.sums[x];
                 o.iter_mut().for_each(|v| *v *= inv);
             } else {

@@ -10,6 +10,8 @@ mod panels;
 mod preview;
 mod render_cli;
 mod sensor_independence;
+mod sensor_psf;
+mod sensor_stage;
 mod threads;
 mod truth;
 mod window;
