@@ -2,6 +2,7 @@
 //! 512 MiB address-space limit (`ulimit -v`, 6.25× below the cube), writing every byte; and
 //! every kind of file a scene loads fails at once, with a message naming it, when its header
 //! declares about 10¹² samples (under a 256 MiB limit: nothing is allocated from the claim).
+//! The sensor stage (PSF and noise) streams under the same limit.
 
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
@@ -131,6 +132,62 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
     .read_info()
     .unwrap();
     assert_eq!((png.info().width, png.info().height), (2048, 2048));
+}
+
+#[test]
+fn the_sensor_stage_streams_too_psf_and_noise_on() {
+    // 4096 × 2048 × 50 bands: the sensed and the ideal cube 1.68 GB each, 6.4× the limit
+    // together; the PSF's ring of rows and the noise add nothing that grows with the image.
+    let (_root, dir) = setup();
+    let (w, h) = (SIDE, SIDE / 2);
+    let text = scene(SIDE)
+        .replace(
+            "fwhm = 0.012\n",
+            "fwhm = 0.012\npsf = { fwhm = 2.0 }\nnoise = { nedl = 0.001 }\n",
+        )
+        .replace(&format!("height = {SIDE}"), &format!("height = {h}"))
+        + "[output]\nproducts = [\"reflectance\"]\n";
+    std::fs::write(dir.join("small.toml"), scene(64)).unwrap();
+    std::fs::write(dir.join("sensed.toml"), text).unwrap();
+    let run = |name: &str, limit: u64| {
+        let out = mottle_limited(
+            limit,
+            &[
+                Path::new("render"),
+                &dir.join(format!("{name}.toml")),
+                Path::new("-o"),
+                &dir.join(name),
+                Path::new("--threads"),
+                Path::new("2"),
+            ],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run("small", 16 << 30);
+    let mut small = std::fs::File::open(dir.join("small/reflectance.bil")).unwrap();
+    let reference = pixel(&mut small, 64, 0, 0);
+    run("sensed", LIMIT_KIB);
+    let out = dir.join("sensed");
+    let cube_bytes = (w * h * BANDS * 4) as u64;
+    for name in ["reflectance.bil", "reflectance-ideal.bil"] {
+        assert_eq!(std::fs::metadata(out.join(name)).unwrap().len(), cube_bytes);
+    }
+    assert!(2 * cube_bytes > 6 * LIMIT_KIB * 1024);
+    let mut ideal = std::fs::File::open(out.join("reflectance-ideal.bil")).unwrap();
+    let mut sensed = std::fs::File::open(out.join("reflectance.bil")).unwrap();
+    for (x, y) in [(0, 0), (w - 1, 0), (1234, 1345), (0, h - 1), (w - 1, h - 1)] {
+        assert_eq!(pixel(&mut ideal, SIDE, x, y), reference, "pixel ({x}, {y})");
+        // A flat field blurred is the same field; the noise (σ 0.001) stays within 6σ.
+        let s = pixel(&mut sensed, SIDE, x, y);
+        assert_ne!(s, reference, "pixel ({x}, {y}) has noise");
+        for (a, b) in s.iter().zip(&reference) {
+            assert!((a - b).abs() < 0.006, "pixel ({x}, {y}): {a} vs {b}");
+        }
+    }
 }
 
 /// A scene that loads `file` (copied from tests/bad_inputs) as `role`.
