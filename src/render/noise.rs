@@ -1,4 +1,4 @@
-//! The sensor's noise (docs/theory.md eq. 42): a Gaussian draw added to every value with data,
+//! The sensor's noise (docs/theory.md eq. 52): a Gaussian draw added to every value with data,
 //! of standard deviation σ_b per band (NEdL) or |value|/SNR. The draws of pixel (col, row) of
 //! the camera's image come from its own counter-based stream ([`PixelStream`]: SplitMix64
 //! keyed by the noise seed and the pixel), band after band, so a value depends on (seed, pixel,

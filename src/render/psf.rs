@@ -1,16 +1,16 @@
 //! The sensor's point spread function applied to a cube streamed row by row (docs/theory.md
-//! eq. 40–41): rows go in top to bottom, blurred rows come out top to bottom, `radius_y` rows
+//! eq. 50–51): rows go in top to bottom, blurred rows come out top to bottom, `radius_y` rows
 //! behind. Memory is a ring of kernel-height rows, whatever the image height; every value is
 //! computed once from its neighbours (one pass over the cube).
 //!
 //! Edges and nodata: the weights of neighbours outside the image or without data are left out
-//! and the others renormalised to sum 1 (eq. 41), so a flat area stays flat up to its edges; a
+//! and the others renormalised to sum 1 (eq. 51), so a flat area stays flat up to its edges; a
 //! nodata pixel stays nodata. The arithmetic of a pixel depends on its neighbours only, not on
 //! how the rows arrive, so the output is the same for any strip size.
 //!
 //! A separable PSF (the Gaussian) is applied as two 1-D passes: along the row when it arrives
 //! (kept in the ring with its weight sum), down the columns when the rows below it are in. Both
-//! carry the sum of the weights they used, so the result equals the 2-D sum of eq. 41 exactly
+//! carry the sum of the weights they used, so the result equals the 2-D sum of eq. 51 exactly
 //! (in exact arithmetic) with the same edge and nodata rule.
 
 use crate::error::Result;
@@ -101,7 +101,7 @@ impl PsfStream {
         Ok(())
     }
 
-    /// Output row `rows_out`: eq. 41 over the rows of the ring inside the image.
+    /// Output row `rows_out`: eq. 51 over the rows of the ring inside the image.
     fn emit_next(&mut self, emit: &mut EmitRow<'_>) -> Result<()> {
         let (w, b, kh) = (self.width, self.bands, self.psf.height());
         let (ry, rx) = (self.psf.radius_y() as i64, self.psf.radius_x() as i64);
@@ -173,7 +173,7 @@ impl PsfStream {
     }
 }
 
-/// One row blurred along x with the 1-D weights `wx` (eq. 41 along x): `out` the weighted sums
+/// One row blurred along x with the 1-D weights `wx` (eq. 51 along x): `out` the weighted sums
 /// of the neighbours with data, `weight` the sum of their weights.
 fn blur_row(
     wx: &[f32],

@@ -1,6 +1,6 @@
 //! The sensor stage of `[sensor]`: what the instrument does to the ideal cube after the
-//! optics of the scene — its point spread function (PSF, docs/theory.md eq. 40–41), its noise
-//! (eq. 42) and its quantisation to digital numbers (eq. 43). All three are off unless the
+//! optics of the scene — its point spread function (PSF, docs/theory.md eq. 50–51), its noise
+//! (eq. 52) and its quantisation to digital numbers (eq. 53). All three are off unless the
 //! scene asks for them; the renderer applies them in that order to every cube product that
 //! takes the sensor (`render::products::sensor_cube`).
 
@@ -35,7 +35,7 @@ impl SensorStage {
     }
 }
 
-/// The standard deviation of the noise added to a value (eq. 42).
+/// The standard deviation of the noise added to a value (eq. 52).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Noise {
     /// σ per band, in the product's units (`nedl`, or a `table` interpolated to the band
@@ -46,7 +46,7 @@ pub enum Noise {
 }
 
 /// Digital numbers DN = round(gain·value + offset), saturated to 0…65534 (65535 = nodata),
-/// stored as uint16 (eq. 43).
+/// stored as uint16 (eq. 53).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Quantisation {
     pub gain: f64,
@@ -70,7 +70,7 @@ pub struct Psf {
 impl Psf {
     /// A Gaussian of `fwhm` pixels: w(k) ∝ exp(−k²/2s²) at the integer offsets
     /// |k| ≤ ⌈4σ⌉, σ = FWHM/2.3548, normalised to sum 1, with s such that the kernel's
-    /// variance Σ k²·w(k) is σ² (eq. 40).
+    /// variance Σ k²·w(k) is σ² (eq. 50).
     pub fn gaussian(fwhm: f64) -> Result<Psf> {
         if !(fwhm.is_finite() && fwhm > 0.0) {
             return Err(Error::invalid(format!(
@@ -122,7 +122,7 @@ impl Psf {
     }
 
     /// A PSF given as an image of `width × height` non-negative weights (row-major), both odd;
-    /// normalised to sum 1 (eq. 41). `source` names it in messages.
+    /// normalised to sum 1 (eq. 51). `source` names it in messages.
     pub fn from_weights(width: usize, height: usize, weights: &[f64], source: &str) -> Result<Psf> {
         if width.is_multiple_of(2) || height.is_multiple_of(2) {
             return Err(Error::invalid(format!(

@@ -1,6 +1,6 @@
 //! A cube as the sensor records it: the ideal cube of a product through the sensor stage of
-//! `[sensor]` — PSF (docs/theory.md eq. 40–41), then noise (eq. 42), then quantisation to DN
-//! (eq. 43) — with the ideal cube written beside it under its `-ideal` name, so the truth is
+//! `[sensor]` — PSF (docs/theory.md eq. 50–51), then noise (eq. 52), then quantisation to DN
+//! (eq. 53) — with the ideal cube written beside it under its `-ideal` name, so the truth is
 //! always there. A product takes the sensor by opening its cube with [`sensor_cube`] instead
 //! of [`EnviProduct::create`] and declaring the ideal files in its table entry.
 //!
@@ -91,7 +91,7 @@ pub(super) fn sensor_cube(
 }
 
 /// A quantised cube's header: uint16 DN, 65535 where there is no data, and the ENVI
-/// calibration value = DN · `data gain values` + `data offset values` that undoes eq. 43.
+/// calibration value = DN · `data gain values` + `data offset values` that undoes eq. 53.
 fn quantised_header(h: &mut EnviHeader, q: Quantisation) {
     h.data_type = DataType::U16;
     h.data_ignore_value = Some(DN_NODATA as f64);
@@ -148,7 +148,7 @@ impl SensedRows {
             }
             if let Some(q) = self.quantisation {
                 for v in px.iter_mut() {
-                    // eq. 43, saturated below the nodata code.
+                    // eq. 53, saturated below the nodata code.
                     let dn = (q.gain * *v as f64 + q.offset).round();
                     *v = dn.clamp(0.0, DN_NODATA as f64 - 1.0) as f32;
                 }

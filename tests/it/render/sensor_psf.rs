@@ -1,4 +1,4 @@
-//! The sensor's PSF streamed by rows (docs/theory.md eq. 40–41): equal to a naive whole-image
+//! The sensor's PSF streamed by rows (docs/theory.md eq. 50–51): equal to a naive whole-image
 //! convolution (edges and nodata renormalised), energy conserving inside the image, and an
 //! edge spread as wide as the asked FWHM.
 
