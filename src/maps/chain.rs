@@ -15,18 +15,24 @@
 //! 2. takes its curve from `m`'s curve-level map (curve 0 without one, or off that map's image
 //!    where its extend is `none`).
 //!
+//! Beside the chain, a material may carry one *normal-level* map (a bump or normal map: it
+//! tilts the shading normal, [`MapSet::shading_normal`]) and one *spectrum-level* map (a
+//! reflectance image: at step 2 it gives the texel's spectrum instead of a curve, or the
+//! bilinear blend of four texels' spectra, and the curve-level map applies only off its image).
+//!
 //! Cycles (`a` assigns `b`, whose map assigns `a`) are refused when the set is built, as are
 //! chains of more than [`MAX_CHAIN_DEPTH`] material-level maps and chains that could produce more
 //! than [`MAX_CONTRIBUTIONS`] entries for one hit. So evaluation never allocates and never fails.
 
 use super::evaluation::{Evaluation, MAX_CONTRIBUTIONS};
-use super::kind::{Choice, CurveLevel, MaterialLevel};
+use super::kind::{BandWeights, Choice, CurveLevel, MaterialLevel, NormalLevel, SpectrumLevel};
 use super::lut::{Assignment, Target};
 use super::mixture_map::Blend;
 use super::registry::MaterialRegistry;
-use super::{CurveLevelMap, MaterialLevelMap};
+use super::{CurveLevelMap, MaterialLevelMap, NormalLevelMap, SpectrumLevelMap};
 use crate::error::{Error, Result};
 use crate::geometry::MaterialId;
+use crate::spectral::Wavelengths;
 use crate::trace::Hit;
 
 /// The most material-level maps one hit may pass through.
@@ -37,6 +43,8 @@ pub const MAX_CHAIN_DEPTH: usize = 8;
 struct Slots {
     material_level: Option<usize>,
     curve_level: Option<usize>,
+    normal_level: Option<usize>,
+    spectrum_level: Option<usize>,
 }
 
 /// Collects maps and their attachments, then checks the whole chain in [`MapSetBuilder::build`].
@@ -46,6 +54,8 @@ pub struct MapSetBuilder<'r> {
     slots: Vec<Slots>,
     material_level: Vec<MaterialLevelMap>,
     curve_level: Vec<CurveLevelMap>,
+    normal_level: Vec<NormalLevelMap>,
+    spectrum_level: Vec<SpectrumLevelMap>,
 }
 
 impl<'r> MapSetBuilder<'r> {
@@ -55,7 +65,69 @@ impl<'r> MapSetBuilder<'r> {
             slots: vec![Slots::default(); registry.len()],
             material_level: Vec::new(),
             curve_level: Vec::new(),
+            normal_level: Vec::new(),
+            spectrum_level: Vec::new(),
         }
+    }
+
+    /// Attach a normal-level map (bump or normal map) to each of `materials`.
+    pub fn add_normal_level(
+        &mut self,
+        map: impl Into<NormalLevelMap>,
+        materials: &[MaterialId],
+    ) -> Result<()> {
+        let map = map.into();
+        let index = self.normal_level.len();
+        for &m in materials {
+            let slot = &mut self.slots[m.index()];
+            if let Some(other) = slot.normal_level {
+                return Err(Error::invalid(format!(
+                    "material '{}' gets two maps that tilt its normal, {} '{}' and {} '{}': a \
+                     material carries at most one bump or normal map",
+                    self.registry.name(m),
+                    self.normal_level[other].label(),
+                    self.normal_level[other].name(),
+                    map.label(),
+                    map.name()
+                )));
+            }
+            slot.normal_level = Some(index);
+        }
+        self.normal_level.push(map);
+        Ok(())
+    }
+
+    /// Attach a spectrum-level map (a reflectance image) to each of `materials`.
+    pub fn add_spectrum_level(
+        &mut self,
+        map: impl Into<SpectrumLevelMap>,
+        materials: &[MaterialId],
+    ) -> Result<()> {
+        let map = map.into();
+        let index = self.spectrum_level.len();
+        if index >= u16::MAX as usize {
+            return Err(Error::invalid(format!(
+                "too many image spectrum maps (at most {})",
+                u16::MAX - 1
+            )));
+        }
+        for &m in materials {
+            let slot = &mut self.slots[m.index()];
+            if let Some(other) = slot.spectrum_level {
+                return Err(Error::invalid(format!(
+                    "material '{}' gets two spectrum images, {} '{}' and {} '{}': a material \
+                     carries at most one reflectance image map",
+                    self.registry.name(m),
+                    self.spectrum_level[other].label(),
+                    self.spectrum_level[other].name(),
+                    map.label(),
+                    map.name()
+                )));
+            }
+            slot.spectrum_level = Some(index);
+        }
+        self.spectrum_level.push(map);
+        Ok(())
     }
 
     /// Attach a material-level map to each of `materials` (one shared copy).
@@ -124,6 +196,8 @@ impl<'r> MapSetBuilder<'r> {
             slots: self.slots,
             material_level: self.material_level,
             curve_level: self.curve_level,
+            normal_level: self.normal_level,
+            spectrum_level: self.spectrum_level,
             uv_need: vec![None; n],
         };
         let mut state = vec![Visit::New; n];
@@ -167,6 +241,8 @@ pub struct MapSet {
     slots: Vec<Slots>,
     material_level: Vec<MaterialLevelMap>,
     curve_level: Vec<CurveLevelMap>,
+    normal_level: Vec<NormalLevelMap>,
+    spectrum_level: Vec<SpectrumLevelMap>,
     /// Per material: the first UV map reachable from it (map, material).
     uv_need: Vec<Option<(String, String)>>,
 }
@@ -208,7 +284,69 @@ impl MapSet {
                 mix @ Assignment::Mix { .. } => return self.walk(hit, m, Some(mix)),
             }
         }
+        if self.slots(m).spectrum_level.is_some() {
+            let mut e = Evaluation::start();
+            self.leaf(hit, m, 1.0, &mut e);
+            e.finish();
+            return e;
+        }
         Evaluation::one(m, self.curve(hit, m))
+    }
+
+    /// The shading normal at a hit (docs/theory.md eq. 34): tilted by the bump or normal map of
+    /// the surface's own material, or else of the material with the largest weight in
+    /// `evaluation`; the hit's own shading normal where neither carries one or the map does
+    /// not apply.
+    #[inline]
+    pub fn shading_normal(&self, hit: &Hit, evaluation: &Evaluation) -> glam::DVec3 {
+        if self.normal_level.is_empty() {
+            return hit.shading_normal;
+        }
+        let map = self.slots(hit.material).normal_level.or_else(|| {
+            evaluation
+                .largest()
+                .and_then(|c| self.slots(c.material).normal_level)
+        });
+        map.and_then(|i| self.normal_level[i].normal_at(hit))
+            .unwrap_or(hit.shading_normal)
+    }
+
+    /// The spectrum of texel `texel` of spectrum-level map `image` (a [`Contribution`]'s
+    /// `image − 1` and `curve`), read in place.
+    ///
+    /// [`Contribution`]: super::Contribution
+    #[inline]
+    pub fn spectrum(&self, image: usize, texel: u32) -> &[f32] {
+        self.spectrum_level[image].spectrum(texel)
+    }
+
+    /// The spectrum-level maps (reflectance images), in the order of [`Contribution::image`].
+    ///
+    /// [`Contribution::image`]: super::Contribution::image
+    pub fn spectrum_maps(&self) -> &[SpectrumLevelMap] {
+        &self.spectrum_level
+    }
+
+    /// Resample the texel spectra of every spectrum-level map onto the sensor's bands, once,
+    /// when the scene is loaded: `bands(grid)` gives, for every sensor band, the indices into
+    /// `grid` and their weights (the sensor's response, docs/theory.md eq. 26); `centres` are
+    /// the band centres. Errors name the map.
+    pub fn resample_spectra(
+        &mut self,
+        centres: &Wavelengths,
+        bands: &dyn Fn(&Wavelengths) -> Result<BandWeights>,
+    ) -> Result<()> {
+        for map in &mut self.spectrum_level {
+            let weights = bands(map.wavelengths()).map_err(|e| {
+                Error::invalid(format!(
+                    "{} '{}': its wavelengths do not cover the sensor's bands: {e}",
+                    map.label(),
+                    map.name()
+                ))
+            })?;
+            map.resample(centres, &weights);
+        }
+        Ok(())
     }
 
     /// The general walk from material `m` with weight 1; `assignment` is what `m`'s material
@@ -285,8 +423,17 @@ impl MapSet {
         }
     }
 
-    /// Step 2: material `m` with weight `w` takes its curve.
+    /// Step 2: material `m` with weight `w` takes its texel spectra (a spectrum-level map on
+    /// its image) or its curve.
     fn leaf(&self, hit: &Hit, m: MaterialId, w: f64, acc: &mut Evaluation) {
+        if let Some(i) = self.slots(m).spectrum_level
+            && let Some(texels) = self.spectrum_level[i].texels_at(hit)
+        {
+            for (texel, tw) in texels.iter() {
+                acc.push_from(w * tw, m, i as u16 + 1, texel);
+            }
+            return;
+        }
         acc.push(w, m, self.curve(hit, m));
     }
 
@@ -362,10 +509,30 @@ impl MapSet {
                     .filter(|c| c.projector().needs_uvs())
                     .map(|c| c.name().to_string())
             })
+            .or_else(|| {
+                let levels = slots.normal_level.map(|i| {
+                    let map = &self.normal_level[i];
+                    (map.projector().needs_uvs(), map.name())
+                });
+                let spectra = slots.spectrum_level.map(|i| {
+                    let map = &self.spectrum_level[i];
+                    (map.projector().needs_uvs(), map.name())
+                });
+                levels
+                    .into_iter()
+                    .chain(spectra)
+                    .find(|(uv, _)| *uv)
+                    .map(|(_, name)| name.to_string())
+            })
             .map(|map| (map, self.names[m.index()].clone()));
+        // The contributions of `m` itself at step 2: its texels where it carries a spectrum
+        // image (four with bilinear sampling), else one curve.
+        let own = slots
+            .spectrum_level
+            .map_or(1, |i| self.spectrum_level[i].max_texels());
         let mut info = ChainInfo {
             depth: 0,
-            leaves: 1,
+            leaves: own,
             uv_map: own_uv,
         };
         if let Some(i) = slots.material_level {
@@ -375,7 +542,7 @@ impl MapSet {
             let mut child = |t: Target, info: &mut ChainInfo| -> Result<usize> {
                 match t {
                     Target::Hole => Ok(0),
-                    Target::Material(t) if t == m => Ok(1),
+                    Target::Material(t) if t == m => Ok(own),
                     Target::Material(t) => {
                         let c = self.analyse(t, state, path)?;
                         info.depth = info.depth.max(c.depth);
@@ -386,9 +553,9 @@ impl MapSet {
                     }
                 }
             };
-            let mut leaves = 1; // `keep` or an unmapped point
+            let mut leaves = own; // `keep` or an unmapped point
             for outcome in map.outcomes() {
-                let mut sum = usize::from(outcome.keeps);
+                let mut sum = if outcome.keeps { own } else { 0 };
                 for t in outcome.targets {
                     sum += child(t, &mut info)?;
                 }

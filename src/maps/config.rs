@@ -40,16 +40,25 @@ macro_rules! map_kinds {
             }
         }
 
-        $crate::maps::config::map_kinds!(@levels [] [] $($level $variant($built),)+);
+        $crate::maps::config::map_kinds!(@levels [] [] [] [] $($level $variant($built),)+);
     };
-    // Sort the built maps into their levels, one kind at a time.
-    (@levels [$($m:tt)*] [$($c:tt)*] MaterialLevel $v:ident($b:ty), $($rest:tt)*) => {
-        $crate::maps::config::map_kinds!(@levels [$($m)* $v($b),] [$($c)*] $($rest)*);
+    // Sort the built maps into their levels, one kind at a time: [material] [curve] [normal]
+    // [spectrum].
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] MaterialLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)* $v($b),] [$($c)*] [$($n)*] [$($s)*] $($rest)*);
     };
-    (@levels [$($m:tt)*] [$($c:tt)*] CurveLevel $v:ident($b:ty), $($rest:tt)*) => {
-        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)* $v($b),] $($rest)*);
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] CurveLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)* $v($b),] [$($n)*] [$($s)*] $($rest)*);
     };
-    (@levels [$($mv:ident($mb:ty),)*] [$($cv:ident($cb:ty),)*]) => {
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] NormalLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)* $v($b),] [$($s)*] $($rest)*);
+    };
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] SpectrumLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)*] [$($s)* $v($b),] $($rest)*);
+    };
+    (@levels [$($mv:ident($mb:ty),)*] [$($cv:ident($cb:ty),)*] [$($nv:ident($nb:ty),)*] [$($sv:ident($sb:ty),)*]) => {
+        $crate::maps::config::map_kinds!(@normal $($nv($nb),)*);
+        $crate::maps::config::map_kinds!(@spectrum $($sv($sb),)*);
         /// A built map that decides which materials are at a point, of any kind.
         #[derive(Debug, Clone)]
         pub enum MaterialLevelMap {
@@ -134,6 +143,108 @@ macro_rules! map_kinds {
             fn curve_at(&self, hit: &$crate::trace::Hit) -> Option<u32> {
                 match self {
                     $(CurveLevelMap::$cv(m) => $crate::maps::CurveLevel::curve_at(m, hit),)*
+                }
+            }
+        }
+    };
+    // The built maps that tilt the shading normal, of any kind.
+    (@normal $($nv:ident($nb:ty),)*) => {
+        /// A built map that tilts the shading normal, of any kind.
+        #[derive(Debug, Clone)]
+        pub enum NormalLevelMap {
+            $($nv($nb),)*
+        }
+
+        $(impl From<$nb> for NormalLevelMap {
+            fn from(map: $nb) -> Self {
+                NormalLevelMap::$nv(map)
+            }
+        })*
+
+        impl $crate::maps::NormalLevel for NormalLevelMap {
+            fn name(&self) -> &str {
+                match self {
+                    $(NormalLevelMap::$nv(m) => $crate::maps::NormalLevel::name(m),)*
+                }
+            }
+            fn label(&self) -> &'static str {
+                match self {
+                    $(NormalLevelMap::$nv(m) => $crate::maps::NormalLevel::label(m),)*
+                }
+            }
+            fn projector(&self) -> &$crate::project::Projector {
+                match self {
+                    $(NormalLevelMap::$nv(m) => $crate::maps::NormalLevel::projector(m),)*
+                }
+            }
+            #[inline]
+            fn normal_at(&self, hit: &$crate::trace::Hit) -> Option<glam::DVec3> {
+                match self {
+                    $(NormalLevelMap::$nv(m) => $crate::maps::NormalLevel::normal_at(m, hit),)*
+                }
+            }
+        }
+    };
+    // The built maps whose texels are spectra, of any kind.
+    (@spectrum $($sv:ident($sb:ty),)*) => {
+        /// A built map whose texels are spectra, of any kind.
+        #[derive(Debug, Clone)]
+        pub enum SpectrumLevelMap {
+            $($sv($sb),)*
+        }
+
+        $(impl From<$sb> for SpectrumLevelMap {
+            fn from(map: $sb) -> Self {
+                SpectrumLevelMap::$sv(map)
+            }
+        })*
+
+        impl $crate::maps::SpectrumLevel for SpectrumLevelMap {
+            fn name(&self) -> &str {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::name(m),)*
+                }
+            }
+            fn label(&self) -> &'static str {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::label(m),)*
+                }
+            }
+            fn projector(&self) -> &$crate::project::Projector {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::projector(m),)*
+                }
+            }
+            fn quantity(&self) -> $crate::maps::SpectrumQuantity {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::quantity(m),)*
+                }
+            }
+            #[inline]
+            fn texels_at(&self, hit: &$crate::trace::Hit) -> Option<$crate::maps::TexelWeights> {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::texels_at(m, hit),)*
+                }
+            }
+            fn max_texels(&self) -> usize {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::max_texels(m),)*
+                }
+            }
+            fn wavelengths(&self) -> &$crate::spectral::Wavelengths {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::wavelengths(m),)*
+                }
+            }
+            fn resample(&mut self, centres: &$crate::spectral::Wavelengths, bands: &[Vec<(usize, f64)>]) {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::resample(m, centres, bands),)*
+                }
+            }
+            #[inline]
+            fn spectrum(&self, texel: u32) -> &[f32] {
+                match self {
+                    $(SpectrumLevelMap::$sv(m) => $crate::maps::SpectrumLevel::spectrum(m, texel),)*
                 }
             }
         }

@@ -7,7 +7,9 @@ use crate::geometry::MaterialId;
 /// the maps are loaded.
 pub const MAX_CONTRIBUTIONS: usize = 8;
 
-/// One term of the reflectance at a hit: `weight` × curve `curve` of `material`'s family.
+/// One term of the reflectance at a hit: `weight` × curve `curve` of `material`'s family, or,
+/// where the material carries a reflectance image map (`image` ≥ 1), `weight` × the spectrum of
+/// texel `curve` (row-major index) of that map, [`MapSet::spectrum`](super::MapSet::spectrum).
 ///
 /// The weight is `f32` (the weights of one hit sum to 1 within f32 rounding, ~1e-7) so that a
 /// whole [`Evaluation`] stays within 128 bytes and is returned in registers-and-stack moves
@@ -16,7 +18,18 @@ pub const MAX_CONTRIBUTIONS: usize = 8;
 pub struct Contribution {
     pub weight: f32,
     pub material: MaterialId,
+    /// 0: `curve` is a curve of the material's family; k ≥ 1: `curve` is a texel of the
+    /// scene's spectrum-level map k − 1. (It sits in what was padding: the size is unchanged.)
+    pub image: u16,
     pub curve: u32,
+}
+
+impl Contribution {
+    /// The spectrum-level map the contribution reads a texel of, if any.
+    #[inline]
+    pub fn image_map(&self) -> Option<usize> {
+        (self.image > 0).then(|| self.image as usize - 1)
+    }
 }
 
 /// The result of evaluating the maps at a hit: a hole (the surface is not there — a `null`
@@ -59,6 +72,7 @@ impl Evaluation {
     const EMPTY: Contribution = Contribution {
         weight: 0.0,
         material: MaterialId(0),
+        image: 0,
         curve: 0,
     };
 
@@ -83,6 +97,18 @@ impl Evaluation {
         }
     }
 
+    /// The largest contribution (the first of equal ones); `None` for a hole.
+    #[inline]
+    pub fn largest(&self) -> Option<&Contribution> {
+        let mut best: Option<&Contribution> = None;
+        for c in self.contributions() {
+            if best.is_none_or(|b| c.weight > b.weight) {
+                best = Some(c);
+            }
+        }
+        best
+    }
+
     /// A hole: the surface is not there.
     pub(crate) const HOLE: Evaluation = Evaluation {
         items: [Self::EMPTY; MAX_CONTRIBUTIONS],
@@ -98,6 +124,7 @@ impl Evaluation {
         e.items[0] = Contribution {
             weight: 1.0,
             material,
+            image: 0,
             curve,
         };
         e.len = 1;
@@ -118,11 +145,18 @@ impl Evaluation {
     /// Add a contribution; the same (material, curve) reached twice is merged.
     #[inline]
     pub(crate) fn push(&mut self, weight: f64, material: MaterialId, curve: u32) {
+        self.push_from(weight, material, 0, curve);
+    }
+
+    /// Add a contribution of `curve` from `image` (see [`Contribution::image`]); the same
+    /// (material, image, curve) reached twice is merged.
+    #[inline]
+    pub(crate) fn push_from(&mut self, weight: f64, material: MaterialId, image: u16, curve: u32) {
         let weight = weight as f32;
         let len = self.len as usize;
         if let Some(c) = self.items[..len]
             .iter_mut()
-            .find(|c| c.material == material && c.curve == curve)
+            .find(|c| c.material == material && c.image == image && c.curve == curve)
         {
             c.weight += weight;
             return;
@@ -136,6 +170,7 @@ impl Evaluation {
             self.items[len] = Contribution {
                 weight,
                 material,
+                image,
                 curve,
             };
             self.len += 1;

@@ -123,3 +123,82 @@ pub trait CurveLevel: Debug + Send + Sync {
     /// extend is `none`): the material's curve 0 is used there.
     fn curve_at(&self, hit: &Hit) -> Option<u32>;
 }
+
+/// A map that tilts the shading normal at a point (bump and normal maps): a level beside the
+/// chain. It does not choose materials or curves; the renderer asks
+/// [`MapSet::shading_normal`](super::MapSet::shading_normal) for the normal the sun term uses.
+pub trait NormalLevel: Debug + Send + Sync {
+    fn name(&self) -> &str;
+    /// How messages name the kind: `"bump map"`.
+    fn label(&self) -> &'static str;
+    fn projector(&self) -> &Projector;
+    /// The unit shading normal at a hit, on the side of `hit.shading_normal`; `None` where the
+    /// map does not apply (off its image where its extend is `none`, or a drape on a vertical
+    /// face): the hit's own shading normal is used there.
+    fn normal_at(&self, hit: &Hit) -> Option<glam::DVec3>;
+}
+
+/// A map whose texels are spectra (a reflectance image): at step 2 of the chaining rule it
+/// gives the material's spectrum at the point instead of a curve of its family. The texel
+/// spectra are resampled to the sensor once, when the scene is loaded
+/// ([`MapSet::resample_spectra`](super::MapSet::resample_spectra)), and read in place.
+pub trait SpectrumLevel: Debug + Send + Sync {
+    fn name(&self) -> &str;
+    /// How messages name the kind: `"reflectance map"`.
+    fn label(&self) -> &'static str;
+    fn projector(&self) -> &Projector;
+    /// What the texel values are (the renderer treats them accordingly).
+    fn quantity(&self) -> SpectrumQuantity;
+    /// The texels at a hit and their weights (one for `nearest`, up to four for `bilinear`);
+    /// `None` where the map does not apply (off its image where its extend is `none`): the
+    /// material's curve is used there.
+    fn texels_at(&self, hit: &Hit) -> Option<TexelWeights>;
+    /// The most texels one hit blends (for the load-time capacity check).
+    fn max_texels(&self) -> usize;
+    /// The wavelengths of the spectra as the map holds them now.
+    fn wavelengths(&self) -> &crate::spectral::Wavelengths;
+    /// Resample every texel spectrum onto `bands` (for band b, the grid indices and weights
+    /// of its value: `Σ w·s[j]`), the sensor's bands at `centres`.
+    fn resample(&mut self, centres: &crate::spectral::Wavelengths, bands: &[Vec<(usize, f64)>]);
+    /// The spectrum of texel `texel` (row-major index): one row of a band-interleaved array.
+    fn spectrum(&self, texel: u32) -> &[f32];
+}
+
+/// How a sensor's bands are made from a spectrum on some grid: for band b, the (grid index,
+/// weight) pairs whose `Σ w·s[j]` is its value.
+pub type BandWeights = Vec<Vec<(usize, f64)>>;
+
+/// What the texels of a [`SpectrumLevel`] map hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpectrumQuantity {
+    /// Reflectance factors, shaded like any curve.
+    Reflectance,
+}
+
+/// Up to four texels (row-major indices) and their weights, summing to 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TexelWeights {
+    pub texels: [u32; 4],
+    pub weights: [f64; 4],
+    pub len: usize,
+}
+
+impl TexelWeights {
+    /// One texel, with weight 1.
+    #[inline]
+    pub fn one(texel: u32) -> Self {
+        TexelWeights {
+            texels: [texel, 0, 0, 0],
+            weights: [1.0, 0.0, 0.0, 0.0],
+            len: 1,
+        }
+    }
+    /// The (texel, weight) pairs.
+    #[inline]
+    pub fn iter(&self) -> impl Iterator<Item = (u32, f64)> + '_ {
+        self.texels[..self.len]
+            .iter()
+            .copied()
+            .zip(self.weights[..self.len].iter().copied())
+    }
+}

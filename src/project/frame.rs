@@ -95,6 +95,17 @@ impl TexelFrame {
         self.nearest_far(g)
     }
 
+    /// The texel (i, j) = (⌊c⌋, ⌊r⌋) of the unbounded, unflipped grid that contains grid point
+    /// `g` — before the extend and flip rules, which [`TexelFrame::texel`] then applies (so a
+    /// caller can step to its neighbours, i ± 1 and j ± 1); `None` when `g` is not finite.
+    #[inline(always)]
+    pub fn grid_texel(g: DVec2) -> Option<(i64, i64)> {
+        if g.x.abs() < SMALL_FLOOR_LIMIT && g.y.abs() < SMALL_FLOOR_LIMIT {
+            return Some((floor_small(g.x), floor_small(g.y)));
+        }
+        g.is_finite().then(|| (floor_i64(g.x), floor_i64(g.y)))
+    }
+
     /// [`TexelFrame::nearest`] for a grid point far from the origin or not finite.
     #[inline(never)]
     fn nearest_far(&self, g: DVec2) -> Option<Texel> {

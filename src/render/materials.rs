@@ -69,12 +69,17 @@ impl ShadingMaterials {
         }
     }
 
-    /// Add `weight × Σ contributions` of `evaluation` to `acc` (one value per band).
+    /// Add `weight × Σ contributions` of `evaluation` to `acc` (one value per band): each
+    /// contribution's curve of its material's family, or the texel spectrum of its map image,
+    /// read in place.
     #[inline]
     pub fn accumulate(&self, evaluation: &Evaluation, weight: f32, acc: &mut [f32]) {
         for c in evaluation.contributions() {
             let w = weight * c.weight;
-            let curve = self.materials[c.material.index()].curve(c.curve, self.n_bands);
+            let curve = match c.image_map() {
+                None => self.materials[c.material.index()].curve(c.curve, self.n_bands),
+                Some(image) => self.maps.spectrum(image, c.curve),
+            };
             for (a, &r) in acc.iter_mut().zip(curve) {
                 *a += w * r;
             }

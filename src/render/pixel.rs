@@ -299,19 +299,24 @@ impl<'a> PixelShader<'a> {
         };
     }
 
-    /// cos θᵢ · visible for one hit (0: the hit is in shadow).
+    /// cos θᵢ · visible for one hit (0: the hit is in shadow). The shadow ray leaves the
+    /// geometric surface (and none is traced when the sun is behind it); cos θᵢ is taken with
+    /// the shading normal, which a bump or normal map tilts (docs/theory.md eq. 34–35).
     #[inline]
     fn sun_factor(&self, surface: &SurfaceHit, to_sun: DVec3, shadow_rays: &mut u32) -> f32 {
-        let cos = surface.hit.normal.dot(to_sun);
-        if cos <= 0.0 {
+        if surface.hit.normal.dot(to_sun) <= 0.0 {
             return 0.0; // the sun is behind the face the camera sees
         }
         *shadow_rays += 1;
-        if self.surfaces.sunlit(&surface.hit, to_sun) {
-            cos as f32
-        } else {
-            0.0
+        if !self.surfaces.sunlit(&surface.hit, to_sun) {
+            return 0.0;
         }
+        let normal = self
+            .surfaces
+            .shading
+            .maps
+            .shading_normal(&surface.hit, &surface.evaluation);
+        normal.dot(to_sun).max(0.0) as f32
     }
 }
 

@@ -87,6 +87,58 @@ impl Sensor {
         }
     }
 
+    /// The weights that give this sensor's bands from a spectrum on `grid`: for band b, the
+    /// (index into `grid`, weight) pairs whose `Σ wⱼ·s[j]` is its value — the same as
+    /// [`Sensor::resample`] computes for a family (linear interpolation without FWHM, a band
+    /// centre on a grid point taking that point alone; the Gaussian weights of
+    /// [`gaussian_weights`] with FWHM). For spectra not held as a family: the texels of a
+    /// reflectance image map.
+    pub fn band_weights(&self, grid: &Wavelengths) -> Result<Vec<Vec<(usize, f64)>>> {
+        if let Some(fwhm) = &self.fwhm {
+            return self
+                .centres
+                .as_slice()
+                .iter()
+                .zip(fwhm)
+                .enumerate()
+                .map(|(b, (&c, &f))| {
+                    gaussian_weights(grid, c, f)
+                        .map(|w| w.into_iter().filter(|&(_, wj)| wj != 0.0).collect())
+                        .map_err(|e| e.context(format!("sensor band {}", b + 1)))
+                })
+                .collect();
+        }
+        let src = grid.as_slice();
+        let (lo, hi) = (src[0], src[src.len() - 1]);
+        let tol = 1e-9 * hi.abs().max(1.0);
+        if self.centres.first() < lo - tol || self.centres.last() > hi + tol {
+            return Err(Error::invalid(format!(
+                "cannot resample spectra defined on {} onto {}: that would extrapolate",
+                grid.describe(),
+                self.centres.describe()
+            )));
+        }
+        // The stencil of `CurveFamily::resample`: left neighbour and the right one's weight.
+        Ok(self
+            .centres
+            .as_slice()
+            .iter()
+            .map(|&w| {
+                let w = w.clamp(lo, hi);
+                if src.len() == 1 {
+                    return vec![(0, 1.0)];
+                }
+                let j = src.partition_point(|&s| s <= w).clamp(1, src.len() - 1);
+                let t = (w - src[j - 1]) / (src[j] - src[j - 1]);
+                if t == 0.0 {
+                    vec![(j - 1, 1.0)]
+                } else {
+                    vec![(j - 1, 1.0 - t), (j, t)]
+                }
+            })
+            .collect())
+    }
+
     /// Every curve of `family` as this sensor sees it. Without FWHM: linear interpolation at the
     /// centres ([`CurveFamily::resample`], no extrapolation). With FWHM: each band value is
     /// `Σⱼ wⱼ rⱼ` over the family's grid with the normalised Gaussian weights of

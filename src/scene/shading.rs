@@ -99,7 +99,10 @@ impl SceneShading {
             .flat_map(MapConfig::images)
             .map(|image| base_dir.join(image))
             .collect();
-        let maps = load_maps(&configs, &registry, base_dir)
+        let mut maps = load_maps(&configs, &registry, base_dir)
+            .map_err(|e| e.context(scene_path.display()))?;
+        // Spectra held by maps (reflectance images) meet the sensor now too.
+        maps.resample_spectra(sensor.wavelengths(), &|grid| sensor.band_weights(grid))
             .map_err(|e| e.context(scene_path.display()))?;
         // The maps hold their choices (curve indices), not the curves: the sensor response is
         // applied now, once per family, and the full-resolution family is dropped.

@@ -454,8 +454,20 @@ fn unknown_keys_and_wrong_types_are_caught_by_the_scene_parser() {
         "image = \"labels.png\"\n{DRAPE}\nunlisted = \"pure\"\n{GOOD_LUT}"
     )));
     assert_has(&e, &["pure", "nearest", "mix", "keep", "error"]);
-    let e = bad("[[maps]]\ntype = \"bump\"\n");
-    assert_has(&e, &["bump", "material", "texture", "mixture", "curve"]);
+    let e = bad("[[maps]]\ntype = \"displacement\"\n");
+    assert_has(
+        &e,
+        &[
+            "displacement",
+            "material",
+            "texture",
+            "mixture",
+            "curve",
+            "bump",
+            "normal",
+            "reflectance",
+        ],
+    );
 }
 
 #[test]

@@ -8,6 +8,8 @@ mod outputs;
 mod outputs_folder;
 mod panels;
 mod preview;
+mod reflectance_image;
+mod relief;
 mod render_cli;
 mod sensor_independence;
 mod threads;

@@ -1,0 +1,213 @@
+//! `type = "bump"`: a grey image of heights whose gradients tilt the shading normal
+//! (docs/theory.md eq. 34) — its configuration, its loading and its evaluation.
+//!
+//! ```toml
+//! [[map]]
+//! type = "bump"
+//! attach_to = ["asphalt"]
+//! image = "maps/cracks.png"
+//! scale = 0.002               # world height per DC (0.002 m per DC: 255 DC = 0.51 m)
+//! projector = { type = "drape", insert = [0.0, 0.0], gsd = 0.05 }
+//! ```
+//!
+//! The geometry is not displaced: the sun term uses the tilted normal, the shadow ray still
+//! leaves from the geometric surface, so bumps cast no shadows on each other.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::chain::MapSetBuilder;
+use super::kind::{LoadContext, MapKind, NormalLevel};
+use super::load::{attach_to, in_map, read_image};
+use super::relief::grid_axes;
+use crate::error::{Error, Result};
+use crate::io::raster::{Raster, Samples};
+use crate::project::{Projector, ProjectorConfig, TexelFrame};
+use crate::trace::Hit;
+
+/// `type = "bump"`: heights `scale × DC` on the map's grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BumpMapConfig {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    pub attach_to: Vec<String>,
+    /// A one-band height image (8/16-bit or float), or `band = k` of a multi-band one.
+    pub image: PathBuf,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<usize>,
+    /// World height per DC (world units, like the gsd); may be negative (DC = depth).
+    pub scale: f64,
+    pub projector: ProjectorConfig,
+}
+
+impl MapKind for BumpMapConfig {
+    fn label(&self) -> &'static str {
+        "bump map"
+    }
+    fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+    fn attach_to(&self) -> &[String] {
+        &self.attach_to
+    }
+    fn projector(&self) -> &ProjectorConfig {
+        &self.projector
+    }
+    fn images(&self) -> Vec<&Path> {
+        vec![self.image.as_path()]
+    }
+
+    fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
+        let attach = attach_to(&self.attach_to, cx)?;
+        if !self.scale.is_finite() {
+            return Err(Error::invalid(format!(
+                "{}: scale = {}: expected a finite world height per DC",
+                cx.what, self.scale
+            )));
+        }
+        let raster = read_image(&self.image, self.band, cx)?;
+        let projector = self
+            .projector
+            .build_on(&raster)
+            .map_err(|e| in_map(cx.what, e))?;
+        let map = BumpMap::new(cx.name, &raster, self.scale, projector);
+        builder.add_normal_level(map, &attach)
+    }
+}
+
+/// A bump map: per texel the DC; heights are `scale × DC`.
+#[derive(Debug, Clone)]
+pub struct BumpMap {
+    name: String,
+    projector: Projector,
+    /// Per texel (row-major): the DC (exact for 8- and 16-bit images).
+    dcs: Vec<f32>,
+    /// World height per DC, halved: the central difference (h(i+1) − h(i−1))/2 is
+    /// `half_scale × (DC(i+1) − DC(i−1))`.
+    half_scale: f64,
+}
+
+impl BumpMap {
+    /// A bump map of the one-band `raster`, `scale` world units per DC.
+    pub fn new(name: &str, raster: &Raster, scale: f64, projector: Projector) -> Self {
+        let dcs = match raster.samples() {
+            Samples::U8(v) => v.iter().map(|&d| d as f32).collect(),
+            Samples::U16(v) => v.iter().map(|&d| d as f32).collect(),
+            Samples::F32(v) => v.clone(),
+        };
+        BumpMap {
+            name: name.to_string(),
+            projector,
+            dcs,
+            half_scale: 0.5 * scale,
+        }
+    }
+
+    /// The DC read by grid texel (i, j) after the frame's extend and flip rules.
+    #[inline(always)]
+    fn dc(&self, frame: &TexelFrame, i: i64, j: i64) -> Option<f32> {
+        frame.texel(i, j).map(|t| self.dcs[frame.index(t)])
+    }
+
+    /// The height differences per texel step at grid texel (i, j), (∂h/∂c, ∂h/∂r), by central
+    /// differences with the extend rule; beyond an edge with `none`, the one-sided difference.
+    #[inline]
+    fn gradient(&self, frame: &TexelFrame, i: i64, j: i64) -> Option<(f64, f64)> {
+        let centre = self.dc(frame, i, j)?;
+        let diff = |plus: Option<f32>, minus: Option<f32>| -> f64 {
+            match (plus, minus) {
+                (Some(p), Some(m)) => (p - m) as f64 * self.half_scale,
+                (Some(p), None) => (p - centre) as f64 * 2.0 * self.half_scale,
+                (None, Some(m)) => (centre - m) as f64 * 2.0 * self.half_scale,
+                (None, None) => 0.0,
+            }
+        };
+        Some((
+            diff(self.dc(frame, i + 1, j), self.dc(frame, i - 1, j)),
+            diff(self.dc(frame, i, j + 1), self.dc(frame, i, j - 1)),
+        ))
+    }
+}
+
+impl NormalLevel for BumpMap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn label(&self) -> &'static str {
+        "bump map"
+    }
+    fn projector(&self) -> &Projector {
+        &self.projector
+    }
+
+    /// docs/theory.md eq. 34: with the surface axes ∂p/∂c, ∂p/∂r along the grid (eq. 33) and
+    /// the height differences h_c, h_r of the texel that contains the hit, the displaced
+    /// surface p + h·n has the normal (∂p/∂c + h_c·n) × (∂p/∂r + h_r·n), normalised and turned
+    /// to the side of n.
+    #[inline]
+    fn normal_at(&self, hit: &Hit) -> Option<DVec3> {
+        let frame = self.projector.frame();
+        let (i, j) = TexelFrame::grid_texel(self.projector.grid(hit)?)?;
+        let (hc, hr) = self.gradient(frame, i, j)?;
+        let (pc, pr) = grid_axes(&self.projector, hit)?;
+        let n = hit.shading_normal;
+        let tilted = (pc + hc * n).cross(pr + hr * n).try_normalize()?;
+        Some(if tilted.dot(n) < 0.0 { -tilted } else { tilted })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec2;
+
+    use super::*;
+    use crate::geometry::MaterialId;
+    use crate::project::{DrapeProjector, Extend, Origin};
+
+    fn ramp(w: usize, h: usize, extend: Extend, flip_x: bool) -> BumpMap {
+        let dcs: Vec<u8> = (0..h).flat_map(|_| (0..w).map(|c| 10 * c as u8)).collect();
+        let raster = Raster::new(w, h, 1, Samples::U8(dcs), "ramp.png").unwrap();
+        let frame = TexelFrame::new(w, h)
+            .with_extend(extend, extend)
+            .with_flips(flip_x, false);
+        let drape = DrapeProjector::new(
+            DVec2::new(0.0, h as f64),
+            DVec2::splat(2.0),
+            Origin::UpperLeft,
+            frame,
+        );
+        BumpMap::new("ramp", &raster, 0.1, Projector::Drape(drape.unwrap()))
+    }
+
+    fn ground_hit(x: f64, y: f64) -> Hit {
+        Hit::at_point(DVec3::new(x, y, 0.0), MaterialId(0))
+    }
+
+    /// A ramp rising 1 (10 DC × 0.1) per 2 m texel in +x: the normal of the plane z = x/2.
+    #[test]
+    fn a_ramp_tilts_the_normal_like_the_plane_it_describes() {
+        let map = ramp(8, 4, Extend::Clamp, false);
+        let expect = DVec3::new(-0.5, 0.0, 1.0).normalize();
+        for c in 1..7 {
+            let n = map
+                .normal_at(&ground_hit(2.0 * c as f64 + 0.7, 3.1))
+                .unwrap();
+            assert!((n - expect).length() < 1e-15, "{c}: {n}");
+        }
+        // At a clamped edge the image continues flat: half the slope.
+        let n = map.normal_at(&ground_hit(0.5, 3.1)).unwrap();
+        assert!((n - DVec3::new(-0.25, 0.0, 1.0).normalize()).length() < 1e-15);
+        // Flipped, the ramp falls in +x.
+        let n = ramp(8, 4, Extend::Clamp, true)
+            .normal_at(&ground_hit(6.5, 3.1))
+            .unwrap();
+        assert!((n - DVec3::new(0.5, 0.0, 1.0).normalize()).length() < 1e-15);
+        // Off the image with `none`: the map does not apply; at its edge, one-sided.
+        let none = ramp(8, 4, Extend::None, false);
+        assert!(none.normal_at(&ground_hit(-0.5, 3.1)).is_none());
+        assert!((none.normal_at(&ground_hit(0.5, 3.1)).unwrap() - expect).length() < 1e-15);
+    }
+}
