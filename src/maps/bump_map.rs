@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use super::chain::MapSetBuilder;
 use super::kind::{LoadContext, MapKind, NormalLevel};
 use super::load::{attach_to, in_map, read_image};
-use super::relief::grid_axes;
+use super::relief::{grid_axes, mirror_sign};
 use crate::error::{Error, Result};
 use crate::io::raster::{Raster, Samples};
 use crate::project::{Projector, ProjectorConfig, TexelFrame};
@@ -78,58 +78,61 @@ impl MapKind for BumpMapConfig {
     }
 }
 
-/// A bump map: per texel the DC; heights are `scale × DC`.
+/// A bump map: per texel the height differences to its neighbours, computed once.
 #[derive(Debug, Clone)]
 pub struct BumpMap {
     name: String,
     projector: Projector,
-    /// Per texel (row-major): the DC (exact for 8- and 16-bit images).
-    dcs: Vec<f32>,
-    /// World height per DC, halved: the central difference (h(i+1) − h(i−1))/2 is
-    /// `half_scale × (DC(i+1) − DC(i−1))`.
-    half_scale: f64,
+    /// Per texel (row-major): (∂h/∂c, ∂h/∂r) per grid step in the first tile of the grid
+    /// (grid texels 0..W × 0..H), where the flips are already applied. Under `repeat`, `clamp`
+    /// and `none` a texel has the same neighbours in every tile; under `mirror` the slopes
+    /// change sign in the mirrored tiles ([`mirror_sign`]).
+    slopes: Vec<[f32; 2]>,
 }
 
 impl BumpMap {
     /// A bump map of the one-band `raster`, `scale` world units per DC.
     pub fn new(name: &str, raster: &Raster, scale: f64, projector: Projector) -> Self {
-        let dcs = match raster.samples() {
+        let dcs: Vec<f32> = match raster.samples() {
             Samples::U8(v) => v.iter().map(|&d| d as f32).collect(),
             Samples::U16(v) => v.iter().map(|&d| d as f32).collect(),
             Samples::F32(v) => v.clone(),
         };
+        let frame = *projector.frame();
+        let mut slopes = vec![[0f32; 2]; dcs.len()];
+        for j in 0..frame.height() as i64 {
+            for i in 0..frame.width() as i64 {
+                let t = frame.texel(i, j).expect("a grid texel of the first tile");
+                let (hc, hr) = gradient(&dcs, &frame, 0.5 * scale, i, j);
+                slopes[frame.index(t)] = [hc as f32, hr as f32];
+            }
+        }
         BumpMap {
             name: name.to_string(),
             projector,
-            dcs,
-            half_scale: 0.5 * scale,
+            slopes,
         }
     }
+}
 
-    /// The DC read by grid texel (i, j) after the frame's extend and flip rules.
-    #[inline(always)]
-    fn dc(&self, frame: &TexelFrame, i: i64, j: i64) -> Option<f32> {
-        frame.texel(i, j).map(|t| self.dcs[frame.index(t)])
-    }
-
-    /// The height differences per texel step at grid texel (i, j), (∂h/∂c, ∂h/∂r), by central
-    /// differences with the extend rule; beyond an edge with `none`, the one-sided difference.
-    #[inline]
-    fn gradient(&self, frame: &TexelFrame, i: i64, j: i64) -> Option<(f64, f64)> {
-        let centre = self.dc(frame, i, j)?;
-        let diff = |plus: Option<f32>, minus: Option<f32>| -> f64 {
-            match (plus, minus) {
-                (Some(p), Some(m)) => (p - m) as f64 * self.half_scale,
-                (Some(p), None) => (p - centre) as f64 * 2.0 * self.half_scale,
-                (None, Some(m)) => (centre - m) as f64 * 2.0 * self.half_scale,
-                (None, None) => 0.0,
-            }
-        };
-        Some((
-            diff(self.dc(frame, i + 1, j), self.dc(frame, i - 1, j)),
-            diff(self.dc(frame, i, j + 1), self.dc(frame, i, j - 1)),
-        ))
-    }
+/// The height differences per texel step at grid texel (i, j), (∂h/∂c, ∂h/∂r), by central
+/// differences with the frame's extend and flip rules (`half_scale` = world height per DC / 2);
+/// beyond an edge with `none`, the one-sided difference.
+fn gradient(dcs: &[f32], frame: &TexelFrame, half_scale: f64, i: i64, j: i64) -> (f64, f64) {
+    let dc = |i, j| frame.texel(i, j).map(|t| dcs[frame.index(t)]);
+    let centre = dc(i, j).unwrap_or(0.0);
+    let diff = |plus: Option<f32>, minus: Option<f32>| -> f64 {
+        match (plus, minus) {
+            (Some(p), Some(m)) => (p - m) as f64 * half_scale,
+            (Some(p), None) => (p - centre) as f64 * 2.0 * half_scale,
+            (None, Some(m)) => (centre - m) as f64 * 2.0 * half_scale,
+            (None, None) => 0.0,
+        }
+    };
+    (
+        diff(dc(i + 1, j), dc(i - 1, j)),
+        diff(dc(i, j + 1), dc(i, j - 1)),
+    )
 }
 
 impl NormalLevel for BumpMap {
@@ -151,7 +154,9 @@ impl NormalLevel for BumpMap {
     fn normal_at(&self, hit: &Hit) -> Option<DVec3> {
         let frame = self.projector.frame();
         let (i, j) = TexelFrame::grid_texel(self.projector.grid(hit)?)?;
-        let (hc, hr) = self.gradient(frame, i, j)?;
+        let [hc, hr] = self.slopes[frame.index(frame.texel(i, j)?)];
+        let hc = hc as f64 * mirror_sign(frame.extend_x, i, frame.width());
+        let hr = hr as f64 * mirror_sign(frame.extend_y, j, frame.height());
         let (pc, pr) = grid_axes(&self.projector, hit)?;
         let n = hit.shading_normal;
         let tilted = (pc + hc * n).cross(pr + hr * n).try_normalize()?;

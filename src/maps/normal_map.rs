@@ -19,10 +19,10 @@ use serde::{Deserialize, Serialize};
 use super::chain::MapSetBuilder;
 use super::kind::{LoadContext, MapKind, NormalLevel};
 use super::load::{attach_to, in_map};
-use super::relief::tangent_frame;
+use super::relief::{mirror_sign, tangent_frame};
 use crate::error::{Error, Result};
 use crate::io::raster::{BandSelection, Raster, Samples, read_raster};
-use crate::project::{Extend, Projector, ProjectorConfig, TexelFrame};
+use crate::project::{Projector, ProjectorConfig, TexelFrame};
 use crate::trace::Hit;
 
 /// In which axes a normal map's vectors are given.
@@ -180,15 +180,6 @@ impl NormalMap {
     }
 }
 
-/// −1 where grid index `k` falls in a mirrored copy of the image on an axis (flipped, or an
-/// odd tile under `extend = "mirror"`), else 1: there the relief is mirrored, and so is the
-/// normal's component along that axis.
-#[inline]
-fn mirror_sign(flip: bool, extend: Extend, k: i64, n: usize) -> f64 {
-    let odd_tile = extend == Extend::Mirror && k.div_euclid(n as i64) % 2 != 0;
-    if flip != odd_tile { -1.0 } else { 1.0 }
-}
-
 impl NormalLevel for NormalMap {
     fn name(&self) -> &str {
         &self.name
@@ -214,13 +205,14 @@ impl NormalLevel for NormalMap {
             NormalSpace::Object => DVec3::new(x, y, z),
             NormalSpace::Tangent => {
                 let (tx, ty) = tangent_frame(&self.projector, hit)?;
-                let sx = mirror_sign(frame.flip_x, frame.extend_x, i, frame.width());
+                let flip = |f: bool| if f { -1.0 } else { 1.0 };
+                let sx = flip(frame.flip_x) * mirror_sign(frame.extend_x, i, frame.width());
                 // Rows grow downwards, so a mirrored row axis flips the image's "up" too.
-                let sy = mirror_sign(frame.flip_y, frame.extend_y, j, frame.height());
+                let sy = flip(frame.flip_y) * mirror_sign(frame.extend_y, j, frame.height());
+                // Unit already (an orthonormal frame, a unit vector): no normalisation.
                 (sx * x) * tx + (sy * y) * ty + z * n
             }
         };
-        let tilted = tilted.try_normalize()?;
         Some(if tilted.dot(n) < 0.0 { -tilted } else { tilted })
     }
 }

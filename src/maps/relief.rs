@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use crate::project::Projector;
+use crate::project::{Extend, Projector};
 use crate::trace::Hit;
 
 /// A drape does not apply to a face whose normal is within this of horizontal (|n_z| below it):
@@ -28,9 +28,10 @@ pub(super) fn grid_axes(projector: &Projector, hit: &Hit) -> Option<(DVec3, DVec
                 return None;
             }
             let g = d.gsd();
+            let inv_nz = 1.0 / n.z;
             Some((
-                DVec3::new(g.x, 0.0, -g.x * n.x / n.z),
-                DVec3::new(0.0, -g.y, g.y * n.y / n.z),
+                DVec3::new(g.x, 0.0, -g.x * n.x * inv_nz),
+                DVec3::new(0.0, -g.y, g.y * n.y * inv_nz),
             ))
         }
         Projector::Uv(u) => {
@@ -44,12 +45,30 @@ pub(super) fn grid_axes(projector: &Projector, hit: &Hit) -> Option<(DVec3, DVec
 /// image up (−rows), both in the plane of the shading normal n and orthogonal (Gram–Schmidt);
 /// with n they are the tangent space of a normal map (docs/theory.md eq. 35). `None` where the
 /// axes are degenerate.
+///
+/// B is the unit part of −∂p/∂r orthogonal to n and T, which is ±(n × T): the cross product,
+/// with the sign of its projection on −∂p/∂r, saves a normalisation.
 #[inline]
 pub(super) fn tangent_frame(projector: &Projector, hit: &Hit) -> Option<(DVec3, DVec3)> {
     let (pc, pr) = grid_axes(projector, hit)?;
     let n = hit.shading_normal;
     let t = (pc - pc.dot(n) * n).try_normalize()?;
-    let up = -pr;
-    let b = (up - up.dot(n) * n - up.dot(t) * t).try_normalize()?;
-    Some((t, b))
+    let b = n.cross(t);
+    let along = -b.dot(pr);
+    if along == 0.0 || !along.is_finite() {
+        return None;
+    }
+    Some((t, if along > 0.0 { b } else { -b }))
+}
+
+/// −1 where grid index `k` falls in a mirrored copy of the image on an axis (an odd tile under
+/// `extend = "mirror"`), else 1: there the relief is mirrored, and so are its slopes and the
+/// normal's component along that axis.
+#[inline]
+pub(super) fn mirror_sign(extend: Extend, k: i64, n: usize) -> f64 {
+    if extend == Extend::Mirror && k.div_euclid(n as i64) % 2 != 0 {
+        -1.0
+    } else {
+        1.0
+    }
 }
