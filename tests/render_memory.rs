@@ -1,5 +1,6 @@
 //! Bounded memory (issue 7): a render whose reflectance cube is 3.36 GB succeeds under a
-//! 512 MiB address-space limit (`ulimit -v`, 6.25× below the cube), writing every byte; and
+//! 512 MiB address-space limit (`ulimit -v`, 6.25× below the cube), writing every byte (and as
+//! many of the radiance cube, `[radiometry]` with emission, beside it); and
 //! every kind of file a scene loads fails at once, with a message naming it, when its header
 //! declares about 10¹² samples (under a 256 MiB limit: nothing is allocated from the claim).
 
@@ -18,7 +19,8 @@ fn scene(side: usize) -> String {
         "[sensor]\nstart = 0.40\nstop = 0.89\nstep = 0.01\nfwhm = 0.012\n\n\
          [camera]\nkind = \"orthographic\"\ncentre = [0.0, 0.0]\ngsd = {gsd}\nwidth = {side}\nheight = {side}\n\n\
          [render]\nrays_per_pixel = 1\n\n\
-         [[material]]\nname = \"ground\"\ncurves = \"ground.csv\"\n\n\
+         [radiometry]\n\n\
+         [[material]]\nname = \"ground\"\ncurves = \"ground.csv\"\ntemperature = 2000.0\n\n\
          [[object]]\nkind = \"plane\"\nsize = [100.0, 100.0]\nmaterial = \"ground\"\n",
         gsd = 40.96 / side as f64
     )
@@ -83,6 +85,13 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
     let mut small = std::fs::File::open(dir.join("small/reflectance.bil")).unwrap();
     let reference = pixel(&mut small, 64, 0, 0);
     assert!((reference[0] - 0.12).abs() < 0.01, "{reference:?}");
+    // No sun: the radiance is the emission of a 2000 K surface (positive in every band).
+    let mut small_radiance = std::fs::File::open(dir.join("small/radiance.bil")).unwrap();
+    let reference_radiance = pixel(&mut small_radiance, 64, 0, 0);
+    assert!(
+        reference_radiance.iter().all(|&l| l > 0.0),
+        "{reference_radiance:?}"
+    );
 
     std::fs::write(dir.join("big.toml"), scene(SIDE)).unwrap();
     let big = dir.join("big");
@@ -105,6 +114,7 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
     let size = |name: &str| std::fs::metadata(big.join(name)).unwrap().len();
     let cube_bytes = (SIDE * SIDE * BANDS * 4) as u64;
     assert_eq!(size("reflectance.bil"), cube_bytes);
+    assert_eq!(size("radiance.bil"), cube_bytes);
     assert!(
         cube_bytes > 6 * LIMIT_KIB * 1024,
         "the cube must dwarf the limit"
@@ -123,6 +133,11 @@ fn a_cube_far_larger_than_the_memory_limit_is_written_in_full() {
         (SIDE - 1, SIDE - 1),
     ] {
         assert_eq!(pixel(&mut cube, SIDE, x, y), reference, "pixel ({x}, {y})");
+    }
+    let mut radiance = std::fs::File::open(big.join("radiance.bil")).unwrap();
+    for (x, y) in [(0, 0), (SIDE - 1, SIDE - 1), (1234, 2345)] {
+        let got = pixel(&mut radiance, SIDE, x, y);
+        assert_eq!(got, reference_radiance, "radiance pixel ({x}, {y})");
     }
     // The preview is decimated to at most 2048 pixels a side.
     let png = png::Decoder::new(std::io::BufReader::new(

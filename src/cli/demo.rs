@@ -15,7 +15,8 @@ use mottle::render::{check_output_dir, prepare_output_dir, refuse_existing};
 /// A terrain draped with a material map made from a real image's classification (water,
 /// vegetation, bare, built, with real spectra), texture maps from real photos on the vegetated
 /// and bare classes, a UV-mapped globe, a net with holes cut by a `null` material, and the sun's
-/// shadows: 512×512 pixels, 199 bands (0.42–2.40 µm), 4 rays per pixel.
+/// shadows: 512×512 pixels, 199 bands (0.42–2.40 µm), 4 rays per pixel. Besides reflectance it
+/// writes at-sensor radiance (the ASTM E-490 Sun, top of the atmosphere, thermal emission).
 ///
 /// The scene file and its data are written to DIR/scene (render it again with
 /// `mottle render DIR/scene/demo.toml -o OTHER` after editing); the outputs go to DIR.
@@ -54,6 +55,7 @@ pub const DEMO_FILES: &[(&str, &[u8])] = embedded![
     "data/SOURCES.md",
     "data/LICENSES/dirsig-channel_Apache-2.0.txt",
     "data/LICENSES/earthlib-1.1.0_MIT.txt",
+    "data/LICENSES/pyspectral-0.14.3_Apache-2.0.txt",
     "data/LICENSES/pyvista-0.49.3_MIT.txt",
     "data/LICENSES/rasterio-tests-data_README.rst",
     "data/LICENSES/scikit-image-0.26.0_LICENSE.txt",

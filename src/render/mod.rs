@@ -40,14 +40,16 @@ pub use pixel::{NO_CURVE, Pixel, PixelLabels, PixelLayout, PixelMut, PixelScratc
 pub use product::{Commit, OutputFile, OutputSpec, Product, ProductKind, Strip};
 pub use products::{
     ABUNDANCE, CURVE_INDEX, LEGEND, MASK, MATERIAL_PNG, NONE_BAND, OBJECT_ID, OBJECTS, ObjectEntry,
-    PREVIEW, PRODUCTS, REFLECTANCE, REPORT, SHADED, SHADOW, all_outputs, data_file_name,
-    envi_data_files, product_names, products_help, wanted_products,
+    PREVIEW, PRODUCTS, RADIANCE, RADIANCE_UNITS, REFLECTANCE, REPORT, SHADED, SHADOW, TEMPERATURE,
+    all_outputs, data_file_name, envi_data_files, product_names, products_help, wanted_products,
 };
 pub use renderer::{
     RenderOptions, check_output_dir, prepare_output_dir, refuse_existing, remove_stale_temps,
     render_scene,
 };
-pub use report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
+pub use report::{
+    MaterialSummary, PixelSummary, RadiometrySummary, RaySummary, RenderReport, SunSummary, Timings,
+};
 pub use stop::{CommitState, StopFlag, signal_name};
 pub use surface::{SurfaceHit, Surfaces};
 pub use window::{

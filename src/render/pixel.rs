@@ -23,12 +23,17 @@ pub struct Pixel<'r> {
     pub reflectance: &'r [f32],
     /// The shaded reflectance factor, when the scene has a sun.
     pub shaded: Option<&'r [f32]>,
+    /// At-sensor radiance, W m⁻² sr⁻¹ µm⁻¹, when the scene has `[radiometry]`.
+    pub radiance: Option<&'r [f32]>,
     /// Each material's share of the pixel's rays (scene order), then the share that hit
     /// nothing, when the abundance truth is on (`PixelLayout::abundance` values, sum 1).
     pub abundance: Option<&'r [f32]>,
     /// The share of the pixel's hits that the sun does not reach (one value; `nodata` where no
     /// ray hit), when the scene has a sun and the shadow truth is on.
     pub shadow: Option<&'r [f32]>,
+    /// The mean surface temperature (K) of the pixel's hits (one value; `nodata` where no ray
+    /// hit or a hit's material has none), with radiance, temperatures and the truth on.
+    pub temperature: Option<&'r [f32]>,
     pub labels: &'r PixelLabels,
 }
 
@@ -37,8 +42,10 @@ pub struct Pixel<'r> {
 pub struct PixelMut<'r> {
     pub reflectance: &'r mut [f32],
     pub shaded: Option<&'r mut [f32]>,
+    pub radiance: Option<&'r mut [f32]>,
     pub abundance: Option<&'r mut [f32]>,
     pub shadow: Option<&'r mut [f32]>,
+    pub temperature: Option<&'r mut [f32]>,
     pub labels: &'r mut PixelLabels,
 }
 
@@ -64,15 +71,19 @@ const LABEL_SLOTS: usize = std::mem::size_of::<PixelLabels>() / std::mem::size_o
 
 /// The shape of the per-pixel record: how many bands its spectra have and which parts it
 /// carries. The record is the reflectance bands, the shaded bands when there is a sun, the
-/// abundance values and the shadow value when those truths are on, then the [`PixelLabels`].
+/// radiance bands with `[radiometry]`, the abundance values and the shadow value when those truths are on, then the [`PixelLabels`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PixelLayout {
     pub n_bands: usize,
     pub shaded: bool,
+    /// Whether the record carries radiance bands.
+    pub radiance: bool,
     /// Abundance values: one per material and `none`, or 0 without the abundance truth.
     pub abundance: usize,
     /// Whether the record carries the shadow fraction.
     pub shadow: bool,
+    /// Whether the record carries the temperature truth.
+    pub temperature: bool,
 }
 
 impl PixelLayout {
@@ -83,20 +94,25 @@ impl PixelLayout {
         PixelLayout {
             n_bands: scene.sensor.n_bands(),
             shaded: sun,
+            radiance: scene.radiometry.is_some(),
             abundance: if scene.truth.abundance {
                 scene.materials.len() + 1
             } else {
                 0
             },
             shadow: sun && scene.truth.shadow,
+            temperature: scene.radiometry.is_some()
+                && scene.truth.temperature
+                && scene.materials.iter().any(|m| m.temperature.is_some()),
         }
     }
 
     /// Length of one record, in `f32` slots.
     pub fn values_per_pixel(&self) -> usize {
-        self.n_bands * (1 + self.shaded as usize)
+        self.n_bands * (1 + self.shaded as usize + self.radiance as usize)
             + self.abundance
             + self.shadow as usize
+            + self.temperature as usize
             + LABEL_SLOTS
     }
 
@@ -105,14 +121,18 @@ impl PixelLayout {
     pub fn pixel<'r>(&self, record: &'r [f32]) -> Pixel<'r> {
         let (reflectance, rest) = record.split_at(self.n_bands);
         let (shaded, rest) = optional_part(rest, self.shaded, self.n_bands);
+        let (radiance, rest) = optional_part(rest, self.radiance, self.n_bands);
         let (abundance, rest) = optional_part(rest, self.abundance > 0, self.abundance);
         let (shadow, rest) = optional_part(rest, self.shadow, 1);
+        let (temperature, rest) = optional_part(rest, self.temperature, 1);
         let labels: &[f32; LABEL_SLOTS] = rest.try_into().expect("a whole pixel record");
         Pixel {
             reflectance,
             shaded,
+            radiance,
             abundance,
             shadow,
+            temperature,
             labels: bytemuck::cast_ref(labels),
         }
     }
@@ -122,14 +142,18 @@ impl PixelLayout {
     pub fn pixel_mut<'r>(&self, record: &'r mut [f32]) -> PixelMut<'r> {
         let (reflectance, rest) = record.split_at_mut(self.n_bands);
         let (shaded, rest) = optional_part_mut(rest, self.shaded, self.n_bands);
+        let (radiance, rest) = optional_part_mut(rest, self.radiance, self.n_bands);
         let (abundance, rest) = optional_part_mut(rest, self.abundance > 0, self.abundance);
         let (shadow, rest) = optional_part_mut(rest, self.shadow, 1);
+        let (temperature, rest) = optional_part_mut(rest, self.temperature, 1);
         let labels: &mut [f32; LABEL_SLOTS] = rest.try_into().expect("a whole pixel record");
         PixelMut {
             reflectance,
             shaded,
+            radiance,
             abundance,
             shadow,
+            temperature,
             labels: bytemuck::cast_mut(labels),
         }
     }
@@ -212,13 +236,19 @@ impl<'a> PixelShader<'a> {
     /// that hit of the weights wₖ of m's contributions (holes are passed through, so a ray
     /// counts as what it hit behind them), abundance of `none` = (rays that hit nothing) / N;
     /// shadow = (hits the sun does not reach: shadow ray blocked or surface turned away) / n.
+    ///
+    /// Radiance (docs/theory.md eq. 43) = (1/n) Σ over the hits of Σₖ wₖ·(cos θᵢ·visible·Dₖ +
+    /// Kₖ), plus the path radiance P; without a sun the direct term is 0. Temperature truth =
+    /// (1/n) Σ over the hits of Σₖ wₖ·Tₖ (the materials' temperatures).
     pub fn shade(&self, scratch: &mut PixelScratch, col: u32, row: u32, out: &mut [f32]) {
         out.fill(0.0);
         let PixelMut {
             reflectance,
             mut shaded,
+            mut radiance,
             mut abundance,
             shadow,
+            mut temperature,
             labels,
         } = self.layout.pixel_mut(out);
         self.camera.pixel_rays(col, row, &mut scratch.rays);
@@ -239,26 +269,39 @@ impl<'a> PixelShader<'a> {
                 first = Some(surface);
             }
             hits += 1;
-            self.surfaces
-                .shading
-                .accumulate(&surface.evaluation, 1.0, reflectance);
             if let Some(a) = abundance.as_deref_mut() {
                 for c in surface.evaluation.contributions() {
                     a[c.material.index()] += c.weight;
                 }
             }
+            if let Some([t]) = temperature.as_deref_mut() {
+                // NaN (a material without temperature) makes the pixel nodata below.
+                for c in surface.evaluation.contributions() {
+                    *t += c.weight * self.surfaces.shading.temperatures[c.material.index()];
+                }
+            }
+            let (mut direct, mut factor) = (0.0, sky);
             if let Some(to_sun) = to_sun {
-                let direct = self.sun_factor(&surface, to_sun, &mut shadow_rays);
+                direct = self.sun_factor(&surface, to_sun, &mut shadow_rays);
                 in_shadow += u32::from(direct == 0.0);
-                let factor = direct + sky;
+                factor = direct + sky;
+            }
+            let shading = self.surfaces.shading;
+            let ev = &surface.evaluation;
+            if let Some(radiance) = radiance.as_deref_mut() {
+                let shaded = shaded.as_deref_mut();
+                shading.accumulate_with_radiance(ev, factor, direct, reflectance, shaded, radiance);
+            } else {
+                shading.accumulate(ev, 1.0, reflectance);
                 if let Some(shaded) = shaded.as_deref_mut() {
-                    self.surfaces
-                        .shading
-                        .accumulate(&surface.evaluation, factor, shaded);
+                    shading.accumulate(ev, factor, shaded);
                 }
             }
         }
-        for spectrum in std::iter::once(reflectance).chain(shaded) {
+        let spectra = std::iter::once(reflectance)
+            .chain(shaded)
+            .chain(radiance.as_deref_mut());
+        for spectrum in spectra {
             if hits == 0 {
                 spectrum.fill(self.nodata);
             } else {
@@ -266,11 +309,23 @@ impl<'a> PixelShader<'a> {
                 spectrum.iter_mut().for_each(|v| *v *= inv);
             }
         }
+        if let (Some(l), Some(path), true) =
+            (radiance, &self.surfaces.shading.path_radiance, hits > 0)
+        {
+            l.iter_mut().zip(path).for_each(|(v, &p)| *v += p);
+        }
         // Divided (not multiplied by 1/N), so that k rays of one material give k/N correctly
         // rounded: exactly 1 for a pixel all of whose rays hit it.
         if let Some(a) = abundance {
             let n = scratch.rays.len() as f32;
             a.iter_mut().for_each(|v| *v /= n);
+        }
+        if let Some([t]) = temperature {
+            *t = if hits == 0 || t.is_nan() {
+                self.nodata
+            } else {
+                *t / hits as f32
+            };
         }
         if let Some([s]) = shadow {
             *s = if hits == 0 {

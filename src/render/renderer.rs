@@ -11,7 +11,9 @@ use super::outputs::Outputs;
 use super::pixel::PixelLayout;
 use super::product::OutputSpec;
 use super::products::{ObjectEntry, REPORT, all_outputs};
-use super::report::{MaterialSummary, PixelSummary, RaySummary, RenderReport, SunSummary, Timings};
+use super::report::{
+    MaterialSummary, PixelSummary, RadiometrySummary, RaySummary, RenderReport, SunSummary, Timings,
+};
 use super::stop::StopFlag;
 use super::window::{Window, shade_window};
 use crate::error::{Error, Result};
@@ -242,6 +244,19 @@ pub fn render_scene(
             zenith_deg: i.sun_zenith,
             azimuth_deg: i.sun_azimuth,
             sky_fraction: i.sky_fraction,
+        }),
+        radiometry: scene.radiometry.as_ref().map(|r| RadiometrySummary {
+            solar: r.solar_source.describe(),
+            earth_sun_distance_au: r.earth_sun_distance,
+            atmosphere: r
+                .atmosphere_file
+                .as_ref()
+                .map_or("none".to_string(), |p| p.display().to_string()),
+            temperatures_k: scene
+                .materials
+                .iter()
+                .filter_map(|m| m.temperature.map(|t| (m.name.clone(), t)))
+                .collect(),
         }),
         timings_s: Timings {
             load: (options.load_seconds - bvh).max(0.0),

@@ -23,6 +23,9 @@ pub struct RenderReport {
     pub objects: Vec<String>,
     pub materials: Vec<MaterialSummary>,
     pub sun: Option<SunSummary>,
+    /// The Sun and atmosphere of `radiance.bil` (scenes with `[radiometry]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radiometry: Option<RadiometrySummary>,
     pub timings_s: Timings,
     pub rays: RaySummary,
     /// Rays (camera, centre and shadow) per second of the trace-and-shade phase's wall time,
@@ -59,6 +62,18 @@ pub struct SunSummary {
     pub zenith_deg: f64,
     pub azimuth_deg: f64,
     pub sky_fraction: f64,
+}
+
+/// `[radiometry]` as rendered.
+#[derive(Debug, Clone, Serialize)]
+pub struct RadiometrySummary {
+    /// The solar spectrum (bundled table or file).
+    pub solar: String,
+    pub earth_sun_distance_au: f64,
+    /// The atmosphere table's file, or `none`.
+    pub atmosphere: String,
+    /// Materials with a temperature (K), in scene order.
+    pub temperatures_k: Vec<(String, f64)>,
 }
 
 /// Seconds per phase, each measured where it happens: wall-clock time, and for the tracing also

@@ -41,6 +41,9 @@ pub struct SceneFile {
     pub output: Option<Spanned<OutputConfig>>,
     #[serde(default)]
     pub truth: TruthConfig,
+    /// `[radiometry]`: its presence turns the radiance product on.
+    #[serde(default)]
+    pub radiometry: Option<Spanned<RadiometryConfig>>,
 }
 
 /// `[sensor]`: the output bands. Exactly one of `start`/`stop`/`step`, `wavelengths` or `bands`.
@@ -102,6 +105,8 @@ pub struct MaterialConfig {
     /// Names of `[[map]]` entries attached to this material, applied in order.
     #[serde(default)]
     pub maps: Vec<Spanned<String>>,
+    /// Surface temperature for thermal emission (kelvin, or a string `"27C"`, `"300K"`).
+    pub temperature: Option<Temperature>,
 }
 
 /// `[[object]]`: one keyed struct for all kinds; the loader checks which keys a kind allows.
@@ -205,6 +210,77 @@ fn default_sky_fraction() -> f64 {
     0.2
 }
 
+/// `[radiometry]`: at-sensor radiance (docs/radiometry.md).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadiometryConfig {
+    /// `"e490"` (default), `"g173"` or a file (relative to the scene file).
+    pub solar: Option<Spanned<String>>,
+    /// Earth–Sun distance, AU (default 1); not with `date`.
+    pub earth_sun_distance: Option<Spanned<f64>>,
+    /// `YYYY-MM-DD`, for the Earth–Sun distance; not with `earth_sun_distance`.
+    pub date: Option<Spanned<String>>,
+    /// `"none"` (default) or a table file (relative to the scene file).
+    pub atmosphere: Option<Spanned<String>>,
+}
+
+/// A temperature in kelvin: a number (K), or a string with a unit, `"300K"`, `"27C"`,
+/// `"27 °C"`. Finite and above absolute zero.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Temperature(pub f64);
+
+impl Temperature {
+    /// Parse `"300"`, `"300K"`, `"27C"`, `"27 °C"` as kelvin.
+    pub fn parse(text: &str) -> std::result::Result<Temperature, String> {
+        let t = text.trim();
+        let (number, offset) = if let Some(n) = t.strip_suffix("°C").or(t.strip_suffix('C')) {
+            (n, 273.15)
+        } else if let Some(n) = t.strip_suffix('K') {
+            (n, 0.0)
+        } else {
+            (t, 0.0)
+        };
+        let v: f64 = number.trim().parse().map_err(|_| {
+            format!("temperature \"{text}\": expected kelvin (300.0) or a string such as \"300K\" or \"27C\"")
+        })?;
+        Temperature::kelvin(v + offset).map_err(|e| format!("temperature \"{text}\": {e}"))
+    }
+
+    /// Check a value in kelvin.
+    pub fn kelvin(k: f64) -> std::result::Result<Temperature, String> {
+        if k.is_finite() && k > 0.0 {
+            Ok(Temperature(k))
+        } else {
+            Err(format!("{k} K: expected a finite temperature above 0 K"))
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Temperature {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Temperature;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a temperature: kelvin, or a string such as \"27C\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Temperature, E> {
+                Temperature::kelvin(v).map_err(|e| E::custom(format!("temperature = {e}")))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Temperature, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Temperature, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Temperature, E> {
+                Temperature::parse(v).map_err(E::custom)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// `[truth]`: which ground-truth products a render writes beside the cube (all by default;
 /// `docs/render.md`, "Truth").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -216,6 +292,9 @@ pub struct TruthConfig {
     pub object_id: bool,
     /// `shadow.hdr/.img` (scenes with a sun): the share of the pixel's hits in shadow.
     pub shadow: bool,
+    /// `temperature.hdr/.img` (scenes with `[radiometry]` and material temperatures): the
+    /// pixel's mean surface temperature, K.
+    pub temperature: bool,
 }
 
 impl Default for TruthConfig {
@@ -224,6 +303,7 @@ impl Default for TruthConfig {
             abundance: true,
             object_id: true,
             shadow: true,
+            temperature: true,
         }
     }
 }

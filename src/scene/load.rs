@@ -14,6 +14,7 @@ mod maps;
 mod materials;
 mod objects;
 mod output;
+mod radiometry;
 mod render_settings;
 mod sensor;
 mod view_check;
@@ -29,6 +30,7 @@ use super::illumination::Illumination;
 use super::map_frame::MapFrame;
 use super::material::{MapEntry, Material};
 use super::overrides::{Override, apply_overrides};
+use super::radiometry::Radiometry;
 use super::sensor::Sensor;
 use super::shading::SceneShading;
 use crate::error::{Error, Result};
@@ -61,6 +63,8 @@ pub struct Scene {
     pub tracer: Tracer,
     pub render: RenderSettings,
     pub illumination: Option<Illumination>,
+    /// `[radiometry]`: the Sun and atmosphere of the radiance product, when asked for.
+    pub radiometry: Option<Radiometry>,
     /// `[output]`: the products to write, their format, data type and interleave.
     pub output: OutputSettings,
     /// `[truth]`: the ground-truth products to write.
@@ -163,6 +167,7 @@ impl Loader<'_> {
         let materials = self.materials(&file.materials, &sensor, &maps, render.seed)?;
         let map_warnings = self.type_maps(&file, &mut maps, &materials)?;
         let geometry = self.geometry(&file.objects, &materials)?;
+        let radiometry = self.radiometry(&file, &sensor)?;
         let shading = SceneShading::load(
             self.src.path,
             &self.base_dir,
@@ -170,6 +175,7 @@ impl Loader<'_> {
             &materials,
             &maps,
             &geometry,
+            radiometry.as_ref(),
             map_warnings,
         )?;
         let scene_file = self.src.path.display();
@@ -220,6 +226,7 @@ impl Loader<'_> {
             tracer,
             render,
             illumination,
+            radiometry,
             output,
             truth: file.truth,
             crs: self.frame.borrow().crs(),

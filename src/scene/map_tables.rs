@@ -145,6 +145,7 @@ mod tests {
             sources: Vec::new(),
             expand: None,
             maps: vec![0],
+            temperature: None,
             line: 7,
         }];
         let e = type_maps(&src, &mut entries, &file.map_keys, &users).unwrap_err();

@@ -38,6 +38,8 @@ pub struct Material {
     /// Indices into the scene's `maps` applied to this material: first those its `maps` key
     /// names, in that order, then the `[[map]]` entries whose `attach_to` names it, in file order.
     pub maps: Vec<usize>,
+    /// Surface temperature, K, for thermal emission in the radiance (`None`: no emission).
+    pub temperature: Option<f64>,
     /// 1-based line of the `[[material]]` entry in the scene file.
     pub line: usize,
 }

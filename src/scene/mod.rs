@@ -16,6 +16,7 @@ mod map_frame;
 mod map_tables;
 mod material;
 mod overrides;
+mod radiometry;
 mod sampling;
 mod sensor;
 mod shading;
@@ -24,13 +25,16 @@ pub use bands::{BandTable, read_bands};
 pub use camera::{Camera, Projection};
 pub use config::{
     CameraConfig, CameraKind, IlluminationConfig, MapKeySpans, MaterialConfig, ObjectConfig,
-    ObjectKindConfig, OneOrMany, OutputConfig, RenderConfig, SceneFile, SceneSource, SensorConfig,
-    TruthConfig, Wavelength,
+    ObjectKindConfig, OneOrMany, OutputConfig, RadiometryConfig, RenderConfig, SceneFile,
+    SceneSource, SensorConfig, Temperature, TruthConfig, Wavelength,
 };
 pub use illumination::Illumination;
 pub use load::{OutputSettings, REFLECTANCE_SCALE_FACTOR, RenderSettings, SCENE_TEXT_NAME, Scene};
 pub use material::{ExpandRequest, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
+pub use radiometry::{
+    Atmosphere, RadianceTerms, Radiometry, SolarSource, Tabulated, earth_sun_distance,
+};
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};
 pub use shading::SceneShading;

@@ -17,6 +17,7 @@ use std::sync::Arc;
 
 use super::material::MAX_CURVES;
 use super::material::{MapEntry, Material};
+use super::radiometry::{RadianceTerms, Radiometry};
 use super::sensor::Sensor;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
@@ -41,13 +42,21 @@ pub struct SceneShading {
     pub map_images: Vec<PathBuf>,
     /// Notes for the user (maps that no material uses).
     pub warnings: Vec<String>,
+    /// With `[radiometry]`: per material slot, every curve's band-integrated radiance terms
+    /// (docs/theory.md eq. 43), computed from the family at its own resolution.
+    pub radiance: Option<Vec<RadianceTerms>>,
+    /// With `[radiometry]`: the path radiance in every band (P_b of eq. 43).
+    pub path_radiance: Option<Vec<f64>>,
 }
 
 impl SceneShading {
     /// Expand every family that asks for it (at the curves' own resolution), register the
     /// materials (slot i = id i), load the maps of `entries` (typed already), resample every
-    /// family to the sensor and check that every object whose material reaches a UV-projected
-    /// map has UVs. Errors name `scene_path`; map paths resolve against `base_dir`.
+    /// family to the sensor (and, with `radiometry`, make its radiance terms) and check that
+    /// every object whose material reaches a UV-projected map has UVs. Errors name
+    /// `scene_path`; map paths resolve against `base_dir`.
+    // The loader's pieces, each used once here; a struct of them would only rename them.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn load(
         scene_path: &Path,
         base_dir: &Path,
@@ -55,6 +64,7 @@ impl SceneShading {
         materials: &[Material],
         entries: &[MapEntry],
         geometry: &Geometry,
+        radiometry: Option<&Radiometry>,
         warnings: Vec<String>,
     ) -> Result<SceneShading> {
         let n_bands = sensor.n_bands();
@@ -104,8 +114,29 @@ impl SceneShading {
         // The maps hold their choices (curve indices), not the curves: the sensor response is
         // applied now, once per family, and the full-resolution family is dropped.
         let mut families = Vec::with_capacity(materials.len());
+        let mut radiance = radiometry.map(|_| Vec::with_capacity(materials.len()));
         for (m, id) in materials.iter().zip(registry.ids()) {
             let native = registry.family(id).expect("registered with its family");
+            if let (Some(r), Some(terms)) = (radiometry, radiance.as_mut()) {
+                // The radiance terms come from the family at its own resolution, like the
+                // curves' band values below (a curveless material is never shaded).
+                terms.push(if m.curves.is_none() {
+                    RadianceTerms {
+                        n_bands,
+                        direct: vec![0.0; n_bands],
+                        base: vec![0.0; n_bands],
+                    }
+                } else {
+                    r.curve_terms(sensor, native, m.temperature)
+                        .map_err(|err| {
+                            Error::parse(
+                                scene_path,
+                                Some(m.line),
+                                format!("material '{}': radiance: {err}", m.name),
+                            )
+                        })?
+                });
+            }
             let family = if m.curves.is_none() {
                 // The placeholder is already on the sensor bands (and never shaded).
                 native.as_ref().clone()
@@ -133,12 +164,18 @@ impl SceneShading {
                 }
             }
         }
+        let path_radiance = radiometry
+            .map(|r| r.path_radiance(sensor))
+            .transpose()
+            .map_err(|e| e.context(scene_path.display()))?;
         Ok(SceneShading {
             families,
             maps: Arc::new(maps),
             has_holes,
             map_images,
             warnings,
+            radiance,
+            path_radiance,
         })
     }
 }

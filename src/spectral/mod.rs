@@ -3,6 +3,8 @@
 
 mod family;
 mod grid;
+mod planck;
 
 pub use family::CurveFamily;
 pub use grid::{WavelengthUnit, Wavelengths, parse_wavelength};
+pub use planck::planck_radiance;

@@ -10,9 +10,11 @@ mod mask;
 mod material;
 mod object_id;
 mod preview;
+mod radiance;
 mod reflectance;
 mod shaded;
 mod shadow;
+mod temperature;
 
 pub use abundance::{ABUNDANCE, NONE_BAND};
 pub use curve_index::CURVE_INDEX;
@@ -20,9 +22,11 @@ pub use mask::MASK;
 pub use material::{LEGEND, MATERIAL_PNG};
 pub use object_id::{OBJECT_ID, OBJECTS, ObjectEntry};
 pub use preview::PREVIEW;
+pub use radiance::{RADIANCE, RADIANCE_UNITS};
 pub use reflectance::REFLECTANCE;
 pub use shaded::SHADED;
 pub use shadow::SHADOW;
+pub use temperature::TEMPERATURE;
 
 use std::path::Path;
 use std::sync::LazyLock;
@@ -39,6 +43,7 @@ use crate::scene::OutputSettings;
 pub const PRODUCTS: &[ProductKind] = &[
     reflectance::KIND,
     shaded::KIND,
+    radiance::KIND,
     curve_index::KIND,
     mask::KIND,
     material::KIND,
@@ -46,6 +51,7 @@ pub const PRODUCTS: &[ProductKind] = &[
     abundance::KIND,
     object_id::KIND,
     shadow::KIND,
+    temperature::KIND,
 ];
 
 /// `report.json`, written last by the renderer: its presence says the folder holds a render's
@@ -201,6 +207,10 @@ mod tests {
                 "shaded.bsq",
                 "shaded.bip",
                 "shaded.tif",
+                "radiance.bil",
+                "radiance.bsq",
+                "radiance.bip",
+                "radiance.tif",
                 "curve-index.img",
                 "curve-index.tif",
                 "mask.img",
@@ -213,13 +223,17 @@ mod tests {
                 "object-id.tif",
                 "shadow.img",
                 "shadow.tif",
+                "temperature.img",
+                "temperature.tif",
                 "reflectance.hdr",
                 "shaded.hdr",
+                "radiance.hdr",
                 "curve-index.hdr",
                 "mask.hdr",
                 "abundance.hdr",
                 "object-id.hdr",
                 "shadow.hdr",
+                "temperature.hdr",
                 "material.png",
                 "materials.json",
                 "preview.png",
@@ -235,13 +249,17 @@ mod tests {
                 "shaded.bil",
                 "shaded.bsq",
                 "shaded.bip",
+                "radiance.bil",
+                "radiance.bsq",
+                "radiance.bip",
                 "curve-index.img",
                 "mask.img",
                 "abundance.bil",
                 "abundance.bsq",
                 "abundance.bip",
                 "object-id.img",
-                "shadow.img"
+                "shadow.img",
+                "temperature.img"
             ]
         );
         let (bsq, tif) = (Interleave::Bsq, CubeFormat::GeoTiff);

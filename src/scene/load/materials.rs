@@ -173,6 +173,7 @@ impl Loader<'_> {
                 sources,
                 expand,
                 maps: map_ids,
+                temperature: c.temperature.map(|t| t.0),
                 line,
             });
         }

@@ -8,6 +8,7 @@ mod outputs;
 mod outputs_folder;
 mod panels;
 mod preview;
+mod radiance;
 mod render_cli;
 mod sensor_independence;
 mod threads;
