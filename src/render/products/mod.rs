@@ -10,10 +10,12 @@ mod mask;
 mod material;
 mod object_id;
 mod preview;
+mod radiance;
 mod reflectance;
 mod sensed;
 mod shaded;
 mod shadow;
+mod temperature;
 
 pub use abundance::{ABUNDANCE, NONE_BAND};
 pub use curve_index::CURVE_INDEX;
@@ -21,10 +23,12 @@ pub use mask::MASK;
 pub use material::{LEGEND, MATERIAL_PNG};
 pub use object_id::{OBJECT_ID, OBJECTS, ObjectEntry};
 pub use preview::PREVIEW;
+pub use radiance::{RADIANCE, RADIANCE_UNITS};
 pub use reflectance::{REFLECTANCE, REFLECTANCE_IDEAL};
 pub use sensed::DN_NODATA;
 pub use shaded::{SHADED, SHADED_IDEAL};
 pub use shadow::SHADOW;
+pub use temperature::TEMPERATURE;
 
 use std::path::Path;
 use std::sync::LazyLock;
@@ -41,6 +45,7 @@ use crate::scene::OutputSettings;
 pub const PRODUCTS: &[ProductKind] = &[
     reflectance::KIND,
     shaded::KIND,
+    radiance::KIND,
     curve_index::KIND,
     mask::KIND,
     material::KIND,
@@ -48,6 +53,7 @@ pub const PRODUCTS: &[ProductKind] = &[
     abundance::KIND,
     object_id::KIND,
     shadow::KIND,
+    temperature::KIND,
 ];
 
 /// `report.json`, written last by the renderer: its presence says the folder holds a render's
@@ -211,6 +217,10 @@ mod tests {
                 "shaded-ideal.bsq",
                 "shaded-ideal.bip",
                 "shaded-ideal.tif",
+                "radiance.bil",
+                "radiance.bsq",
+                "radiance.bip",
+                "radiance.tif",
                 "curve-index.img",
                 "curve-index.tif",
                 "mask.img",
@@ -223,15 +233,19 @@ mod tests {
                 "object-id.tif",
                 "shadow.img",
                 "shadow.tif",
+                "temperature.img",
+                "temperature.tif",
                 "reflectance.hdr",
                 "reflectance-ideal.hdr",
                 "shaded.hdr",
                 "shaded-ideal.hdr",
+                "radiance.hdr",
                 "curve-index.hdr",
                 "mask.hdr",
                 "abundance.hdr",
                 "object-id.hdr",
                 "shadow.hdr",
+                "temperature.hdr",
                 "material.png",
                 "materials.json",
                 "preview.png",
@@ -253,13 +267,17 @@ mod tests {
                 "shaded-ideal.bil",
                 "shaded-ideal.bsq",
                 "shaded-ideal.bip",
+                "radiance.bil",
+                "radiance.bsq",
+                "radiance.bip",
                 "curve-index.img",
                 "mask.img",
                 "abundance.bil",
                 "abundance.bsq",
                 "abundance.bip",
                 "object-id.img",
-                "shadow.img"
+                "shadow.img",
+                "temperature.img"
             ]
         );
         let (bsq, tif) = (Interleave::Bsq, CubeFormat::GeoTiff);

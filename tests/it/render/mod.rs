@@ -10,6 +10,7 @@ mod panels;
 mod preview;
 mod reflectance_image;
 mod relief;
+mod radiance;
 mod render_cli;
 mod sensor_independence;
 mod sensor_psf;
