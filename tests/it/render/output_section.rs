@@ -176,7 +176,7 @@ fn unknown_or_absent_products_are_refused_before_anything_is_written() {
     assert!(
         e.contains("scene.toml: [output] products (line ")
             && e.contains(
-                "unknown product 'albedo': expected some of reflectance, shaded, curve-index, mask"
+                "unknown product 'albedo': expected some of reflectance, shaded, radiance, curve-index, mask"
             ),
         "{e}"
     );

@@ -36,7 +36,7 @@ fn one_and_two_threads_give_identical_bytes() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names.len(), 19, "{names:?}");
+    assert_eq!(names.len(), 23, "{names:?}");
     for name in names.iter().filter(|n| *n != "report.json") {
         let (x, y) = (
             std::fs::read(a.join(name)).unwrap(),
