@@ -210,6 +210,17 @@ mod tests {
             .normal_at(&ground_hit(6.5, 3.1))
             .unwrap();
         assert!((n - DVec3::new(0.5, 0.0, 1.0).normalize()).length() < 1e-15);
+        // Under `mirror` the next tile is the image mirrored: the ramp falls there.
+        let mirror = ramp(8, 4, Extend::Mirror, false);
+        let n = mirror
+            .normal_at(&ground_hit(2.0 * 11.0 + 0.7, 3.1))
+            .unwrap();
+        assert!(
+            (n - DVec3::new(0.5, 0.0, 1.0).normalize()).length() < 1e-15,
+            "{n}"
+        );
+        let n = mirror.normal_at(&ground_hit(2.0 * 3.0 + 0.7, 3.1)).unwrap();
+        assert!((n - expect).length() < 1e-15, "{n}");
         // Off the image with `none`: the map does not apply; at its edge, one-sided.
         let none = ramp(8, 4, Extend::None, false);
         assert!(none.normal_at(&ground_hit(-0.5, 3.1)).is_none());
