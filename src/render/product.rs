@@ -109,8 +109,6 @@ pub struct OutputSpec<'a> {
     /// The image's top-left pixel in the camera's image (a window's `col`, `row`), which
     /// keys the noise draws.
     pub origin: (u32, u32),
-    /// The render's worker threads (the sensor stage's noise uses as many).
-    pub threads: usize,
 }
 
 /// `rows` whole rows of pixel records, top to bottom, as a product reads them.

@@ -157,7 +157,6 @@ pub fn render_scene(
         truth: scene.truth,
         sensor_stage: &scene.sensor_stage,
         origin: (window.col, window.row),
-        threads: pool.current_num_threads(),
     });
     // A product the scene cannot have (`shaded` without a sun) leaves no folder behind.
     let mut out = out.inspect_err(|_| {

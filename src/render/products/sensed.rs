@@ -82,10 +82,6 @@ pub(super) fn sensor_cube(
             origin: spec.origin,
             bands: 0,
             pending: Vec::new(),
-            pending_valid: Vec::new(),
-            first_row: 0,
-            width: spec.width,
-            threads: spec.threads,
         },
         row: Vec::new(),
         valid: Vec::new(),
@@ -128,79 +124,48 @@ struct SensedRows {
     nodata: f32,
     origin: (u32, u32),
     bands: usize,
-    /// The finished rows not yet written (those of one strip, and the PSF's last rows), which
-    /// of their pixels have data, and the image row of the first.
+    /// The finished rows not yet written (those of one strip, and the PSF's last rows).
     pending: Vec<f32>,
-    pending_valid: Vec<bool>,
-    first_row: usize,
-    width: usize,
-    /// Threads for the noise (the render's).
-    threads: usize,
 }
 
 impl SensedRows {
-    /// Row `row` of the image (after the PSF), queued for its noise and DN.
+    /// Row `row` of the image (after the PSF): noise and DN, then queued for writing.
     fn take(&mut self, row: usize, values: &[f32], valid: &[bool]) {
-        if self.pending_valid.is_empty() {
-            self.first_row = row;
-        }
-        debug_assert_eq!(row, self.first_row + self.pending_valid.len() / valid.len());
+        let b = self.bands;
+        let start = self.pending.len();
         self.pending.extend_from_slice(values);
-        self.pending_valid.extend_from_slice(valid);
+        let out = &mut self.pending[start..];
+        for (x, (px, &ok)) in out.chunks_exact_mut(b).zip(valid).enumerate() {
+            if !ok {
+                px.fill(match self.quantisation {
+                    Some(_) => DN_NODATA,
+                    None => self.nodata,
+                });
+                continue;
+            }
+            if let Some(n) = &self.noise {
+                n.apply(self.origin.0 + x as u32, self.origin.1 + row as u32, px);
+            }
+            if let Some(q) = self.quantisation {
+                for v in px.iter_mut() {
+                    // eq. 53, saturated below the nodata code.
+                    let dn = (q.gain * *v as f64 + q.offset).round();
+                    *v = dn.clamp(0.0, DN_NODATA as f64 - 1.0) as f32;
+                }
+            }
+        }
     }
 
-    /// Noise and DN of the queued rows (on `threads` threads, rows split between them: each
-    /// value depends on its pixel only), then write them.
+    /// Write the queued rows.
     fn flush(&mut self, scratch: &mut Vec<u8>) -> Result<()> {
         if self.pending.is_empty() {
             return Ok(());
         }
-        let (b, w) = (self.bands, self.width);
-        let rows = self.pending_valid.len() / w;
-        let per_thread = rows.div_ceil(self.threads.max(1));
-        let mut pending = std::mem::take(&mut self.pending);
-        let this = &*self;
-        let finish_rows = |first: usize, values: &mut [f32], valid: &[bool]| {
-            for (k, (px, &ok)) in values.chunks_exact_mut(b).zip(valid).enumerate() {
-                let (x, row) = (k % w, first + k / w);
-                this.finish_pixel(x, row, px, ok);
-            }
-        };
-        std::thread::scope(|scope| {
-            let chunks = pending.chunks_mut(per_thread * w * b);
-            let valids = this.pending_valid.chunks(per_thread * w);
-            for (t, (values, valid)) in chunks.zip(valids).enumerate() {
-                let first = this.first_row + t * per_thread;
-                scope.spawn(move || finish_rows(first, values, valid));
-            }
-        });
-        let r = self.sensed.write_values(pending.chunks_exact(b), scratch);
-        pending.clear();
-        self.pending = pending;
-        self.pending_valid.clear();
+        let r = self
+            .sensed
+            .write_values(self.pending.chunks_exact(self.bands), scratch);
+        self.pending.clear();
         r
-    }
-
-    /// Pixel `x` of image row `row`: nodata, or its noise (eq. 52) and DN (eq. 53).
-    #[inline]
-    fn finish_pixel(&self, x: usize, row: usize, px: &mut [f32], ok: bool) {
-        if !ok {
-            px.fill(match self.quantisation {
-                Some(_) => DN_NODATA,
-                None => self.nodata,
-            });
-            return;
-        }
-        if let Some(n) = &self.noise {
-            n.apply(self.origin.0 + x as u32, self.origin.1 + row as u32, px);
-        }
-        if let Some(q) = self.quantisation {
-            for v in px.iter_mut() {
-                // eq. 53, saturated below the nodata code.
-                let dn = (q.gain * *v as f64 + q.offset).round();
-                *v = dn.clamp(0.0, DN_NODATA as f64 - 1.0) as f32;
-            }
-        }
     }
 }
 
