@@ -23,7 +23,7 @@ pub use mask::MASK;
 pub use material::{LEGEND, MATERIAL_PNG};
 pub use object_id::{OBJECT_ID, OBJECTS, ObjectEntry};
 pub use preview::PREVIEW;
-pub use radiance::{RADIANCE, RADIANCE_UNITS};
+pub use radiance::{RADIANCE, RADIANCE_IDEAL, RADIANCE_UNITS};
 pub use reflectance::{REFLECTANCE, REFLECTANCE_IDEAL};
 pub use sensed::DN_NODATA;
 pub use shaded::{SHADED, SHADED_IDEAL};
@@ -221,6 +221,10 @@ mod tests {
                 "radiance.bsq",
                 "radiance.bip",
                 "radiance.tif",
+                "radiance-ideal.bil",
+                "radiance-ideal.bsq",
+                "radiance-ideal.bip",
+                "radiance-ideal.tif",
                 "curve-index.img",
                 "curve-index.tif",
                 "mask.img",
@@ -240,6 +244,7 @@ mod tests {
                 "shaded.hdr",
                 "shaded-ideal.hdr",
                 "radiance.hdr",
+                "radiance-ideal.hdr",
                 "curve-index.hdr",
                 "mask.hdr",
                 "abundance.hdr",
@@ -270,6 +275,9 @@ mod tests {
                 "radiance.bil",
                 "radiance.bsq",
                 "radiance.bip",
+                "radiance-ideal.bil",
+                "radiance-ideal.bsq",
+                "radiance-ideal.bip",
                 "curve-index.img",
                 "mask.img",
                 "abundance.bil",

@@ -190,3 +190,44 @@ fn the_temperature_truth_is_each_pixels_material_temperature() {
     .unwrap();
     assert!(!d.path("off/temperature.img").exists());
 }
+
+/// With `[sensor] noise`, `radiance` is the sensor's cube and `radiance-ideal` the noise-free
+/// one: the ideal cube equals the render without noise, and the difference has the asked NEdL.
+#[test]
+fn the_sensor_noise_applies_to_radiance_with_the_ideal_cube_beside_it() {
+    let d = Dir::new();
+    d.write("g.csv", &flat_curve(0.4, 0.9, 0.4));
+    let body = "[camera]\nkind = \"orthographic\"\ncentre = [0.0, 0.0]\ngsd = 0.1\n\
+                width = 200\nheight = 200\n\n[render]\nrays_per_pixel = 1\n\n\
+                [illumination]\nsun_zenith = 30.0\nsun_azimuth = 90.0\n\n[radiometry]\n\n\
+                [[material]]\nname = \"m\"\ncurves = \"g.csv\"\ntemperature = 300.0\n\n";
+    let plain = format!("[sensor]\nwavelengths = [0.45, 0.55, 0.8]\n\n{body}{GROUND}");
+    let noisy = format!(
+        "[sensor]\nwavelengths = [0.45, 0.55, 0.8]\nnoise = {{ nedl = 0.5 }}\nnoise_seed = 4\n\n\
+         {body}{GROUND}"
+    );
+    d.render(&plain, "plain", 2).unwrap();
+    d.render(&noisy, "noisy", 2).unwrap();
+    let reference = envi(&d.path("plain/radiance.hdr"));
+    let ideal = envi(&d.path("noisy/radiance-ideal.hdr"));
+    let sensed = envi(&d.path("noisy/radiance.hdr"));
+    assert_eq!(ideal.data, reference.data);
+    assert!(!d.path("plain/radiance-ideal.hdr").exists());
+    let bands = 3;
+    for q in 0..bands {
+        let diff: Vec<f64> = sensed
+            .data
+            .iter()
+            .zip(&ideal.data)
+            .skip(q)
+            .step_by(bands)
+            .map(|(a, b)| *a as f64 - *b as f64)
+            .collect();
+        let n = diff.len() as f64;
+        let mean = diff.iter().sum::<f64>() / n;
+        let sd = (diff.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        // 40 000 draws: the sample σ is within 2 % of the NEdL with overwhelming probability
+        // (its relative standard error is 1/√(2n) = 0.35 %).
+        assert!((sd / 0.5 - 1.0).abs() < 0.02, "band {q}: σ {sd}");
+    }
+}
