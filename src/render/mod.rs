@@ -43,9 +43,9 @@ pub use pixel::{NO_CURVE, Pixel, PixelLabels, PixelLayout, PixelMut, PixelScratc
 pub use product::{Commit, OutputFile, OutputSpec, Product, ProductKind, Strip};
 pub use products::{
     ABUNDANCE, CURVE_INDEX, DN_NODATA, LEGEND, MASK, MATERIAL_PNG, NONE_BAND, OBJECT_ID, OBJECTS,
-    ObjectEntry, PREVIEW, PRODUCTS, RADIANCE, RADIANCE_IDEAL, RADIANCE_UNITS, REFLECTANCE, REFLECTANCE_IDEAL,
-    REPORT, SHADED, SHADED_IDEAL, SHADOW, TEMPERATURE, all_outputs, data_file_name,
-    envi_data_files, product_names, products_help, wanted_products,
+    ObjectEntry, PREVIEW, PRODUCTS, RADIANCE, RADIANCE_IDEAL, RADIANCE_UNITS, REFLECTANCE,
+    REFLECTANCE_IDEAL, REPORT, SHADED, SHADED_IDEAL, SHADOW, TEMPERATURE, all_outputs,
+    data_file_name, envi_data_files, product_names, products_help, wanted_products,
 };
 pub use psf::PsfStream;
 pub use renderer::{

@@ -256,13 +256,24 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let b = 7;
         let wl = Wavelengths::new((0..b).map(|k| 0.4 + 0.1 * k as f64).collect()).unwrap();
-        for n in [1, 15, 16, 17, BLOCK_CURVES - 1, BLOCK_CURVES + 1, 2 * BLOCK_CURVES + 33] {
+        for n in [
+            1,
+            15,
+            16,
+            17,
+            BLOCK_CURVES - 1,
+            BLOCK_CURVES + 1,
+            2 * BLOCK_CURVES + 33,
+        ] {
             let values: Vec<f64> = (0..n * b).map(|i| (i as f64 * 0.618).sin() * 0.7).collect();
             let names = (0..n).map(|i| format!("c{i}")).collect();
             let f = CurveFamily::new(wl.clone(), names, values.clone()).unwrap();
             let p = dir.path().join(format!("lib{n}.sli"));
             write_sli(&p, &f, None).unwrap();
-            let naive: Vec<u8> = values.iter().flat_map(|&v| (v as f32).to_le_bytes()).collect();
+            let naive: Vec<u8> = values
+                .iter()
+                .flat_map(|&v| (v as f32).to_le_bytes())
+                .collect();
             assert_eq!(std::fs::read(&p).unwrap(), naive, "{n} curves");
             let back = read_sli(&p).unwrap();
             assert_eq!(back.n_curves(), n);
