@@ -222,3 +222,20 @@ fn images_without_wavelengths_are_refused_before_anything_is_written() {
     );
     assert!(files_in(&d.path("out9")).is_empty());
 }
+
+/// Texel spectra have no radiance terms: a reflectance image with `[radiometry]` is refused,
+/// the message naming the map's line, and nothing is written.
+#[test]
+fn a_reflectance_image_with_radiometry_is_refused() {
+    let d = dir();
+    let text = format!(
+        "{}\n[radiometry]\n",
+        scene(&reflectance_map("site.hdr", "nearest"), "")
+    );
+    let e = d.render(&text, "out", 1).unwrap_err().to_string();
+    assert!(
+        e.contains("cannot be used with [radiometry] yet") && e.contains("scene.toml:"),
+        "{e}"
+    );
+    assert!(files_in(&d.path("out")).is_empty());
+}
