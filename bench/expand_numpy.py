@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""numpy baseline for `mottle expand` (issue 3): the same job end to end.
+"""numpy baseline for `mottle expand`: the same job end to end.
 
 Reads the first N curves of a mottle CSV (wavelength column + one column per curve), computes the
 mean and the 1/(N-1) covariance, draws COUNT curves with numpy's

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""numpy peer of `mottle select` (issue 4), and the input generator of bench/select_peers.sh.
+"""numpy peer of `mottle select`, and the input generator of bench/select_peers.sh.
 
   prepare: tile a real texture to a large 8-bit PNG, and expand real spectra into a family of M
            curves on a B-band grid by the SPEC §2 recipe (thin SVD of the centred data,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peer benchmark of `mottle select` (issue 4): a 2048×2048 8-bit texture (the real grass.png
+# Peer benchmark of `mottle select`: a 2048×2048 8-bit texture (the real grass.png
 # tiled 4×4) and a 100-curve × 224-band family (expanded from the real USGS brick spectra) to a
 # float32 BIL cube of 3.76 GB, written under /dev/shm and deleted after each run, so the disk is
 # not what is measured. Compared with:

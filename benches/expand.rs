@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the curve-set expansion (issue 3):
+//! Criterion benchmarks of the curve-set expansion:
 //!
 //! - `expand_20x2151`: 20 measured curves × 2151 bands (the first 20 of USGS splib07
 //!   `mineral_feldspar.csv` from the shared data folder — `$MOTTLE_SHARED_DATA` or

@@ -1,4 +1,4 @@
-//! Whole-render benchmark (issue 6): the 1000×1000-cell heightfield of `benches/trace.rs`
+//! Whole-render benchmark: the 1000×1000-cell heightfield of `benches/trace.rs`
 //! (2 M triangles, the same terrain and the same 4.19 M camera rays that `bench/embree/` traces)
 //! with a material map and two texture maps (real classification and texture photos over
 //! expanded real spectra), 1024×1024 pixels, 4 rays per pixel, 224 bands, written under

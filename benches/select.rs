@@ -1,4 +1,4 @@
-//! Criterion benchmarks of curve selection (issue 4). The end-to-end figures against numpy and
+//! Criterion benchmarks of curve selection. The end-to-end figures against numpy and
 //! `dd` come from `bench/select_peers.sh`; these isolate the parts:
 //!
 //! - `selector/*`: building a `TextureSelector` on a 2048×2048 texture (tiled from the real

@@ -1,4 +1,4 @@
-//! Tracing benchmark (issue 6): a 1000×1000-cell heightfield (2 M triangles) seen by a
+//! Tracing benchmark: a 1000×1000-cell heightfield (2 M triangles) seen by a
 //! 1024×1024 orthographic nadir camera with 4 stratified rays per pixel (4.19 M rays).
 //!
 //! - `cargo bench --bench trace` runs criterion: BVH build, and tracing on 1 and 2 threads, both

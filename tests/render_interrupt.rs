@@ -1,5 +1,5 @@
-//! A real `mottle render` child killed with SIGINT and SIGKILL at points spread over its run
-//! (issue 7): every file under a final name is afterwards byte-identical to the previous
+//! A real `mottle render` child killed with SIGINT and SIGKILL at points spread over its run:
+//! every file under a final name is afterwards byte-identical to the previous
 //! complete render's, or absent when the folder started empty; SIGINT ends the child within a
 //! second with exit code 130 and says so; leftovers of a SIGKILL are temporary names only, and
 //! the next render into the folder removes them.

@@ -1,4 +1,4 @@
-//! Bounded memory (issue 7): a render whose reflectance cube is 3.36 GB succeeds under a
+//! Bounded memory: a render whose reflectance cube is 3.36 GB succeeds under a
 //! 512 MiB address-space limit (`ulimit -v`, 6.25× below the cube), writing every byte (and as
 //! many of the radiance cube, `[radiometry]` with emission, beside it); and
 //! every kind of file a scene loads fails at once, with a message naming it, when its header

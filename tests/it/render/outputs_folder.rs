@@ -1,4 +1,4 @@
-//! The output-folder rules (issue 7): outputs go only under `-o DIR`; a DIR already holding a
+//! The output-folder rules: outputs go only under `-o DIR`; a DIR already holding a
 //! mottle output is refused (exit 2) unless `--force`, which replaces mottle's files and keeps
 //! every other file; scene inputs outside the scene's folder are allowed but listed in
 //! report.json and noted once on stderr; `--quiet` silences notes and warnings.
