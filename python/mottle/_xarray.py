@@ -8,8 +8,10 @@ import numpy as np
 
 Window = Tuple[int, int, int, int]
 
-# The cube products carry a band axis; the others are one value a pixel.
-CUBES = ("reflectance", "shaded")
+# The cube products carry a band axis, the abundance truth a class axis (the scene's materials,
+# then "none"); the others are one value a pixel.
+CUBES = ("reflectance", "shaded", "radiance")
+CLASSES = ("abundance",)
 
 DESCRIPTIONS = {
     "reflectance": "reflectance (mean over each pixel's rays)",
@@ -18,7 +20,15 @@ DESCRIPTIONS = {
     "mask": "1 where at least one ray of the pixel hit a surface, 0 = nodata",
     "material": "material of the centre ray: k = attrs['materials'][k - 1], 0 = none",
     "hits": "number of the pixel's rays that hit a surface",
+    "radiance": "at-sensor radiance, W m-2 sr-1 um-1 (before the sensor's PSF, noise and quantisation)",
+    "abundance": "share of the pixel's rays on each material (class coordinate), 'none' = no hit; sums to 1",
+    "shadow": "share of the pixel's hits the sun does not reach, nodata where none hit",
+    "temperature": "mean surface temperature (K) of the pixel's hits, nodata where none or unknown",
+    "object_id": "object of the centre ray: index + 1 in the scene's [[object]] list, 0 = none",
 }
+
+#: Products whose values are spectra or shares with a `nodata` value where no ray hit.
+WITH_NODATA = ("reflectance", "shaded", "radiance", "shadow", "temperature")
 
 
 def scene_attrs(scene: Any) -> dict:
@@ -63,12 +73,17 @@ def dataset(scene: Any, arrays: Mapping[str, Any], window: Window):
 
     data_vars = {}
     for name, a in arrays.items():
-        dims = ("y", "x", "band") if name in CUBES else ("y", "x")
+        dims = ("y", "x", "band") if name in CUBES else ("y", "x", "class") if name in CLASSES else ("y", "x")
         attrs = {"description": DESCRIPTIONS.get(name, name)}
-        if name in CUBES:
+        if name in WITH_NODATA:
             attrs["nodata"] = scene.nodata
+        if name == "radiance":
+            attrs["units"] = "W m-2 sr-1 um-1"
         data_vars[name] = (dims, a, attrs)
-    return xr.Dataset(data_vars, coords=coords(scene, window), attrs=scene_attrs(scene))
+    c = coords(scene, window)
+    if any(name in CLASSES for name in arrays):
+        c["class"] = ("class", np.asarray(list(scene.materials) + ["none"]))
+    return xr.Dataset(data_vars, coords=c, attrs=scene_attrs(scene))
 
 
 def scene_to_xarray(

@@ -25,7 +25,7 @@ from typing import Any, Dict, Optional, Sequence, Tuple
 import numpy as np
 
 from ._mottle import Scene
-from ._xarray import CUBES, dataset
+from ._xarray import CLASSES, CUBES, dataset
 
 __all__ = ["render", "to_envi", "to_zarr", "tile_windows"]
 
@@ -37,6 +37,11 @@ DTYPES = {
     "mask": np.uint8,
     "material": np.uint16,
     "hits": np.uint32,
+    "radiance": np.float32,
+    "abundance": np.float32,
+    "shadow": np.float32,
+    "temperature": np.float32,
+    "object_id": np.uint32,
 }
 
 
@@ -73,26 +78,27 @@ def render(
     threads: Optional[int] = 1,
 ):
     """``scene`` as an ``xarray.Dataset`` of lazy Dask arrays, one task per tile of ``chunks =
-    (rows, cols)`` pixels (all bands in each chunk). ``products`` picks among ``reflectance``,
-    ``shaded`` (scenes with a sun), ``curve_index``, ``mask``, ``material``, ``hits`` (default:
-    all the scene has). ``threads`` is each task's render threads: 1 by default, as Dask runs a
+    (rows, cols)`` pixels (all bands in each chunk). ``products`` picks among the arrays the
+    scene has (``scene.products``: ``reflectance``, ``shaded`` with a sun, ``radiance`` with
+    radiometry, the truths, ``curve_index``, ``mask``, ``material``, ``hits``; default: all). ``threads`` is each task's render threads: 1 by default, as Dask runs a
     task on each of its worker threads."""
     import dask
     import dask.array as da
     from dask.highlevelgraph import HighLevelGraph
 
-    names = [p for p in DTYPES if p != "shaded" or scene.sun is not None]
+    names = list(scene.products)
     if products is not None:
         unknown = [p for p in products if p not in names]
         if unknown:
             raise ValueError(f"products: no product {unknown[0]!r} for this scene: expected some of {names}")
         names = [p for p in names if p in products]
     parts = _scene_parts(scene)
+    classes = len(scene.materials) + 1
     bands = len(scene.wavelengths)
     width, height = scene.width, scene.height
     token = dask.base.tokenize(parts, chunks, names, threads)
     # The graph by hand: one render task a tile, and one `getitem` a product and tile that
-    # takes its array out of the tile's dict (7 tasks a tile for the 6 products) — not the
+    # takes its array out of the tile's dict (1 + products tasks a tile) — not the
     # from_delayed and two concatenate layers of aliases, which tripled the tasks and with them
     # the scheduling overhead per tile.
     tiles = list(tile_windows(width, height, chunks))
@@ -101,7 +107,7 @@ def render(
     deps = {render_name: set()}
     for p in names:
         key = f"mottle-{p.replace('_', '-')}-{token}"
-        band = (0,) if p in CUBES else ()
+        band = (0,) if p in CUBES or p in CLASSES else ()
         graph[key] = {(key, i, j) + band: (operator.getitem, (render_name, i, j), p) for i, j, _ in tiles}
         deps[key] = {render_name}
     hlg = HighLevelGraph(graph, deps)
@@ -110,7 +116,7 @@ def render(
     arrays = {}
     for p in names:
         key = f"mottle-{p.replace('_', '-')}-{token}"
-        shape_chunks = (rows, cols, (bands,)) if p in CUBES else (rows, cols)
+        shape_chunks = (rows, cols, (bands,)) if p in CUBES else (rows, cols, (classes,)) if p in CLASSES else (rows, cols)
         arrays[p] = da.Array(hlg, key, shape_chunks, dtype=DTYPES[p])
     return dataset(scene, arrays, (0, 0, width, height))
 

@@ -240,6 +240,13 @@ impl Scene {
     fn rays_per_pixel(&self) -> u32 {
         self.inner.camera.rays_per_pixel()
     }
+    /// The arrays `render` gives for this scene, in order (`reflectance`, then `shaded`,
+    /// `radiance` and the truths the scene has, then the labels).
+    #[getter]
+    fn products(&self) -> Vec<&'static str> {
+        RenderArrays::products_of(&self.inner)
+    }
+
     #[getter]
     fn nodata(&self) -> f64 {
         self.inner.render.nodata
@@ -287,9 +294,12 @@ impl Scene {
     }
 
     /// Render the scene (or `window=(col, row, width, height)` of it) into numpy arrays:
-    /// `reflectance` (H × W × B float32), `shaded` (with a sun), `curve_index` (uint16),
-    /// `mask` (uint8), `material` (uint16, 0 = none), `hits` (uint32). `products` keeps only
-    /// the named ones. The GIL is released while rendering; Ctrl-C raises KeyboardInterrupt.
+    /// `reflectance` (H × W × B float32), `shaded` (with a sun), `radiance` (with
+    /// `[radiometry]`, before the sensor stage), the truths `abundance` (H × W × (materials +
+    /// 1)), `shadow`, `temperature` (H × W float32) and `object_id` (uint32, 0 = none) that
+    /// the scene keeps, `curve_index` (uint16), `mask` (uint8), `material` (uint16, 0 = none),
+    /// `hits` (uint32) — `Scene.products` lists them. `products` keeps only the named ones.
+    /// The GIL is released while rendering; Ctrl-C raises KeyboardInterrupt.
     #[pyo3(signature = (window = None, products = None, threads = None))]
     fn render<'py>(
         &self,
@@ -298,22 +308,15 @@ impl Scene {
         products: Option<Vec<String>>,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        const ALL: [&str; 6] = [
-            "reflectance",
-            "shaded",
-            "curve_index",
-            "mask",
-            "material",
-            "hits",
-        ];
+        let available = RenderArrays::products_of(&self.inner);
         if let Some(unknown) = products
             .iter()
             .flatten()
-            .find(|p| !ALL.contains(&p.as_str()))
+            .find(|p| !available.contains(&p.as_str()))
         {
             return Err(UsageError::new_err(format!(
-                "products: no product '{unknown}': expected some of {}",
-                ALL.join(", ")
+                "products: no product '{unknown}' for this scene: expected some of {}",
+                available.join(", ")
             )));
         }
         let window = window.map(|(col, row, width, height)| Window {
@@ -466,9 +469,10 @@ fn arrays_to_dict<'py>(
     wanted: &dyn Fn(&str) -> bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (h, w, b) = (a.window.height as usize, a.window.width as usize, a.n_bands);
+    let classes = a.abundance_classes();
     let d = PyDict::new(py);
-    let cube = |v: Vec<f32>| {
-        Array3::from_shape_vec((h, w, b), v)
+    let cube = |v: Vec<f32>, bands: usize| {
+        Array3::from_shape_vec((h, w, bands), v)
             .expect("a window's cube has h × w × b values")
             .into_pyarray(py)
     };
@@ -479,12 +483,30 @@ fn arrays_to_dict<'py>(
             .into_any()
     }
     if wanted("reflectance") {
-        d.set_item("reflectance", cube(a.reflectance))?;
+        d.set_item("reflectance", cube(a.reflectance, b))?;
     }
-    if let Some(s) = a.shaded
-        && wanted("shaded")
+    for (name, values, bands) in [
+        ("shaded", a.shaded, b),
+        ("radiance", a.radiance, b),
+        ("abundance", a.abundance, classes),
+    ] {
+        if let Some(v) = values
+            && wanted(name)
+        {
+            d.set_item(name, cube(v, bands))?;
+        }
+    }
+    for (name, values) in [("shadow", a.shadow), ("temperature", a.temperature)] {
+        if let Some(v) = values
+            && wanted(name)
+        {
+            d.set_item(name, plane(py, h, w, v))?;
+        }
+    }
+    if let Some(v) = a.object_id
+        && wanted("object_id")
     {
-        d.set_item("shaded", cube(s))?;
+        d.set_item("object_id", plane(py, h, w, v))?;
     }
     if wanted("curve_index") {
         d.set_item("curve_index", plane(py, h, w, a.curve_index))?;

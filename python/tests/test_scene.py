@@ -56,11 +56,36 @@ def test_byte_identical_to_the_cli(tmp_path, demo_path, small_scene, small_rende
     )
     out = tmp_path / "out"
     # BIL on disk is (row, band, column); the arrays are (row, column, band).
-    for cube in ("reflectance", "shaded"):
+    for cube in ("reflectance", "shaded", "radiance", "abundance"):
         disk = (out / f"{cube}.bil").read_bytes()
         assert np.ascontiguousarray(small_render[cube].transpose(0, 2, 1)).tobytes() == disk, cube
+    for plane in ("shadow", "temperature"):
+        assert small_render[plane].astype("<f4").tobytes() == (out / f"{plane}.img").read_bytes(), plane
     assert small_render["mask"].tobytes() == (out / "mask.img").read_bytes()
     assert small_render["curve_index"].astype("<u2").tobytes() == (out / "curve-index.img").read_bytes()
+    assert small_render["object_id"].astype("<u2").tobytes() == (out / "object-id.img").read_bytes()
+
+
+def test_radiance_and_truth_arrays(small_scene, small_render):
+    out = small_render
+    assert small_scene.products == [
+        "reflectance", "shaded", "radiance", "abundance", "shadow", "temperature", "object_id",
+        "curve_index", "mask", "material", "hits",
+    ]
+    assert sorted(out) == sorted(small_scene.products)
+    classes = len(small_scene.materials) + 1
+    assert out["radiance"].shape == out["reflectance"].shape and out["radiance"].dtype == np.float32
+    assert out["abundance"].shape == (38, 45, classes)
+    # Each pixel's shares of its rays sum to 1; the last class is the rays that hit nothing.
+    np.testing.assert_allclose(out["abundance"].sum(axis=2), 1.0, atol=1e-6)
+    miss = out["mask"] == 0
+    assert (out["abundance"][miss][:, -1] == 1.0).all()
+    hit = ~miss
+    assert ((out["shadow"][hit] >= 0) & (out["shadow"][hit] <= 1)).all()
+    assert (out["shadow"][miss] == small_scene.nodata).all()
+    # Both labels come from the centre ray: it hit an object exactly where it hit a material.
+    assert ((out["object_id"] > 0) == (out["material"] > 0)).all() and (out["object_id"][miss] == 0).all()
+    assert (out["radiance"][hit] > 0).all()
 
 
 def test_windows_equal_crops_of_the_full_render(small_scene, small_render):
@@ -73,7 +98,7 @@ def test_windows_equal_crops_of_the_full_render(small_scene, small_render):
 def test_products_selects_outputs(small_scene):
     out = small_scene.render(window=(0, 0, 4, 4), products=["mask", "reflectance"])
     assert sorted(out) == ["mask", "reflectance"]
-    with pytest.raises(mottle.UsageError, match="no product 'albedo': expected some of reflectance"):
+    with pytest.raises(mottle.UsageError, match="no product 'albedo' for this scene: expected some of reflectance, shaded, radiance"):
         small_scene.render(products=["albedo"])
 
 
@@ -109,6 +134,9 @@ def test_to_xarray_has_bands_and_attributes(small_scene):
     assert list(ds.col.values) == [2, 3, 4, 5, 6] and list(ds.row.values) == [3, 4, 5, 6]
     assert ds.attrs["seed"] == 2024 and ds.attrs["materials"] == small_scene.materials
     assert ds.attrs["sun_zenith_deg"] == 40.0
+    assert ds.abundance.dims == ("y", "x", "class")
+    assert list(ds["class"].values) == small_scene.materials + ["none"]
+    assert ds.radiance.attrs["units"] == "W m-2 sr-1 um-1" and ds.shadow.dims == ("y", "x")
 
 
 ORTHO = """

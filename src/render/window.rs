@@ -123,7 +123,9 @@ pub fn shade_window(
 }
 
 /// A rendered window in memory, row-major (row, column, band): the same values as the output
-/// files of `mottle render` over that window (see `docs/render.md` for each product).
+/// files of `mottle render` over that window (see `docs/render.md` for each product), before
+/// the sensor stage (PSF, noise and quantisation apply to the files only: `radiance` here is
+/// the file `radiance-ideal` when the scene has a sensor stage).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderArrays {
     pub window: Window,
@@ -132,6 +134,20 @@ pub struct RenderArrays {
     pub reflectance: Vec<f32>,
     /// Shaded reflectance factor, height × width × bands, when the scene has a sun.
     pub shaded: Option<Vec<f32>>,
+    /// At-sensor radiance (W m⁻² sr⁻¹ µm⁻¹), height × width × bands, with `[radiometry]`.
+    pub radiance: Option<Vec<f32>>,
+    /// Abundance truth, height × width × (materials + 1): each material's share of the pixel's
+    /// rays in scene order, then the share that hit nothing; with `[truth] abundance`.
+    pub abundance: Option<Vec<f32>>,
+    /// Shadow truth: the share of the pixel's hits the sun does not reach (`nodata` where none
+    /// hit), with a sun and `[truth] shadow`.
+    pub shadow: Option<Vec<f32>>,
+    /// Temperature truth (K): the mean surface temperature of the pixel's hits, with
+    /// `[radiometry]`, a material temperature and `[truth] temperature`.
+    pub temperature: Option<Vec<f32>>,
+    /// Object of the centre ray: its index + 1 in the scene's `[[object]]` list, 0 = none (the
+    /// values of `object-id.img`), with `[truth] object_id`.
+    pub object_id: Option<Vec<u32>>,
     /// Curve of the centre ray's material ([`NO_CURVE`](super::NO_CURVE) where none).
     pub curve_index: Vec<u16>,
     /// 1 where at least one ray hit a surface.
@@ -145,13 +161,41 @@ pub struct RenderArrays {
 }
 
 impl RenderArrays {
-    fn new(layout: PixelLayout, window: Window) -> RenderArrays {
+    /// Names of the arrays a render of `scene` gives, in the order of the fields above.
+    pub fn products_of(scene: &Scene) -> Vec<&'static str> {
+        let l = PixelLayout::for_scene(scene);
+        let optional = [
+            ("shaded", l.shaded),
+            ("radiance", l.radiance),
+            ("abundance", l.abundance > 0),
+            ("shadow", l.shadow),
+            ("temperature", l.temperature),
+            ("object_id", scene.truth.object_id),
+        ];
+        std::iter::once("reflectance")
+            .chain(optional.into_iter().filter(|(_, on)| *on).map(|(n, _)| n))
+            .chain(["curve_index", "mask", "material", "hits"])
+            .collect()
+    }
+
+    /// Values a pixel of `abundance` has: the scene's materials and `none` (0 without it).
+    pub fn abundance_classes(&self) -> usize {
+        self.layout.abundance
+    }
+
+    fn new(layout: PixelLayout, window: Window, object_id: bool) -> RenderArrays {
         let (px, n) = (window.pixels(), layout.n_bands);
+        let cube = |on: bool, bands: usize| on.then(|| Vec::with_capacity(px * bands));
         RenderArrays {
             window,
             n_bands: n,
             reflectance: Vec::with_capacity(px * n),
-            shaded: layout.shaded.then(|| Vec::with_capacity(px * n)),
+            shaded: cube(layout.shaded, n),
+            radiance: cube(layout.radiance, n),
+            abundance: cube(layout.abundance > 0, layout.abundance),
+            shadow: cube(layout.shadow, 1),
+            temperature: cube(layout.temperature, 1),
+            object_id: object_id.then(|| Vec::with_capacity(px)),
             curve_index: Vec::with_capacity(px),
             mask: Vec::with_capacity(px),
             material: Vec::with_capacity(px),
@@ -163,12 +207,23 @@ impl RenderArrays {
 
 impl PixelSink for RenderArrays {
     fn write_strip(&mut self, _rows: usize, values: &[f32]) -> Result<()> {
+        /// Append a pixel's part to its array, when the render keeps both.
+        fn push(array: &mut Option<Vec<f32>>, part: Option<&[f32]>) {
+            if let (Some(a), Some(v)) = (array.as_mut(), part) {
+                a.extend_from_slice(v);
+            }
+        }
         for p in self.layout.pixels(values) {
             self.reflectance.extend_from_slice(p.reflectance);
-            if let (Some(s), Some(v)) = (self.shaded.as_mut(), p.shaded) {
-                s.extend_from_slice(v);
-            }
+            push(&mut self.shaded, p.shaded);
+            push(&mut self.radiance, p.radiance);
+            push(&mut self.abundance, p.abundance);
+            push(&mut self.shadow, p.shadow);
+            push(&mut self.temperature, p.temperature);
             let l = p.labels;
+            if let Some(ids) = self.object_id.as_mut() {
+                ids.push(l.object);
+            }
             self.curve_index.push(l.curve as u16);
             self.mask.push(u8::from(l.hits > 0));
             self.material.push(l.material as u16);
@@ -205,7 +260,8 @@ pub fn render_window_prepared(
         .inside(camera.width(), camera.height())?;
     stop.check()?;
     let pool = thread_pool(threads.unwrap_or(scene.render.threads))?;
-    let mut arrays = RenderArrays::new(PixelLayout::for_scene(scene), window);
+    let mut arrays =
+        RenderArrays::new(PixelLayout::for_scene(scene), window, scene.truth.object_id);
     shade_window(
         scene,
         shading,
