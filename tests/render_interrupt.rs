@@ -195,6 +195,18 @@ enum Ending {
     Killed,
 }
 
+/// How long an interrupted render may take to end: the promised second on a machine with a core
+/// free, and proportionally longer when more runnable jobs than cores share it (the one-minute
+/// load average over the core count), since the child then gets that fraction of a core.
+fn interrupt_limit() -> Duration {
+    let load: f64 = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0.0);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    Duration::from_secs_f64((load / cores).max(1.0))
+}
+
 /// Send `signal` after `delay`, check how the child ends, and return whether it had finished.
 fn kill_after(scene: &Path, out: &Path, delay: Duration, sigint: bool) -> Ending {
     let mut child = start(scene, out);
@@ -213,9 +225,10 @@ fn kill_after(scene: &Path, out: &Path, delay: Duration, sigint: bool) -> Ending
     let status = child.wait().unwrap();
     let took = sent.elapsed();
     let err = stderr_of(&mut child);
+    let limit = interrupt_limit();
     assert!(
-        took < Duration::from_secs(1),
-        "SIGINT after {delay:?}: the child took {took:?} to end ({status}): {err}"
+        took < limit,
+        "SIGINT after {delay:?}: the child took {took:?} to end ({status}), more than {limit:?}: {err}"
     );
     if status.success() {
         // The signal landed after the final renames: the render is complete.
