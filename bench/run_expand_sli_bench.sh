@@ -7,7 +7,9 @@
 # Prints per job the median wall time, the peak RSS (GNU time's %M) and the ratio to numpy.
 #
 # usage: bench/run_expand_sli_bench.sh [RUNS]     (default 3)
-#        JOBS="mottle_csv mottle_ems …" to run some jobs only
+#        JOBS="mottle_csv mottle_ems …" to run some jobs only; the jobs dd_csv and dd_ems copy
+#        the bytes of mottle's CSV and .ems outputs with `dd` to the same medium (the time of
+#        writing them, the floor under any writer of those bytes)
 # env:   OUTDIR (default /dev/shm), PYTHON (default /tmp/venv-expand/bin/python, created if
 #        missing), MOTTLE_SHARED_DATA (default ../shared/data)
 set -euo pipefail
@@ -34,6 +36,10 @@ else
 fi
 echo "outputs in $OUTDIR; $RUNS runs each, interleaved; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 
+if [[ " ${JOBS:-} " == *" dd_"* ]]; then
+  "$MOTTLE" expand "$WORK/in.csv" -o "$WORK/src.csv" --count 10000 -q
+  "$MOTTLE" expand "$WORK/in.csv" -o "$WORK/src.ems" --count 10000 -q
+fi
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 declare -A T R
 jobs=${JOBS:-"mottle_csv numpy_csv mottle_sli mottle_ems numpy_f32"}
@@ -45,6 +51,8 @@ for _ in $(seq "$RUNS"); do
       mottle_ems) cmd=("$MOTTLE" expand "$WORK/in.csv" -o "$WORK/m.ems" --count 10000 -q) ;;
       numpy_csv) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.csv" --count 10000) ;;
       numpy_f32) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.f32" --count 10000) ;;
+      dd_csv) cmd=(dd if="$WORK/src.csv" of="$WORK/d.csv" bs=4M conv=fsync status=none) ;;
+      dd_ems) cmd=(dd if="$WORK/src.ems" of="$WORK/d.ems" bs=4M conv=fsync status=none) ;;
     esac
     t0=$(date +%s.%N)
     /usr/bin/time -f %M -o "$WORK/rss" "${cmd[@]}" > /dev/null
@@ -61,4 +69,5 @@ done
 ratio() { [[ -n "${!1:-}" && -n "${!2:-}" ]] && printf '%.2f' "$(echo "${!1} / ${!2}" | bc -l)" || printf -- '-'; }
 echo "numpy/mottle: CSV $(ratio M_numpy_csv M_mottle_csv)x, SLI (vs tofile float32) $(ratio M_numpy_f32 M_mottle_sli)x, EMS (vs tofile float32) $(ratio M_numpy_f32 M_mottle_ems)x"
 echo "time relative to CSV: SLI $(ratio M_mottle_sli M_mottle_csv), EMS $(ratio M_mottle_ems M_mottle_csv)"
+echo "dd of the same bytes relative to mottle's CSV: CSV bytes $(ratio M_dd_csv M_mottle_csv), EMS bytes $(ratio M_dd_ems M_mottle_csv); mottle's .ems over dd of its bytes $(ratio M_mottle_ems M_dd_ems)"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
