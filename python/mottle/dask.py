@@ -20,7 +20,7 @@ import operator
 import os
 import shutil
 import tempfile
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -144,9 +144,23 @@ def to_zarr(
 ENVI_FILES = {
     "reflectance": ("reflectance.bil", "bil", "<f4"),
     "shaded": ("shaded.bil", "bil", "<f4"),
+    "radiance": ("radiance.bil", "bil", "<f4"),
+    "abundance": ("abundance.bil", "bil", "<f4"),
+    "shadow": ("shadow.img", "plane", "<f4"),
+    "temperature": ("temperature.img", "plane", "<f4"),
+    "object_id": ("object-id.img", "plane", "<u2"),
     "curve_index": ("curve-index.img", "plane", "<u2"),
     "mask": ("mask.img", "plane", "<u1"),
 }
+
+
+def _data_file(product: str, headers: Mapping[str, str]) -> str:
+    """The file ``product``'s arrays are: with a sensor stage (PSF, noise or DN) the arrays are
+    the ideal cubes, which ``mottle render`` writes as ``NAME-ideal`` beside the sensed ones."""
+    name = ENVI_FILES[product][0]
+    stem, ext = os.path.splitext(name)
+    ideal = f"{stem}-ideal{ext}"
+    return ideal if ideal in headers else name
 
 
 def _header_name(data_file: str) -> str:
@@ -161,6 +175,7 @@ def _mode() -> int:
 
 
 def _envi_map(path: str, layout: str, dtype: str, width: int, height: int, bands: int):
+    """The data file at ``path`` as an array in its layout on disk (``bands`` of a BIL cube)."""
     shape = (height, bands, width) if layout == "bil" else (height, width)
     return np.memmap(path, dtype=dtype, mode="r+", shape=shape)
 
@@ -170,7 +185,7 @@ def _write_tile(parts, window, products, threads, files, width, height, bands) -
     out = _render_tile(parts, window, products, threads)
     col, row, w, h = window
     for p, (path, layout, dtype) in files.items():
-        m = _envi_map(path, layout, dtype, width, height, bands)
+        m = _envi_map(path, layout, dtype, width, height, bands[p])
         if layout == "bil":
             m[row : row + h, :, col : col + w] = out[p].transpose(0, 2, 1)
         else:
@@ -189,17 +204,20 @@ def to_envi(
     force: bool = False,
 ):
     """Render ``scene`` tile by tile into the ENVI files of ``mottle render`` in ``out_dir``:
-    ``reflectance.bil``, ``shaded.bil`` (scenes with a sun), ``curve-index.img``, ``mask.img``
-    and their headers, bit for bit the CLI's files. The data files are preallocated at their
+    ``reflectance.bil``, ``shaded.bil`` (scenes with a sun), ``radiance.bil`` (with
+    radiometry), the truth files ``abundance.bil``, ``shadow.img``, ``temperature.img`` and
+    ``object-id.img`` the scene keeps, ``curve-index.img``, ``mask.img`` and their headers, bit
+    for bit the CLI's files. With a sensor stage (PSF, noise or DN) the cubes are the ideal
+    ones, ``reflectance-ideal.bil`` and so on (a PSF needs each tile's neighbours). The data files are preallocated at their
     full size under temporary names; each task renders its tile and writes it into its region
     of them (disjoint regions: no locks), so no process holds the whole cube. When every tile
     is written the data files are renamed onto their names, then the headers are written, so a
     failed run leaves no file under a final name. Every worker must see ``out_dir`` (one
-    machine, or a shared file system). ``products`` picks among the four (default: all the
+    machine, or a shared file system). ``products`` picks among them (default: all the
     scene has); an existing output is refused unless ``force``. Returns the paths written."""
     import dask
 
-    names = [p for p in ENVI_FILES if p != "shaded" or scene.sun is not None]
+    names = [p for p in scene.products if p in ENVI_FILES]
     if products is not None:
         unknown = [p for p in products if p not in names]
         if unknown:
@@ -207,24 +225,26 @@ def to_envi(
         names = [p for p in names if p in products]
     out_dir = os.path.abspath(os.fspath(out_dir))
     os.makedirs(out_dir, exist_ok=True)
-    finals = {p: os.path.join(out_dir, ENVI_FILES[p][0]) for p in names}
-    if not force:
-        for p in names:
-            for f in (finals[p], _header_name(finals[p])):
-                if os.path.exists(f):
-                    raise FileExistsError(f"{f} exists: pass force=True to replace the outputs of an earlier render")
     scratch = tempfile.mkdtemp(prefix=".mottle-headers-", dir=out_dir)
     try:
         headers = dict(scene._envi_headers(scratch))
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
-    width, height, bands = scene.width, scene.height, len(scene.wavelengths)
+    data_files = {p: _data_file(p, headers) for p in names}
+    finals = {p: os.path.join(out_dir, data_files[p]) for p in names}
+    if not force:
+        for p in names:
+            for f in (finals[p], _header_name(finals[p])):
+                if os.path.exists(f):
+                    raise FileExistsError(f"{f} exists: pass force=True to replace the outputs of an earlier render")
+    width, height = scene.width, scene.height
+    bands = {p: len(scene.materials) + 1 if p == "abundance" else len(scene.wavelengths) for p in names}
     files = {}
     try:
         for p in names:
-            data, layout, dtype = ENVI_FILES[p]
-            fd, tmp = tempfile.mkstemp(prefix=f".{data}.", suffix=".tmp", dir=out_dir)
-            per_pixel = bands if layout == "bil" else 1
+            _, layout, dtype = ENVI_FILES[p]
+            fd, tmp = tempfile.mkstemp(prefix=f".{data_files[p]}.", suffix=".tmp", dir=out_dir)
+            per_pixel = bands[p] if layout == "bil" else 1
             os.ftruncate(fd, width * height * per_pixel * np.dtype(dtype).itemsize)
             os.fchmod(fd, _mode())
             os.close(fd)
@@ -244,7 +264,7 @@ def to_envi(
             fd, tmp = tempfile.mkstemp(prefix=".hdr.", suffix=".tmp", dir=out_dir)
             os.fchmod(fd, _mode())
             with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-                f.write(headers[ENVI_FILES[p][0]])
+                f.write(headers[data_files[p]])
             os.replace(tmp, hdr)
     finally:
         for tmp, _, _ in files.values():

@@ -65,12 +65,33 @@ def test_to_envi_writes_the_files_of_mottle_render(client, small_scene, demo_pat
     subprocess.run([str(mottle_bin), "render", str(demo_path), "-o", str(cli), "--quiet", *sets], check=True)
     out = tmp_path / "dask"
     written = mottle.dask.to_envi(small_scene, out, chunks=(16, 20))
-    names = ["reflectance.bil", "shaded.bil", "curve-index.img", "mask.img"]
+    names = ["reflectance.bil", "shaded.bil", "radiance.bil", "abundance.bil", "shadow.img", "temperature.img",
+             "object-id.img", "curve-index.img", "mask.img"]
     assert sorted(p.name for p in out.iterdir()) == sorted(names + [n.rsplit(".", 1)[0] + ".hdr" for n in names])
-    assert len(written) == 8
+    assert len(written) == 18
     for f in out.iterdir():
         assert f.read_bytes() == (cli / f.name).read_bytes(), f.name
     with pytest.raises(FileExistsError, match="force=True"):
         mottle.dask.to_envi(small_scene, out, chunks=(16, 20))
     again = mottle.dask.to_envi(small_scene.replace({"render.seed": 3}), out, chunks=(38, 45), products=["mask"], force=True)
     assert [os.path.basename(p) for p in again] == ["mask.img", "mask.hdr"]
+
+
+def test_to_envi_with_a_sensor_stage_writes_the_ideal_cubes(client, small_scene, demo_path, mottle_bin, tmp_path):
+    import subprocess
+
+    from conftest import SMALL
+
+    sets = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
+    cli = tmp_path / "cli"
+    noise = "sensor.noise={ nedl = 0.001 }"
+    subprocess.run([str(mottle_bin), "render", str(demo_path), "-o", str(cli), "--quiet", *sets, "--set", noise], check=True)
+    noisy = small_scene.replace({"sensor.noise": {"nedl": 0.001}})
+    out = tmp_path / "dask"
+    written = mottle.dask.to_envi(noisy, out, chunks=(16, 20), products=["reflectance", "radiance", "mask"])
+    names = ["reflectance-ideal.bil", "radiance-ideal.bil", "mask.img"]
+    assert [os.path.basename(p) for p in written] == [n for d in names for n in (d, d.rsplit(".", 1)[0] + ".hdr")]
+    for f in out.iterdir():
+        assert f.read_bytes() == (cli / f.name).read_bytes(), f.name
+    # The sensed cube differs from the ideal one the arrays hold.
+    assert (cli / "radiance.bil").read_bytes() != (cli / "radiance-ideal.bil").read_bytes()
