@@ -367,6 +367,12 @@ impl Scene {
         py: Python<'_>,
         scratch_dir: PathBuf,
     ) -> PyResult<Vec<(String, String)>> {
+        let psf = self.inner.sensor_stage.psf.as_ref().map_or((1, 1), |p| {
+            (
+                (p.width() as u32).min(self.width()),
+                (p.height() as u32).min(self.height()),
+            )
+        });
         let options = mottle::render::RenderOptions {
             out_dir: scratch_dir.clone(),
             threads: Some(1),
@@ -374,11 +380,13 @@ impl Scene {
             force: true,
             allow_empty: true,
             stop: StopFlag::new(),
+            // The top-left pixel, or as many as the sensor's PSF spans (a window narrower
+            // than its PSF is refused).
             window: Some(Window {
                 col: 0,
                 row: 0,
-                width: 1,
-                height: 1,
+                width: psf.0,
+                height: psf.1,
             }),
             // The headers are ENVI's, whatever the scene's `[output]` format.
             format: Some(mottle::io::cube_format::CubeFormat::Envi),

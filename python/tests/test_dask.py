@@ -77,16 +77,17 @@ def test_to_envi_writes_the_files_of_mottle_render(client, small_scene, demo_pat
     assert [os.path.basename(p) for p in again] == ["mask.img", "mask.hdr"]
 
 
-def test_to_envi_with_a_sensor_stage_writes_the_ideal_cubes(client, small_scene, demo_path, mottle_bin, tmp_path):
+@pytest.mark.parametrize("stage", [("noise", "{ nedl = 0.001 }", {"nedl": 0.001}), ("psf", "{ fwhm = 1.5 }", {"fwhm": 1.5})])
+def test_to_envi_with_a_sensor_stage_writes_the_ideal_cubes(client, small_scene, demo_path, mottle_bin, tmp_path, stage):
     import subprocess
 
     from conftest import SMALL
 
     sets = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
     cli = tmp_path / "cli"
-    noise = "sensor.noise={ nedl = 0.001 }"
-    subprocess.run([str(mottle_bin), "render", str(demo_path), "-o", str(cli), "--quiet", *sets, "--set", noise], check=True)
-    noisy = small_scene.replace({"sensor.noise": {"nedl": 0.001}})
+    key, text, value = stage
+    subprocess.run([str(mottle_bin), "render", str(demo_path), "-o", str(cli), "--quiet", *sets, "--set", f"sensor.{key}={text}"], check=True)
+    noisy = small_scene.replace({f"sensor.{key}": value})
     out = tmp_path / "dask"
     written = mottle.dask.to_envi(noisy, out, chunks=(16, 20), products=["reflectance", "radiance", "mask"])
     names = ["reflectance-ideal.bil", "radiance-ideal.bil", "mask.img"]
