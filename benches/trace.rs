@@ -9,7 +9,8 @@
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
 //!   rays for `bench/embree/` (`make run` there does it) and exits;
 //! - `MOTTLE_TRACE_VIEW=oblique` puts the camera 30° off nadir (a pinhole at 1.5 km),
-//!   `MOTTLE_TRACE_RUNS=N` takes medians of N runs, `MOTTLE_TRACE_THREADS=1` one thread only.
+//!   `MOTTLE_TRACE_RUNS=N` takes medians of N runs, `MOTTLE_TRACE_THREADS=1` one thread only,
+//!   `MOTTLE_TRACE_MODE=grid` (or `triangles`) one of the two heightfield intersectors only.
 //!
 //! The summary measures the heightfield both on its grid and as triangles in the BVH.
 
@@ -191,7 +192,13 @@ fn summary() {
         "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of {} runs",
         runs()
     );
-    for mode in [HeightfieldTracing::Grid, HeightfieldTracing::Triangles] {
+    // MOTTLE_TRACE_MODE=grid or =triangles measures one of the two only.
+    let modes = match std::env::var("MOTTLE_TRACE_MODE").as_deref() {
+        Ok("grid") => vec![HeightfieldTracing::Grid],
+        Ok("triangles") => vec![HeightfieldTracing::Triangles],
+        _ => vec![HeightfieldTracing::Grid, HeightfieldTracing::Triangles],
+    };
+    for mode in modes {
         println!("--- heightfield as {mode:?}");
         summary_of(&pools, &geometry, mode);
     }

@@ -26,8 +26,6 @@ use crate::geometry::{Geometry, HeightfieldGrid, ObjectInfo};
 
 /// Cells per side of a level-0 block.
 const BLOCK: u32 = 4;
-/// Traversal stack capacity: at most 3 entries a level wait on the stack (the 4th is popped).
-const STACK: usize = 3 * 32 + 1;
 
 /// One level of the pyramid: the z range of each of its `nx × ny` blocks (row-major from grid
 /// y = 0), each covering `span × span` cells; `[+∞, −∞]` for a block without triangles.
@@ -71,6 +69,8 @@ pub struct GridRay {
     inv_dir: [f32; 3],
     dir: [f32; 3],
     pad: [f32; 3],
+    /// The horizontal grid axis along which the ray moves most (0 for x, 1 for y).
+    major: usize,
 }
 
 impl GridRay {
@@ -101,7 +101,36 @@ impl GridRay {
             inv_dir: dir.map(|d| 1.0 / d),
             dir,
             pad,
+            major: if dir[0].abs() >= dir[1].abs() { 0 } else { 1 },
         }
+    }
+
+    /// Grid coordinate `a` of the point at distance `t`.
+    #[inline(always)]
+    fn at(&self, a: usize, t: f32) -> f32 {
+        self.origin[a] + t * self.dir[a]
+    }
+
+    /// Entry and exit distances of the padded slab `lo..hi` along axis `a`.
+    #[inline(always)]
+    fn slab_axis(&self, a: usize, lo: f32, hi: f32) -> (f32, f32) {
+        let t0 = (lo - self.pad[a] - self.origin[a]) * self.inv_dir[a];
+        let t1 = (hi + self.pad[a] - self.origin[a]) * self.inv_dir[a];
+        if self.inv_dir[a] >= 0.0 {
+            (t0, t1)
+        } else {
+            (t1, t0)
+        }
+    }
+
+    /// The part of the stretch `t0..t1` where the ray's height lies in the range `z` (padded):
+    /// the stretch through the box of a block or cell whose sides it is known to cross there.
+    /// `None` when there is none, always for the empty range `[+∞, −∞]`.
+    #[inline(always)]
+    fn within_heights(&self, t0: f32, t1: f32, z: [f32; 2]) -> Option<(f32, f32)> {
+        let (near, far) = self.slab_axis(2, z[0], z[1]);
+        let (t0, t1) = (max(t0, near), min(t1, far));
+        (t0 <= t1 && z[0] <= z[1]).then_some((t0, t1))
     }
 
     /// Entry and exit distances of the padded box `lo..hi`.
@@ -260,10 +289,19 @@ impl HeightfieldIntersector {
         pyramid + self.occupancy.len() * 8 + self.before.len() * 4
     }
 
-    /// Visit the triangles the ray may hit, nearest blocks first: `test(id, triangle, t_max)`
+    /// Visit the triangles the ray may hit, in order along the ray: `test(id, triangle, t_max)`
     /// returns the distance of an accepted hit (≤ `t_max`), which shrinks `t_max`, or infinity;
     /// `f32::NEG_INFINITY` stops the walk (an any-hit query found its occluder). Returns the
     /// final `t_max`.
+    ///
+    /// The walk is incremental: the ray's stretch through the grid's box is swept block by
+    /// block ([`sweep`], a 2-D DDA) at level 0, 3, 6, … — the first where it crosses at most
+    /// eight blocks. A block whose height range the ray passes only above (or below) is
+    /// skipped; in one it may meet, the part of the stretch inside the block's height range is
+    /// swept at the level three finer (8 × 8 blocks), down to level 0 and then to cells, whose
+    /// two triangles are tested. A steep ray (under one cell of horizontal travel through the
+    /// relief's height range, as a nadir view's) sweeps the one to four cells under it
+    /// directly. The walk ends at the first block entered beyond the closest hit so far.
     ///
     /// `sheared` is the tracer's triangle-test ray, `ray` the same ray in this grid's frame;
     /// `positions`/`frame` the geometry's vertices and the tracer's local origin.
@@ -277,227 +315,218 @@ impl HeightfieldIntersector {
         t_max: f32,
         mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) -> f32 {
-        let mut t_max = t_max;
-        let t_min = sheared.t_min;
         let top = self.levels.len() - 1;
-        let (near, far) = self.block_slab(ray, top, 0, 0);
-        let (near, far) = (near.max(t_min), far.min(t_max));
+        let z = self.levels[top].z[0];
+        if z[0] > z[1] {
+            return t_max;
+        }
+        let (near, far) = ray.slab([0.0, 0.0, z[0]], [self.nx as f32, self.ny as f32, z[1]]);
+        let (near, far) = (max(near, sheared.t_min), min(far, t_max));
         if near > far {
             return t_max;
         }
-        // A steep ray (a nadir view) crosses the relief's whole height range within a few
-        // cells: test those directly rather than descend the pyramid to them.
-        let reach = |a: usize| (ray.dir[a] * (far - near)).abs() + 2.0 * ray.pad[a];
-        if reach(0) < 2.0 && reach(1) < 2.0 {
-            let z = self.levels[top].z[0];
-            let cells = ([0, 0], [self.nx, self.ny]);
-            return self.walk_cells(
-                positions,
-                frame,
-                ray,
-                sheared,
-                (near, far),
-                cells,
-                z,
-                t_max,
-                &mut test,
-            );
-        }
-        // (level, block x, block y, entry distance)
-        let mut stack = [(0u32, 0u32, 0u32, 0f32); STACK];
-        stack[0] = (top as u32, 0, 0, near);
-        let mut n = 1;
-        while n > 0 {
-            n -= 1;
-            let (level, bx, by, t_enter) = stack[n];
-            if t_enter > t_max {
-                continue;
-            }
-            if level == 0 {
-                t_max = self.walk_block(positions, frame, ray, sheared, bx, by, t_max, &mut test);
-                if t_max == f32::NEG_INFINITY {
-                    return t_max;
-                }
-                continue;
-            }
-            let child = level as usize - 1;
-            let below = &self.levels[child];
-            // The (up to four) children the ray enters, sorted farthest first for the stack.
-            let mut order = [(0f32, 0u32, 0u32); 4];
-            let mut k = 0;
-            for cy in 2 * by..(2 * by + 2).min(below.ny) {
-                for cx in 2 * bx..(2 * bx + 2).min(below.nx) {
-                    let (near, far) = self.block_slab(ray, child, cx, cy);
-                    let (near, far) = (near.max(t_min), far.min(t_max));
-                    if near > far {
-                        continue;
-                    }
-                    let mut j = k;
-                    while j > 0 && order[j - 1].0 < near {
-                        order[j] = order[j - 1];
-                        j -= 1;
-                    }
-                    order[j] = (near, cx, cy);
-                    k += 1;
-                }
-            }
-            for &(t, cx, cy) in &order[..k] {
-                stack[n] = (child as u32, cx, cy, t);
-                n += 1;
-            }
-        }
-        t_max
-    }
-
-    /// Entry and exit distances of block (bx, by) of `level` (infinite-empty when it holds no
-    /// triangles).
-    #[inline(always)]
-    fn block_slab(&self, ray: &GridRay, level: usize, bx: u32, by: u32) -> (f32, f32) {
-        let l = &self.levels[level];
-        let z = l.z[(by * l.nx + bx) as usize];
-        if z[0] > z[1] {
-            return (f32::INFINITY, f32::NEG_INFINITY);
-        }
-        let (x0, y0) = (bx * l.span, by * l.span);
-        let (x1, y1) = ((x0 + l.span).min(self.nx), (y0 + l.span).min(self.ny));
-        ray.slab([x0 as f32, y0 as f32, z[0]], [x1 as f32, y1 as f32, z[1]])
-    }
-
-    /// Test the cells of level-0 block (bx, by) that the ray crosses.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn walk_block(
-        &self,
-        positions: &[DVec3],
-        frame: DVec3,
-        ray: &GridRay,
-        sheared: &ShearedRay,
-        bx: u32,
-        by: u32,
-        t_max: f32,
-        test: &mut impl FnMut(u32, &LocalTriangle, f32) -> f32,
-    ) -> f32 {
-        let (near, far) = self.block_slab(ray, 0, bx, by);
-        let (i0, j0) = (bx * BLOCK, by * BLOCK);
-        let cells = (
-            [i0, j0],
-            [(i0 + BLOCK).min(self.nx), (j0 + BLOCK).min(self.ny)],
-        );
-        let z = self.levels[0].z[(by * self.levels[0].nx + bx) as usize];
-        self.walk_cells(
+        // The stretch's length in cells along its major horizontal axis.
+        let reach = max(ray.dir[0].abs(), ray.dir[1].abs()) * (far - near);
+        let walk = Walk {
+            grid: self,
             positions,
             frame,
             ray,
-            sheared,
-            (near, far),
-            cells,
-            z,
-            t_max,
-            test,
+        };
+        // A steep ray (a nadir view) spans at most two cells along each axis: sweep those.
+        if reach < 1.0 {
+            return walk.cells([0, 0], [self.nx, self.ny], (near, far), t_max, &mut test);
+        }
+        // Levels 0, 3, 6, …, so each descent lands on level 0: start at the first whose
+        // blocks the stretch crosses at most eight of.
+        let mut level = 0;
+        while level + 3 <= top && 8.0 * self.levels[level].span as f32 <= reach {
+            level += 3;
+        }
+        let l = &self.levels[level];
+        walk.blocks(level, [0, 0], [l.nx, l.ny], (near, far), t_max, &mut test)
+    }
+}
+
+/// One ray's walk over one grid.
+struct Walk<'a> {
+    grid: &'a HeightfieldIntersector,
+    positions: &'a [DVec3],
+    frame: DVec3,
+    ray: &'a GridRay,
+}
+
+impl Walk<'_> {
+    /// Sweep the blocks `lo..hi` of `level` under the ray's stretch `t`, descending into those
+    /// whose height range the ray may meet (over the part of the stretch inside that range);
+    /// `bound` is the closest hit so far.
+    fn blocks<F: FnMut(u32, &LocalTriangle, f32) -> f32>(
+        &self,
+        level: usize,
+        lo: [u32; 2],
+        hi: [u32; 2],
+        t: (f32, f32),
+        bound: f32,
+        test: &mut F,
+    ) -> f32 {
+        let grid = self.grid;
+        let l = &grid.levels[level];
+        sweep(
+            self.ray,
+            l.span,
+            lo,
+            hi,
+            t,
+            bound,
+            |bx, by, t0, t1, bound| {
+                let z = l.z[(by * l.nx + bx) as usize];
+                let Some((t0, t1)) = self.ray.within_heights(t0, t1, z) else {
+                    return bound;
+                };
+                if level == 0 {
+                    let (i, j) = (bx * BLOCK, by * BLOCK);
+                    let hi = [(i + BLOCK).min(grid.nx), (j + BLOCK).min(grid.ny)];
+                    return self.cells([i, j], hi, (t0, t1), bound, test);
+                }
+                let child = level.saturating_sub(3);
+                let r = 1 << (level - child); // 8, except from the top of a short pyramid
+                let c = &grid.levels[child];
+                let hi = [((bx + 1) * r).min(c.nx), ((by + 1) * r).min(c.ny)];
+                self.blocks(child, [bx * r, by * r], hi, (t0, t1), bound, test)
+            },
         )
     }
 
-    /// Test the cells `cells.0 .. cells.1` (grid x, y) under the ray's stretch `ta..tb`, whose
-    /// heights lie in `z`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn walk_cells(
+    /// Sweep the cells `lo..hi` under the ray's stretch `t`, testing their triangles. (Testing
+    /// each cell's own height range first, from its four corners, measured no faster: the
+    /// block's range has already cut the stretch to a cell or two of relief.)
+    fn cells<F: FnMut(u32, &LocalTriangle, f32) -> f32>(
         &self,
-        positions: &[DVec3],
-        frame: DVec3,
-        ray: &GridRay,
-        sheared: &ShearedRay,
-        (ta, tb): (f32, f32),
-        cells: ([u32; 2], [u32; 2]),
-        z: [f32; 2],
-        t_max: f32,
-        test: &mut impl FnMut(u32, &LocalTriangle, f32) -> f32,
+        lo: [u32; 2],
+        hi: [u32; 2],
+        t: (f32, f32),
+        bound: f32,
+        test: &mut F,
     ) -> f32 {
-        let mut t_max = t_max;
-        let (ta, tb) = (ta.max(sheared.t_min), tb.min(t_max));
-        if ta > tb {
-            return t_max;
-        }
-        // The cells under the ray's stretch [ta, tb] inside the range.
-        let range = |a: usize, lo: u32, hi: u32| {
-            let (pa, pb) = (
-                ray.origin[a] + ta * ray.dir[a],
-                ray.origin[a] + tb * ray.dir[a],
-            );
-            let (p0, p1) = (pa.min(pb) - ray.pad[a], pa.max(pb) + ray.pad[a]);
-            let first = (p0.floor().max(lo as f32) as u32).min(hi - 1);
-            let last = (p1.floor().max(lo as f32) as u32).min(hi - 1);
-            first..last + 1
-        };
-        let (cols, rows) = (
-            range(0, cells.0[0], cells.1[0]),
-            range(1, cells.0[1], cells.1[1]),
-        );
-        let w = self.width;
-        let z_row = self.to_grid.row(2);
-        let z_offset = z_row.dot(self.offset);
-        for j in rows {
-            for i in cols.clone() {
-                let (near, far) = ray.slab(
-                    [i as f32, j as f32, z[0]],
-                    [(i + 1) as f32, (j + 1) as f32, z[1]],
-                );
-                if near.max(sheared.t_min) > far.min(t_max) {
-                    continue;
-                }
-                let row = self.ny - 1 - j;
-                let bit = 2 * (row as usize * self.nx as usize + i as usize);
-                let word = self.occupancy[bit / 64];
-                let bits = (word >> (bit % 64)) & 3;
-                if bits == 0 {
-                    continue;
-                }
-                let id0 = self.first_triangle
-                    + self.before[bit / 64]
-                    + (word & ((1u64 << (bit % 64)) - 1)).count_ones();
-                let tl = self.first_vertex + row * w + i;
-                let p = |k: u32| {
-                    let v = (positions[k as usize] - frame).as_vec3();
-                    [v.x, v.y, v.z, 0.0]
-                };
-                let corners = [p(tl), p(tl + w + 1), p(tl + w), p(tl + 1)];
-                // The cell's own height range (grid z of its four corners), a tighter box.
-                let mut cz = [f32::INFINITY, f32::NEG_INFINITY];
-                for v in &corners {
-                    let gz =
-                        z_row.dot(DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)) + z_offset;
-                    cz = [cz[0].min(gz as f32), cz[1].max(gz as f32)];
-                }
-                let (near, far) = ray.slab(
-                    [i as f32, j as f32, cz[0]],
-                    [(i + 1) as f32, (j + 1) as f32, cz[1]],
-                );
-                if near.max(sheared.t_min) > far.min(t_max) {
-                    continue;
-                }
-                let [vtl, vbr, vbl, vtr] = corners;
-                if bits & 1 != 0 {
-                    let tri = [vtl, vbl, vbr];
-                    let t = test(id0, &tri, t_max);
-                    if t < t_max {
-                        t_max = t;
-                        if t == f32::NEG_INFINITY {
-                            return t;
-                        }
-                    }
-                }
-                if bits & 2 != 0 {
-                    let tri = [vtl, vbr, vtr];
-                    let t = test(id0 + (bits & 1) as u32, &tri, t_max);
-                    if t < t_max {
-                        t_max = t;
-                        if t == f32::NEG_INFINITY {
-                            return t;
-                        }
-                    }
+        let grid = self.grid;
+        let w = grid.width;
+        sweep(self.ray, 1, lo, hi, t, bound, |i, j, _, _, bound| {
+            let row = grid.ny - 1 - j;
+            let bit = 2 * (row as usize * grid.nx as usize + i as usize);
+            let word = grid.occupancy[bit / 64];
+            let bits = (word >> (bit % 64)) & 3;
+            if bits == 0 {
+                return bound;
+            }
+            let tl = (grid.first_vertex + row * w + i) as usize;
+            let (w, p) = (w as usize, self.positions);
+            let corners = [p[tl], p[tl + w + 1], p[tl + w], p[tl + 1]];
+            let local = |p: DVec3| {
+                let v = (p - self.frame).as_vec3();
+                [v.x, v.y, v.z, 0.0]
+            };
+            let (vtl, vbr) = (local(corners[0]), local(corners[1]));
+            let (vbl, vtr) = (local(corners[2]), local(corners[3]));
+            let id0 = grid.first_triangle
+                + grid.before[bit / 64]
+                + (word & ((1u64 << (bit % 64)) - 1)).count_ones();
+            let mut bound = bound;
+            if bits & 1 != 0 {
+                bound = min(bound, test(id0, &[vtl, vbl, vbr], bound));
+                if bound == f32::NEG_INFINITY {
+                    return bound;
                 }
             }
-        }
-        t_max
+            if bits & 2 != 0 {
+                bound = min(
+                    bound,
+                    test(id0 + (bits & 1) as u32, &[vtl, vbr, vtr], bound),
+                );
+            }
+            bound
+        })
     }
+}
+
+/// Visit the blocks of `span × span` cells with indices in `lo..hi` that the ray's stretch
+/// `ta..tb` passes over (through their boxes padded by the ray's `pad`), in order along the
+/// ray: `visit(bx, by, t0, t1, bound)` gets each block with the ray's stretch over it and the
+/// closest hit so far, and returns the new bound; the sweep stops at the first block entered
+/// beyond the bound, or when the bound becomes `f32::NEG_INFINITY`. Returns the final bound.
+///
+/// The sweep is a 2-D DDA that cannot skip a block through round-off: it steps along the
+/// ray's major horizontal axis one column (a row of blocks across that axis) at a time, and in
+/// each column visits every block of the padded stretch's extent along the minor axis — one or
+/// two, since the ray moves less along the minor axis than along the major one.
+#[inline(always)]
+fn sweep(
+    ray: &GridRay,
+    span: u32,
+    lo: [u32; 2],
+    hi: [u32; 2],
+    (ta, tb): (f32, f32),
+    bound: f32,
+    mut visit: impl FnMut(u32, u32, f32, f32, f32) -> f32,
+) -> f32 {
+    let (major, minor) = (ray.major, 1 - ray.major);
+    let inv_s = 1.0 / span as f32; // exact: spans are powers of two
+    // The blocks along axis `a` that the padded stretch t0..t1 reaches, clamped to lo..hi.
+    let extent = |a: usize, t0: f32, t1: f32| {
+        let (p0, p1) = (ray.at(a, t0), ray.at(a, t1));
+        // floor(p / s) clamped: the cast truncates a value already ≥ lo ≥ 0, which floors it.
+        let index = |p: f32| (max(p * inv_s, lo[a] as f32) as u32).min(hi[a] - 1);
+        (
+            index(min(p0, p1) - ray.pad[a]),
+            index(max(p0, p1) + ray.pad[a]),
+        )
+    };
+    let mut bound = bound;
+    let (c0, c1) = extent(major, ta, tb);
+    for k in 0..=c1 - c0 {
+        let c = if ray.dir[major] >= 0.0 {
+            c0 + k
+        } else {
+            c1 - k
+        };
+        let (u0, u1) = ray.slab_axis(major, (c * span) as f32, ((c + 1) * span) as f32);
+        let (u0, u1) = (max(u0, ta), min(min(u1, tb), bound));
+        if u0 > bound {
+            break;
+        }
+        if u0 > u1 {
+            continue;
+        }
+        let (r0, r1) = extent(minor, u0, u1);
+        for m in 0..=r1 - r0 {
+            let r = if ray.dir[minor] >= 0.0 {
+                r0 + m
+            } else {
+                r1 - m
+            };
+            let (v0, v1) = ray.slab_axis(minor, (r * span) as f32, ((r + 1) * span) as f32);
+            let (t0, t1) = (max(u0, v0), min(u1, v1));
+            if t0 > t1 {
+                continue;
+            }
+            let (bx, by) = if major == 0 { (c, r) } else { (r, c) };
+            bound = visit(bx, by, t0, t1, bound);
+            if bound == f32::NEG_INFINITY {
+                return bound;
+            }
+        }
+    }
+    bound
+}
+
+/// The smaller of two floats as one `minss` (`f32::min` also handles NaN, which costs a few
+/// instructions more in the inner loops; no NaN reaches them).
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The larger of two floats (see [`min`]).
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
 }

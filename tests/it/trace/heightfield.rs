@@ -157,9 +157,30 @@ fn beside_other_objects_and_for_shadow_rays() {
     }
 }
 
+/// Every ray of `cam` has the same closest hit on both tracers; returns the number of hits.
+fn every_pixel_ray_agrees(grid: &Tracer, bvh: &Tracer, cam: &Camera) -> usize {
+    let mut rays = Vec::new();
+    let (mut n, mut hits) = (0, 0);
+    for row in 0..cam.height() {
+        for col in 0..cam.width() {
+            cam.pixel_rays(col, row, &mut rays);
+            for r in &rays {
+                let hit = grid.closest_hit(r);
+                assert_eq!(hit, bvh.closest_hit(r), "{r:?}");
+                hits += hit.is_some() as usize;
+                n += 1;
+            }
+        }
+    }
+    assert_eq!(n, (4 * cam.width() * cam.height()) as usize);
+    hits
+}
+
 #[test]
 fn every_ray_of_the_benchmark_agrees() {
-    // benches/trace.rs: 1000 × 1000 cells, a 1024² nadir orthographic camera, 4 rays a pixel.
+    // benches/trace.rs: 1000 × 1000 cells, a 1024² camera at 4 rays a pixel, nadir
+    // orthographic and 30° off nadir (a pinhole 1.5 km from the centre); then long grazing
+    // rays, whose walk starts high in the pyramid (level 6, 256-cell blocks).
     let mut g = Geometry::new();
     terrain::add_terrain(&mut g, 1000, 1000, &Transform::IDENTITY, |_, _| false);
     let (grid, bvh) = tracers(&g);
@@ -171,7 +192,7 @@ fn every_ray_of_the_benchmark_agrees() {
         grid.memory_bytes()
     );
     let top = bvh.bounds().max.z + 10.0;
-    let cam = Camera::orthographic(
+    let nadir = Camera::orthographic(
         glam::DVec2::new(500.0, 500.0),
         glam::DVec2::splat(1000.0 / 1024.0),
         0.0,
@@ -182,16 +203,19 @@ fn every_ray_of_the_benchmark_agrees() {
     .unwrap()
     .with_sampling(4, 1)
     .unwrap();
-    let mut rays = Vec::new();
-    let mut n = 0;
-    for row in 0..1024 {
-        for col in 0..1024 {
-            cam.pixel_rays(col, row, &mut rays);
-            for r in &rays {
-                assert_eq!(grid.closest_hit(r), bvh.closest_hit(r), "{r:?}");
-                n += 1;
-            }
-        }
-    }
-    assert_eq!(n, 4 * 1024 * 1024);
+    assert_eq!(every_pixel_ray_agrees(&grid, &bvh, &nadir), 4 * 1024 * 1024);
+    let centre = DVec3::new(500.0, 500.0, 30.0);
+    let off = 30f64.to_radians();
+    let position = centre + 1500.0 * DVec3::new(0.0, -off.sin(), off.cos());
+    let oblique = Camera::pinhole(position, centre, None, 40.0, 1024, 1024)
+        .unwrap()
+        .with_sampling(4, 1)
+        .unwrap();
+    let hits = every_pixel_ray_agrees(&grid, &bvh, &oblique);
+    // The far rows look past the terrain's edge.
+    assert!(hits > 3_000_000 && hits < 4 * 1024 * 1024, "{hits}");
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    let rays = random_rays(&mut rng, 1000.0, 1000.0, &Transform::IDENTITY, 20_000);
+    let hits = rays.iter().filter(|r| agree(&grid, &bvh, r)).count();
+    assert!(hits > 5_000 && hits < 19_000, "{hits} hits");
 }
