@@ -126,8 +126,8 @@ impl<'a> Strip<'a> {
     }
 }
 
-/// One open product of a render.
-pub trait Product {
+/// One open product of a render (`Send`: the strips are handed over on the render's pool).
+pub trait Product: Send {
     /// Take the next strip of pixels (streamed products write it; end-of-render products keep
     /// what they need of it). `scratch` is the buffer for the strip's encoded bytes, shared
     /// by all products, so that memory holds one encoded copy of a strip however many cubes

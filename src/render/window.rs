@@ -93,7 +93,7 @@ pub fn shade_window(
     pool: &rayon::ThreadPool,
     window: Window,
     stop: &StopFlag,
-    sink: &mut dyn PixelSink,
+    sink: &mut (dyn PixelSink + Send),
     progress: &mut dyn FnMut(u32, u32),
 ) -> Result<StripTimes> {
     let layout = PixelLayout::for_scene(scene);
@@ -115,7 +115,8 @@ pub fn shade_window(
             Ok(())
         },
         |first_row, rows, values| {
-            sink.write_strip(rows as usize, values)?;
+            // On the pool: the products encode their parts of the strip on its workers.
+            pool.install(|| sink.write_strip(rows as usize, values))?;
             progress(first_row + rows, h);
             stop.check()
         },

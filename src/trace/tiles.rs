@@ -84,7 +84,8 @@ pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
 /// the results to `sink` strip by strip, top to bottom.
 ///
 /// - `init` makes per-worker scratch state (called once per rayon task, not per pixel);
-/// - `shade(state, col, row, out)` fills `out` (`values_per_pixel` values) for one pixel;
+/// - `shade(state, col, row, out)` fills `out` (`values_per_pixel` values) for one pixel —
+///   every value: `out` is a part of the strip buffer, holding an earlier strip's values;
 /// - `sink(first_row, n_rows, values)` receives `n_rows` whole rows, pixel after pixel with
 ///   their values together (band-interleaved-by-pixel, what `CubeWriter::write_lines` takes).
 ///
@@ -129,36 +130,43 @@ where
         let rows = order.rows_per_strip.min(height - first_row);
         let tiles: Vec<_> = order.tiles(width, first_row, rows).collect();
         let shading = Instant::now();
-        // Each tile shades into its own buffer (tiles are not contiguous in the strip).
-        let results: Vec<Result<Vec<T>>> = pool.install(|| {
-            tiles
-                .par_iter()
-                .map_init(&init, |state, &(col0, row0, tw, th)| {
+        let strip = &mut buffer[..rows as usize * row_len];
+        // Each tile shades straight into its rows of the strip: the strip is cut into the
+        // tiles' row segments (disjoint slices, in the tiles' order), so no tile buffer is
+        // allocated or copied.
+        let (tw, th) = (order.tile_width as usize, order.tile_height as usize);
+        let per_row = w.div_ceil(tw);
+        let mut segments: Vec<Vec<&mut [T]>> = Vec::with_capacity(tiles.len());
+        for band in strip.chunks_mut(th * row_len) {
+            let first = segments.len();
+            segments.extend((0..per_row).map(|_| Vec::with_capacity(th)));
+            for row in band.chunks_mut(row_len) {
+                for (i, seg) in row.chunks_mut(tw * vpp).enumerate() {
+                    segments[first + i].push(seg);
+                }
+            }
+        }
+        let results: Vec<Result<()>> = pool.install(|| {
+            segments
+                .into_par_iter()
+                .zip(&tiles)
+                .map_init(&init, |state, (rows, &(col0, row0, _, _))| {
                     let t0 = thread_cpu_seconds();
-                    let mut out = vec![T::default(); (tw * th) as usize * vpp];
-                    for (k, px) in out.chunks_mut(vpp).enumerate() {
-                        let (c, r) = (k as u32 % tw, k as u32 / tw);
-                        shade(state, col0 + c, row0 + r, px)?;
+                    for (r, seg) in rows.into_iter().enumerate() {
+                        for (c, px) in seg.chunks_mut(vpp).enumerate() {
+                            shade(state, col0 + c as u32, row0 + r as u32, px)?;
+                        }
                     }
                     let used = thread_cpu_seconds() - t0;
                     if let Ok(mut total) = cpu.lock() {
                         *total += used;
                     }
-                    Ok(out)
+                    Ok(())
                 })
                 .collect()
         });
         times.shade_wall += shading.elapsed().as_secs_f64();
-        let strip = &mut buffer[..rows as usize * row_len];
-        for (&(col0, row0, tw, th), result) in tiles.iter().zip(results) {
-            let tile = result?;
-            for r in 0..th as usize {
-                let dst = ((row0 - first_row) as usize + r) * row_len + col0 as usize * vpp;
-                let src = r * tw as usize * vpp;
-                strip[dst..dst + tw as usize * vpp]
-                    .copy_from_slice(&tile[src..src + tw as usize * vpp]);
-            }
-        }
+        results.into_iter().collect::<Result<()>>()?;
         let sinking = Instant::now();
         sink(first_row, rows, strip)?;
         times.sink_wall += sinking.elapsed().as_secs_f64();

@@ -5,11 +5,12 @@
 //! written under temporary names and renamed by [`CubeWriter::finish`] (data first, then header),
 //! so an interrupted run leaves no cube under the final name.
 
+use std::io::{Seek, SeekFrom};
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
 use super::header::{EnviHeader, Interleave};
-use super::interleave::{BlockLayout, Sample, encode_pixels};
+use super::interleave::{BlockLayout, Part, Sample, encode_parts_par, encode_pixels};
 use crate::error::{Error, Result};
 use crate::io::atomic::{AtomicFile, Staged};
 
@@ -134,6 +135,72 @@ impl CubeWriter {
             )));
         }
         self.write_file_layout(scratch, n)
+    }
+
+    /// Append `count` pixels of whole lines (`pixel(i)` the values of pixel i, row-major),
+    /// encoded and written in parts on the current rayon pool ([`encode_parts_par`]): each
+    /// worker writes the parts it encodes at their offsets in the file (`pwrite`) while they
+    /// are in its cache, so no thread waits for another's writing, the block is never whole in
+    /// memory and the bytes are those of [`write_pixels`](Self::write_pixels).
+    pub fn write_pixels_par<'a, T: Sample + Sync + 'a>(
+        &mut self,
+        count: usize,
+        pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
+    ) -> Result<()> {
+        let n = self.check_block(count * self.header.bands)?;
+        let block = BlockLayout {
+            samples: self.header.samples,
+            bands: self.header.bands,
+            lines: n,
+            interleave: self.header.interleave,
+            data_type: self.header.data_type,
+        };
+        let path = self.data.path().to_path_buf();
+        let size = self.header.data_type.size() as u64;
+        let (s, b, lines) = (
+            self.header.samples as u64,
+            block.bands as u64,
+            self.header.lines,
+        );
+        // The file's cursor: after what was written by lines (a cube fed both ways).
+        let start = self
+            .data
+            .writer()
+            .stream_position()
+            .map_err(|e| Error::io(&path, e))?;
+        let done = self.lines_done as u64;
+        let file = self.data.writer().get_ref();
+        let put = |part: &Part, bytes: &[u8]| {
+            match part {
+                &Part::Line(l) => file.write_all_at(bytes, start + l as u64 * s * b * size),
+                Part::Bands(k) => {
+                    let plane = n * s as usize * size as usize;
+                    bytes
+                        .chunks(plane.max(1))
+                        .zip(k.clone())
+                        .try_for_each(|(p, k)| {
+                            file.write_all_at(p, ((k as u64 * lines as u64 + done) * s) * size)
+                        })
+                }
+            }
+            .map_err(|e| Error::io(&path, e))
+        };
+        let bad = |i: usize| {
+            Error::invalid(format!(
+                "{}: pixel {i} of a block does not have the cube's {b} bands",
+                path.display()
+            ))
+        };
+        encode_parts_par(block, pixel, &put, &bad)?;
+        if self.header.interleave != Interleave::Bsq {
+            let end = start + n as u64 * s * b * size;
+            self.data
+                .writer()
+                .seek(SeekFrom::Start(end))
+                .map_err(|e| Error::io(&path, e))?;
+        }
+        self.lines_done += n;
+        Ok(())
     }
 
     /// Append `n_lines` whole lines already encoded in the file's data type (little endian) and

@@ -175,6 +175,143 @@ fn place<'a, T: Sample + 'a, const N: usize>(
     taken
 }
 
+/// A part of a block, as [`encode_parts_par`] hands it over.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Part {
+    /// Line `l` of the block (BIL, BIP): its bytes, as they sit in the file.
+    Line(usize),
+    /// Bands `k0..k1` (BSQ): each band's plane of the block (`lines × samples` values), one
+    /// after the other.
+    Bands(std::ops::Range<usize>),
+}
+
+thread_local! {
+    /// A worker's buffer for the parts it encodes (kept: a part is a megabyte or so, and a
+    /// fresh one per part would be page-faulted in every time).
+    static PART_BYTES: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// [`encode_pixels`] in parts on the current rayon pool, `pixel(i)` giving pixel `i` of the
+/// block (row-major): each part is encoded on a worker into its buffer and handed at once to
+/// `put(part, bytes)` there (which writes it while it is still in the core's cache), so the
+/// block is never whole in memory. The parts are cut along the block's outermost dimension —
+/// lines for BIL and BIP, groups of bands for BSQ — and are contiguous in the block's layout;
+/// concatenated in order they are [`encode_pixels`]'s bytes. The sample-major layouts (BIL,
+/// BSQ) are transposed eight pixels at a time ([`GROUP`]). A pixel whose length is not the
+/// block's `bands` fails its part with `bad_pixel(i)`; the first failure in part order is
+/// returned.
+pub fn encode_parts_par<'a, T: Sample + Sync + 'a, E: Send>(
+    block: BlockLayout,
+    pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
+    put: &(dyn Fn(&Part, &[u8]) -> Result<(), E> + Sync),
+    bad_pixel: &(dyn Fn(usize) -> E + Sync),
+) -> Result<(), E> {
+    match block.data_type {
+        DataType::F32 => parts_par(block, pixel, put, bad_pixel, |v| v.to_f32().to_le_bytes()),
+        DataType::F64 => parts_par(block, pixel, put, bad_pixel, |v| v.to_f64().to_le_bytes()),
+        DataType::U8 => parts_par(block, pixel, put, bad_pixel, |v| [v.to_u8()]),
+        DataType::U16 => parts_par(block, pixel, put, bad_pixel, |v| v.to_u16().to_le_bytes()),
+        DataType::I16 => parts_par(block, pixel, put, bad_pixel, |v| v.to_i16().to_le_bytes()),
+    }
+}
+
+/// Pixels transposed together by [`encode_parts_par`]: each band's eight values go out as one
+/// 32-byte run (float32) while the eight pixels' records are read in step. Measured on the
+/// 2-core VM (a 2048-pixel line of 199 bands from 613-value records): 2.0 ns a value, against
+/// 10.5 one pixel at a time, 3.0 for groups of 4 or 16 and 4.9 for 64 × 16 cache blocks.
+const GROUP: usize = 8;
+
+/// [`encode_parts_par`] for one data type of `N` bytes.
+fn parts_par<'a, T: Sample + Sync + 'a, E: Send, const N: usize>(
+    block: BlockLayout,
+    pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
+    put: &(dyn Fn(&Part, &[u8]) -> Result<(), E> + Sync),
+    bad_pixel: &(dyn Fn(usize) -> E + Sync),
+    encode: impl Fn(T) -> [u8; N] + Sync,
+) -> Result<(), E> {
+    use rayon::prelude::*;
+    let (s, b, lines) = (block.samples, block.bands, block.lines);
+    // A line's pixels, from pixel `first` (or the first of the wrong length).
+    let line_pixels = |first: usize, px: &mut Vec<&'a [T]>| {
+        px.clear();
+        for i in first..first + s {
+            let p = pixel(i);
+            if p.len() != b {
+                return Err(bad_pixel(i));
+            }
+            px.push(p);
+        }
+        Ok(())
+    };
+    let parts: Vec<Part> = match block.interleave {
+        Interleave::Bil | Interleave::Bip => (0..lines).map(Part::Line).collect(),
+        Interleave::Bsq => {
+            // A few parts a thread, each reading the block's pixels once.
+            let per = b.div_ceil(4 * rayon::current_num_threads()).max(1);
+            (0..b.div_ceil(per))
+                .map(|t| Part::Bands(t * per..((t + 1) * per).min(b)))
+                .collect()
+        }
+    };
+    let outcome: Vec<Result<(), E>> = parts
+        .par_iter()
+        .map_init(Vec::new, |px, part| {
+            PART_BYTES.with_borrow_mut(|bytes| {
+                match part {
+                    &Part::Line(l) => {
+                        bytes.resize(s * b * N, 0);
+                        line_pixels(l * s, px)?;
+                        if block.interleave == Interleave::Bip {
+                            for (d, p) in bytes.chunks_exact_mut(b * N).zip(px.iter()) {
+                                for (o, &v) in d.chunks_exact_mut(N).zip(p.iter()) {
+                                    o.copy_from_slice(&encode(v));
+                                }
+                            }
+                        } else {
+                            transpose_planes(px, 0..b, s * N, 0, bytes, &encode);
+                        }
+                    }
+                    Part::Bands(bands) => {
+                        let plane = lines * s * N;
+                        bytes.resize(bands.len() * plane, 0);
+                        for l in 0..lines {
+                            line_pixels(l * s, px)?;
+                            // Line l of each of the part's band planes.
+                            transpose_planes(px, bands.clone(), plane, l * s * N, bytes, &encode);
+                        }
+                    }
+                }
+                put(part, bytes)
+            })
+        })
+        .collect();
+    outcome.into_iter().collect()
+}
+
+/// Bands `bands` of one line's pixels `px`, band k's values at byte `(k − bands.start) ·
+/// plane + at` of `dst`, eight pixels at a time.
+#[inline]
+fn transpose_planes<T: Sample, const N: usize>(
+    px: &[&[T]],
+    bands: std::ops::Range<usize>,
+    plane: usize,
+    at: usize,
+    dst: &mut [u8],
+    encode: &impl Fn(T) -> [u8; N],
+) {
+    let k0 = bands.start;
+    for (g, group) in px.chunks(GROUP).enumerate() {
+        let x0 = g * GROUP;
+        for k in bands.clone() {
+            let o = (k - k0) * plane + at + x0 * N;
+            let run = &mut dst[o..o + group.len() * N];
+            for (d, p) in run.chunks_exact_mut(N).zip(group) {
+                d.copy_from_slice(&encode(p[k]));
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,7 +368,14 @@ mod tests {
     /// `offset` (other values in the record are decoys), as f32 and as u32 sources.
     #[test]
     fn a_whole_image_block_equals_the_naive_layout_for_every_interleave_and_type() {
-        for (samples, lines, bands) in [(1, 1, 1), (3, 5, 7), (7, 3, 1), (5, 1, 3), (2, 9, 4)] {
+        for (samples, lines, bands) in [
+            (1, 1, 1),
+            (3, 5, 7),
+            (7, 3, 1),
+            (5, 1, 3),
+            (2, 9, 4),
+            (19, 3, 41),
+        ] {
             let (stride, offset) = (bands + 3, 2);
             let mut f = vec![-7.0f32; samples * lines * stride];
             let mut u = vec![9999u32; samples * lines * stride];
@@ -274,6 +418,24 @@ mod tests {
                     assert_eq!(
                         got, want,
                         "u32 source, {samples}×{lines}×{bands} {il:?} {dt:?}"
+                    );
+                    // In parts, in parallel, each part placed where it belongs in the block.
+                    let record = |i: usize| &f[i * stride + offset..i * stride + offset + bands];
+                    let placed = std::sync::Mutex::new(vec![0xA5u8; want.len()]);
+                    let size = dt.size();
+                    let put = |part: &Part, bytes: &[u8]| {
+                        let at = match part {
+                            Part::Line(l) => l * samples * bands * size,
+                            Part::Bands(k) => k.start * lines * samples * size,
+                        };
+                        placed.lock().unwrap()[at..at + bytes.len()].copy_from_slice(bytes);
+                        Ok::<(), usize>(())
+                    };
+                    encode_parts_par(block, &record, &put, &|i| i).unwrap();
+                    assert_eq!(
+                        placed.into_inner().unwrap(),
+                        want,
+                        "in parts, {samples}×{lines}×{bands} {il:?} {dt:?}"
                     );
                 }
             }

@@ -5,6 +5,8 @@
 //! image holds; `[output]` decides its format, the interleave of an ENVI image of several bands,
 //! and the data type of the cubes on the sensor's bands ([`sensor_cube_header`]).
 
+use rayon::prelude::*;
+
 use crate::error::Result;
 use crate::io::atomic::Staged;
 use crate::io::envi::{CubeWriter, DataType, EnviHeader, Interleave, Sample};
@@ -36,13 +38,15 @@ struct Scaling {
 /// An image written from one slice of every pixel.
 pub(super) struct EnviProduct<T: 'static> {
     sink: Sink,
+    /// Values a pixel.
+    bands: usize,
     values: Values<T>,
     scaling: Option<Scaling>,
     /// The scaled values of one strip (scaled cubes only).
     scaled: Vec<f32>,
 }
 
-impl<T: Sample + 'static> EnviProduct<T> {
+impl<T: Sample + Sync + 'static> EnviProduct<T> {
     /// Open the product whose ENVI data file is `file` in `spec.dir`, described by `header`,
     /// holding `values` of every pixel: as `file` itself, or under the name of the `[output]`
     /// interleave (`reflectance.bsq`) for an image of several bands, or as `name.tif`
@@ -78,6 +82,7 @@ impl<T: Sample + 'static> EnviProduct<T> {
         if header.bands > 1 {
             header.interleave = o.interleave;
         }
+        let header_bands = header.bands;
         let name = super::data_file_name(file, o.format, header.interleave);
         let path = spec.dir.join(name);
         let sink = match o.format.tiff_layout() {
@@ -85,6 +90,7 @@ impl<T: Sample + 'static> EnviProduct<T> {
             None => Sink::Envi(CubeWriter::create(path, header)?),
         };
         Ok(EnviProduct {
+            bands: header_bands,
             sink,
             values,
             scaling,
@@ -94,31 +100,56 @@ impl<T: Sample + 'static> EnviProduct<T> {
 }
 
 impl EnviProduct<f32> {
-    /// Write whole rows given pixel by pixel (each item one pixel's bands), as
-    /// [`Product::write_strip`] writes the values it takes from the pixel records.
-    pub(super) fn write_values<'a>(
+    /// Write whole rows of BIP values (`bands` a pixel, row-major), as [`Product::write_strip`]
+    /// writes the values it takes from the pixel records.
+    pub(super) fn write_values(&mut self, values: &[f32], scratch: &mut Vec<u8>) -> Result<()> {
+        let b = self.bands;
+        self.write_pixels(values.len() / b, &|i| &values[i * b..(i + 1) * b], scratch)
+    }
+}
+
+impl<T: Sample + Sync + 'static> EnviProduct<T> {
+    /// Write `count` pixels (whole rows), `pixel(i)` the values of pixel i: scaled (in
+    /// parallel) when the cube stores scaled integers, then encoded and handed to the writer.
+    fn write_pixels<'a>(
         &mut self,
-        pixels: impl ExactSizeIterator<Item = &'a [f32]>,
+        count: usize,
+        pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
         scratch: &mut Vec<u8>,
     ) -> Result<()> {
-        match self.scaling {
-            Some(s) => {
-                self.scaled.clear();
-                let mut bands = 0;
-                for v in pixels {
-                    bands = v.len();
-                    self.scaled.extend(v.iter().map(|&x| s.store(x)));
-                }
-                let pixels = self.scaled.chunks_exact(bands.max(1));
-                match &mut self.sink {
-                    Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
-                    Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
-                }
+        let Some(s) = self.scaling else {
+            return self.sink.write(count, pixel, scratch);
+        };
+        // Scaled integers: value × factor below the nodata code, nodata as the code.
+        let b = self.bands;
+        let mut scaled = std::mem::take(&mut self.scaled);
+        scaled.resize(count * b, 0.0);
+        scaled.par_chunks_mut(b).enumerate().for_each(|(i, out)| {
+            for (o, &x) in out.iter_mut().zip(pixel(i)) {
+                *o = s.store(x.to_f32());
             }
-            None => match &mut self.sink {
-                Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
-                Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
-            },
+        });
+        let r = self
+            .sink
+            .write(count, &|i| &scaled[i * b..(i + 1) * b], scratch);
+        self.scaled = scaled;
+        r
+    }
+}
+
+impl Sink {
+    /// `count` pixels of whole rows, `pixel(i)` the values of pixel i: ENVI encoded and
+    /// written in parts by the render's workers ([`CubeWriter::write_pixels_par`]); GeoTIFF
+    /// through its tiled writer.
+    fn write<'a, U: Sample + Sync + 'a>(
+        &mut self,
+        count: usize,
+        pixel: &(dyn Fn(usize) -> &'a [U] + Sync),
+        scratch: &mut Vec<u8>,
+    ) -> Result<()> {
+        match self {
+            Sink::Envi(w) => w.write_pixels_par(count, pixel),
+            Sink::Tiff(w) => w.write_pixels_with((0..count).map(pixel), scratch),
         }
     }
 }
@@ -135,29 +166,13 @@ impl Scaling {
     }
 }
 
-impl<T: Sample + 'static> Product for EnviProduct<T> {
+impl<T: Sample + Sync + 'static> Product for EnviProduct<T> {
     fn write_strip(&mut self, strip: &Strip<'_>, scratch: &mut Vec<u8>) -> Result<()> {
         let values = self.values;
-        if let Some(s) = self.scaling {
-            // Scaled integers: value × factor below the nodata code, nodata as the code.
-            self.scaled.clear();
-            let mut bands = 0;
-            for p in strip.pixels() {
-                let v = values(&p);
-                bands = v.len();
-                self.scaled.extend(v.iter().map(|&x| s.store(x.to_f32())));
-            }
-            let pixels = self.scaled.chunks_exact(bands.max(1));
-            return match &mut self.sink {
-                Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
-                Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
-            };
-        }
-        let pixels = strip.pixels().map(|p| values(&p));
-        match &mut self.sink {
-            Sink::Envi(w) => w.write_pixels_with(pixels, scratch),
-            Sink::Tiff(w) => w.write_pixels_with(pixels, scratch),
-        }
+        let (layout, records) = (strip.layout, strip.records);
+        let vpp = layout.values_per_pixel();
+        let pixel = |i: usize| values(&layout.pixel(&records[i * vpp..(i + 1) * vpp]));
+        self.write_pixels(records.len() / vpp, &pixel, scratch)
     }
 
     fn set_georef(&mut self, georef: &Georef) {

@@ -5,8 +5,12 @@
 //! of [`EnviProduct::create`] and declaring the ideal files in its table entry.
 //!
 //! Streaming: each strip's rows go through the PSF's ring of kernel-height rows
-//! ([`PsfStream`]); the rows it completes get their noise and DN and are written at once, so
-//! memory holds one strip and the ring whatever the image size.
+//! ([`PsfStream`]); the rows it completes get their noise and DN — on the render's workers, row
+//! by row in parallel (the draws are keyed by pixel and band, so the bytes do not depend on
+//! the threads) — and are written at once, so memory holds one strip and the ring whatever the
+//! image size.
+
+use rayon::prelude::*;
 
 use super::envi_product::{EnviProduct, Values};
 use crate::error::Result;
@@ -44,6 +48,7 @@ pub(super) fn sensor_cube(
         None => None,
     };
     let what = header.description.clone().unwrap_or_default();
+    let bands = header.bands;
     let mut ideal_header = header.clone();
     ideal_header.description = Some(format!(
         "{what} (ideal: without the sensor's PSF, noise and quantisation)"
@@ -80,8 +85,11 @@ pub(super) fn sensor_cube(
             quantisation: stage.quantisation,
             nodata: spec.nodata as f32,
             origin: spec.origin,
-            bands: 0,
+            bands,
+            width: spec.width,
             pending: Vec::new(),
+            pending_valid: Vec::new(),
+            first_row: 0,
         },
         row: Vec::new(),
         valid: Vec::new(),
@@ -124,47 +132,63 @@ struct SensedRows {
     nodata: f32,
     origin: (u32, u32),
     bands: usize,
-    /// The finished rows not yet written (those of one strip, and the PSF's last rows).
+    width: usize,
+    /// The finished rows not yet written (those of one strip, and the PSF's last rows), BIP,
+    /// which of their pixels have data, and the image row of the first.
     pending: Vec<f32>,
+    pending_valid: Vec<bool>,
+    first_row: usize,
 }
 
 impl SensedRows {
-    /// Row `row` of the image (after the PSF): noise and DN, then queued for writing.
+    /// Row `row` of the image (after the PSF), queued for its noise, DN and writing.
     fn take(&mut self, row: usize, values: &[f32], valid: &[bool]) {
-        let b = self.bands;
-        let start = self.pending.len();
-        self.pending.extend_from_slice(values);
-        let out = &mut self.pending[start..];
-        for (x, (px, &ok)) in out.chunks_exact_mut(b).zip(valid).enumerate() {
-            if !ok {
-                px.fill(match self.quantisation {
-                    Some(_) => DN_NODATA,
-                    None => self.nodata,
-                });
-                continue;
-            }
-            if let Some(n) = &self.noise {
-                n.apply(self.origin.0 + x as u32, self.origin.1 + row as u32, px);
-            }
-            if let Some(q) = self.quantisation {
-                for v in px.iter_mut() {
-                    // eq. 53, saturated below the nodata code.
-                    let dn = (q.gain * *v as f64 + q.offset).round();
-                    *v = dn.clamp(0.0, DN_NODATA as f64 - 1.0) as f32;
-                }
-            }
+        if self.pending_valid.is_empty() {
+            self.first_row = row;
         }
+        self.pending.extend_from_slice(values);
+        self.pending_valid.extend_from_slice(valid);
     }
 
-    /// Write the queued rows.
+    /// The queued rows' noise and DN, on the render's workers (a value depends on its seed,
+    /// pixel and band only, so the rows go in parallel), then written.
     fn flush(&mut self, scratch: &mut Vec<u8>) -> Result<()> {
-        if self.pending.is_empty() {
+        if self.pending_valid.is_empty() {
             return Ok(());
         }
-        let r = self
-            .sensed
-            .write_values(self.pending.chunks_exact(self.bands), scratch);
+        let (b, w) = (self.bands, self.width);
+        let (first, origin) = (self.first_row, self.origin);
+        let (noise, quantisation) = (self.noise.as_ref(), self.quantisation);
+        let nodata = match quantisation {
+            Some(_) => DN_NODATA,
+            None => self.nodata,
+        };
+        self.pending
+            .par_chunks_mut(w * b)
+            .zip(self.pending_valid.par_chunks(w))
+            .enumerate()
+            .for_each(|(j, (row, valid))| {
+                let y = origin.1 + (first + j) as u32;
+                for (x, (px, &ok)) in row.chunks_exact_mut(b).zip(valid).enumerate() {
+                    if !ok {
+                        px.fill(nodata);
+                        continue;
+                    }
+                    if let Some(n) = noise {
+                        n.apply(origin.0 + x as u32, y, px);
+                    }
+                    if let Some(q) = quantisation {
+                        for v in px.iter_mut() {
+                            // eq. 53, saturated below the nodata code.
+                            let dn = (q.gain * *v as f64 + q.offset).round();
+                            *v = dn.clamp(0.0, DN_NODATA as f64 - 1.0) as f32;
+                        }
+                    }
+                }
+            });
+        let r = self.sensed.write_values(&self.pending, scratch);
         self.pending.clear();
+        self.pending_valid.clear();
         r
     }
 }
@@ -173,26 +197,43 @@ impl Product for SensedCube {
     fn write_strip(&mut self, strip: &Strip<'_>, scratch: &mut Vec<u8>) -> Result<()> {
         self.ideal.write_strip(strip, scratch)?;
         let values = self.values;
-        let mut pixels = strip.pixels();
-        for _ in 0..strip.rows {
-            self.row.clear();
-            self.valid.clear();
-            for p in pixels.by_ref().take(self.width) {
-                let v = values(&p);
-                self.tail.bands = v.len();
-                self.row.extend_from_slice(v);
-                self.valid.push(p.labels.hits > 0);
+        let tail = &mut self.tail;
+        match &mut self.psf {
+            Some(psf) => {
+                let mut pixels = strip.pixels();
+                for _ in 0..strip.rows {
+                    self.row.clear();
+                    self.valid.clear();
+                    for p in pixels.by_ref().take(self.width) {
+                        self.row.extend_from_slice(values(&p));
+                        self.valid.push(p.labels.hits > 0);
+                    }
+                    psf.push_row(&self.row, &self.valid, &mut |r, v, ok| {
+                        tail.take(r, v, ok);
+                        Ok(())
+                    })?;
+                }
             }
-            let tail = &mut self.tail;
-            match &mut self.psf {
-                Some(psf) => psf.push_row(&self.row, &self.valid, &mut |r, v, ok| {
-                    tail.take(r, v, ok);
-                    Ok(())
-                })?,
-                None => tail.take(self.rows_in, &self.row, &self.valid),
+            None => {
+                // The strip's values, copied out of the records on the workers.
+                let (layout, records) = (strip.layout, strip.records);
+                let (vpp, b) = (layout.values_per_pixel(), tail.bands);
+                let n = records.len() / vpp;
+                tail.first_row = self.rows_in;
+                tail.pending.resize(n * b, 0.0);
+                tail.pending_valid.resize(n, false);
+                tail.pending
+                    .par_chunks_mut(b)
+                    .zip(tail.pending_valid.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, (out, ok))| {
+                        let p = layout.pixel(&records[i * vpp..(i + 1) * vpp]);
+                        out.copy_from_slice(values(&p));
+                        *ok = p.labels.hits > 0;
+                    });
             }
-            self.rows_in += 1;
         }
+        self.rows_in += strip.rows;
         self.tail.flush(scratch)
     }
 
