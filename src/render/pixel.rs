@@ -107,6 +107,33 @@ impl PixelLayout {
         }
     }
 
+    /// This layout with only the parts that `wanted` products read (`None`: every product
+    /// the scene has, the whole layout): the shaded bands for `shaded` and for `preview` (the
+    /// picture of the shaded cube when there is a sun), the radiance bands for `radiance`, the
+    /// truths for their own products. The reflectance and the labels stay (every record has
+    /// them), so a render writing fewer products computes less and the values it writes are
+    /// the same bytes (each part's sums do not depend on the others).
+    pub fn for_products(self, wanted: Option<&[&str]>) -> Self {
+        let Some(wanted) = wanted else {
+            return self;
+        };
+        let has = |name: &str| wanted.contains(&name);
+        PixelLayout {
+            n_bands: self.n_bands,
+            shaded: self.shaded && (has("shaded") || has("preview")),
+            radiance: self.radiance && has("radiance"),
+            abundance: if has("abundance") { self.abundance } else { 0 },
+            shadow: self.shadow && has("shadow"),
+            temperature: self.temperature && has("temperature"),
+        }
+    }
+
+    /// Whether a pixel needs the sun's shadow rays: for its shaded or radiance bands or its
+    /// shadow truth.
+    pub fn needs_sun(&self) -> bool {
+        self.shaded || self.radiance || self.shadow
+    }
+
     /// Length of one record, in `f32` slots.
     pub fn values_per_pixel(&self) -> usize {
         self.n_bands * (1 + self.shaded as usize + self.radiance as usize)
@@ -252,7 +279,9 @@ impl<'a> PixelShader<'a> {
             labels,
         } = self.layout.pixel_mut(out);
         self.camera.pixel_rays(col, row, &mut scratch.rays);
-        let to_sun = self.illumination.map(|i| i.sun_direction());
+        let to_sun = (self.layout.needs_sun())
+            .then(|| self.illumination.map(|i| i.sun_direction()))
+            .flatten();
         let sky = self.illumination.map_or(0.0, |i| i.sky_fraction as f32);
         let mut hits = 0u32;
         let mut shadow_rays = 0u32;

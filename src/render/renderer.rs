@@ -130,7 +130,7 @@ pub fn render_scene(
         .unwrap_or(Window::full(camera.width(), camera.height()))
         .inside(camera.width(), camera.height())?;
     let output = output_settings(scene, options);
-    super::products::wanted_products(&output)?;
+    let wanted = super::products::wanted_products(&output)?;
     let shading = ShadingMaterials::prepare(scene);
     let prepare_seconds = start.elapsed().as_secs_f64();
     stop.check()?;
@@ -140,7 +140,8 @@ pub fn render_scene(
     let stale_temps_removed = remove_stale_temps(&options.out_dir, None);
 
     let (w, h) = (window.width, window.height);
-    let layout = PixelLayout::for_scene(scene);
+    // The record carries what the written products read: fewer products, less work.
+    let layout = PixelLayout::for_scene(scene).for_products(wanted.as_deref());
     let threads = options.threads.unwrap_or(scene.render.threads);
     let pool = thread_pool(threads)?;
     let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
@@ -172,6 +173,7 @@ pub fn render_scene(
     let times = shade_window(
         scene,
         &shading,
+        layout,
         &pool,
         window,
         stop,

@@ -84,20 +84,23 @@ pub trait PixelSink {
     fn write_strip(&mut self, rows: usize, values: &[f32]) -> Result<()>;
 }
 
-/// Trace and shade `window` of `scene` on `pool`, handing its strips in order to `sink`;
-/// `progress(rows_done, rows)` after each. `stop` is checked at every pixel and strip.
+/// Trace and shade `window` of `scene` on `pool` into records of `layout` (the scene's
+/// [`PixelLayout::for_scene`], or a part of it: [`PixelLayout::for_products`]), handing its
+/// strips in order to `sink`; `progress(rows_done, rows)` after each. `stop` is checked at every
+/// pixel and strip.
 #[allow(clippy::too_many_arguments)]
 pub fn shade_window(
     scene: &Scene,
     shading: &ShadingMaterials,
+    layout: PixelLayout,
     pool: &rayon::ThreadPool,
     window: Window,
     stop: &StopFlag,
     sink: &mut (dyn PixelSink + Send),
     progress: &mut dyn FnMut(u32, u32),
 ) -> Result<StripTimes> {
-    let layout = PixelLayout::for_scene(scene);
-    let shader = PixelShader::for_scene(scene, shading);
+    let mut shader = PixelShader::for_scene(scene, shading);
+    shader.layout = layout;
     let vpp = layout.values_per_pixel();
     let (w, h) = (window.width, window.height);
     render_strips(
@@ -206,10 +209,12 @@ pub fn render_window_prepared(
         .inside(camera.width(), camera.height())?;
     stop.check()?;
     let pool = thread_pool(threads.unwrap_or(scene.render.threads))?;
-    let mut arrays = RenderArrays::new(PixelLayout::for_scene(scene), window);
+    let layout = PixelLayout::for_scene(scene);
+    let mut arrays = RenderArrays::new(layout, window);
     shade_window(
         scene,
         shading,
+        layout,
         &pool,
         window,
         stop,

@@ -185,6 +185,10 @@ pub enum Part {
     Bands(std::ops::Range<usize>),
 }
 
+/// Where [`encode_parts_par`] hands each encoded part: `put(part, bytes)`, on the worker that
+/// encoded it.
+pub type PutPart<'p, E> = dyn Fn(&Part, &[u8]) -> Result<(), E> + Sync + 'p;
+
 thread_local! {
     /// A worker's buffer for the parts it encodes (kept: a part is a megabyte or so, and a
     /// fresh one per part would be page-faulted in every time).
@@ -203,7 +207,7 @@ thread_local! {
 pub fn encode_parts_par<'a, T: Sample + Sync + 'a, E: Send>(
     block: BlockLayout,
     pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
-    put: &(dyn Fn(&Part, &[u8]) -> Result<(), E> + Sync),
+    put: &PutPart<'_, E>,
     bad_pixel: &(dyn Fn(usize) -> E + Sync),
 ) -> Result<(), E> {
     match block.data_type {
@@ -225,7 +229,7 @@ const GROUP: usize = 8;
 fn parts_par<'a, T: Sample + Sync + 'a, E: Send, const N: usize>(
     block: BlockLayout,
     pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
-    put: &(dyn Fn(&Part, &[u8]) -> Result<(), E> + Sync),
+    put: &PutPart<'_, E>,
     bad_pixel: &(dyn Fn(usize) -> E + Sync),
     encode: impl Fn(T) -> [u8; N] + Sync,
 ) -> Result<(), E> {

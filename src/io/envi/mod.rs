@@ -9,7 +9,7 @@ mod sli;
 
 pub use cube::{CubeWriter, header_path_for};
 pub use header::{DataType, EnviHeader, Interleave};
-pub use interleave::{BlockLayout, Part, Sample, encode_parts_par, encode_pixels};
+pub use interleave::{BlockLayout, Part, PutPart, Sample, encode_parts_par, encode_pixels};
 pub(crate) use reader::check_data_size;
 pub use reader::{EnviImage, EnviLineReader, locate_envi_files, read_envi_image, read_envi_raster};
 pub use sli::{read_sli, write_sli, write_sli_blocks};

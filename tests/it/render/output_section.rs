@@ -376,3 +376,29 @@ fn the_command_line_refuses_an_unknown_product_or_format_with_exit_code_2() {
         assert!(!d.path("o").exists());
     }
 }
+
+#[test]
+fn fewer_products_compute_less_and_write_the_same_bytes() {
+    let d = setup();
+    let full = d.render(&scene("", true), "full", 2).unwrap();
+    let only = |list: &str, out: &str| {
+        d.render(
+            &scene(&format!("[output]\nproducts = [{list}]\n"), true),
+            out,
+            2,
+        )
+        .unwrap()
+    };
+    // No part needs the sun: no shadow ray is traced, the reflectance is the same bytes.
+    let few = only("\"reflectance\", \"mask\"", "few");
+    assert!(full.rays.shadow > 0);
+    assert_eq!(few.rays.shadow, 0);
+    let read = |out: &str, name: &str| std::fs::read(d.path(out).join(name)).unwrap();
+    for name in ["reflectance.bil", "mask.img"] {
+        assert_eq!(read("few", name), read("full", name), "{name}");
+    }
+    // The shaded cube alone: its sun and shadows, the same bytes.
+    let shaded = only("\"shaded\"", "shaded");
+    assert_eq!(shaded.rays.shadow, full.rays.shadow);
+    assert_eq!(read("shaded", "shaded.bil"), read("full", "shaded.bil"));
+}
