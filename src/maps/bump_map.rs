@@ -13,13 +13,13 @@
 //! The geometry is not displaced: the sun term uses the tilted normal, the shadow ray still
 //! leaves from the geometric surface, so bumps cast no shadows on each other.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{LoadContext, MapKind, NormalLevel};
+use super::kind::{LoadContext, MapKind, NormalLevel, map_kind_common};
 use super::load::{attach_to, in_map, read_image};
 use super::relief::{grid_axes, mirror_sign};
 use crate::error::{Error, Result};
@@ -44,21 +44,7 @@ pub struct BumpMapConfig {
 }
 
 impl MapKind for BumpMapConfig {
-    fn label(&self) -> &'static str {
-        "bump map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("bump map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
         let attach = attach_to(&self.attach_to, cx)?;

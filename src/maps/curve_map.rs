@@ -8,12 +8,12 @@
 //! projector = { type = "drape", insert = [0.0, 0.0], gsd = 1.0 }
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{CurveLevel, LoadContext, MapKind};
+use super::kind::{CurveLevel, LoadContext, MapKind, map_kind_common};
 use super::load::{attach_to, categorical, in_map, read_image};
 use super::material_map::{check_categorical, dcs};
 use crate::error::{Error, Result};
@@ -38,21 +38,7 @@ pub struct CurveMapConfig {
 }
 
 impl MapKind for CurveMapConfig {
-    fn label(&self) -> &'static str {
-        "curve map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("curve map", image);
 
     /// One map, shared by every material it is attached to (each checks its family's size).
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {

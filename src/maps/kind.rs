@@ -59,6 +59,34 @@ pub trait MapKind: Debug {
     }
 }
 
+/// The [`MapKind`] accessors every kind's configuration has the same way — `label` (the
+/// literal given), `name`, `attach_to` and `projector` read the fields of those names — and,
+/// with `image`, `images` (the one image of field `image`). Written once here; each kind's
+/// `impl MapKind` starts with `map_kind_common!("bump map", image);`.
+macro_rules! map_kind_common {
+    ($label:literal) => {
+        fn label(&self) -> &'static str {
+            $label
+        }
+        fn name(&self) -> Option<&str> {
+            self.name.as_deref()
+        }
+        fn attach_to(&self) -> &[String] {
+            &self.attach_to
+        }
+        fn projector(&self) -> &$crate::project::ProjectorConfig {
+            &self.projector
+        }
+    };
+    ($label:literal, image) => {
+        $crate::maps::kind::map_kind_common!($label);
+        fn images(&self) -> Vec<&std::path::Path> {
+            vec![self.image.as_path()]
+        }
+    };
+}
+pub(crate) use map_kind_common;
+
 /// What [`MapKind::load`] works with.
 #[derive(Debug, Clone, Copy)]
 pub struct LoadContext<'a> {

@@ -16,12 +16,12 @@
 //! ]
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{Choice, LoadContext, MapKind, MaterialLevel, Outcome};
+use super::kind::{Choice, LoadContext, MapKind, MaterialLevel, Outcome, map_kind_common};
 use super::load::{attach_to, categorical, in_map, read_image};
 use super::lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 use crate::error::{Error, Result};
@@ -89,21 +89,7 @@ impl DcSpec {
 }
 
 impl MapKind for MaterialMapConfig {
-    fn label(&self) -> &'static str {
-        "material map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("material map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
         let what = cx.what;

@@ -11,13 +11,13 @@
 //! materials = ["grass", "soil", "water"]
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
 use super::evaluation::MAX_CONTRIBUTIONS;
-use super::kind::{Choice, LoadContext, MapKind, MaterialLevel, Outcome};
+use super::kind::{Choice, LoadContext, MapKind, MaterialLevel, Outcome, map_kind_common};
 use super::load::{attach_to, in_map};
 use super::lut::Target;
 use crate::error::{Error, Result};
@@ -43,21 +43,7 @@ pub struct MixtureMapConfig {
 }
 
 impl MapKind for MixtureMapConfig {
-    fn label(&self) -> &'static str {
-        "mixture map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("mixture map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
         let what = cx.what;

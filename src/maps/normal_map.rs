@@ -11,13 +11,13 @@
 //! projector = { type = "uv" }
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{LoadContext, MapKind, NormalLevel};
+use super::kind::{LoadContext, MapKind, NormalLevel, map_kind_common};
 use super::load::{attach_to, in_map};
 use super::relief::{mirror_sign, tangent_frame};
 use crate::error::{Error, Result};
@@ -59,21 +59,7 @@ pub struct NormalMapConfig {
 }
 
 impl MapKind for NormalMapConfig {
-    fn label(&self) -> &'static str {
-        "normal map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("normal map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
         let attach = attach_to(&self.attach_to, cx)?;

@@ -20,7 +20,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{LoadContext, MapKind, SpectrumLevel, SpectrumQuantity, TexelWeights};
+use super::kind::{
+    LoadContext, MapKind, SpectrumLevel, SpectrumQuantity, TexelWeights, map_kind_common,
+};
 use super::load::{attach_to, in_map};
 use crate::error::{Error, Result};
 use crate::io::envi::{EnviHeader, locate_envi_files};
@@ -45,21 +47,7 @@ pub struct ReflectanceMapConfig {
 }
 
 impl MapKind for ReflectanceMapConfig {
-    fn label(&self) -> &'static str {
-        "reflectance map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("reflectance map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
         let attach = attach_to(&self.attach_to, cx)?;

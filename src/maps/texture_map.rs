@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{CurveLevel, LoadContext, MapKind};
+use super::kind::{CurveLevel, LoadContext, MapKind, map_kind_common};
 use super::load::{attach_to, categorical, in_map, read_image};
 use crate::error::{Error, Result};
 use crate::project::{Projector, ProjectorConfig, Sampling, Texel};
@@ -77,18 +77,7 @@ pub struct RandomConfig {
 }
 
 impl MapKind for TextureMapConfig {
-    fn label(&self) -> &'static str {
-        "texture map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
+    map_kind_common!("texture map");
     fn images(&self) -> Vec<&Path> {
         self.bands.iter().map(|b| b.image.as_path()).collect()
     }

@@ -21,6 +21,11 @@ pub struct ShadingMaterial {
     /// With radiance: D and K of docs/theory.md eq. 43 as `f32`, curve after curve.
     direct_f32: Vec<f32>,
     base_f32: Vec<f32>,
+    /// With radiance: the terms of a texel spectrum ρ_b of a reflectance image on this material
+    /// (eq. 44), per band: A_b, C_b − E_b and E_b, so D_b = ρ_b·A_b, K_b = E_b + ρ_b·(C_b − E_b).
+    texel_direct: Vec<f32>,
+    texel_reflected: Vec<f32>,
+    texel_emission: Vec<f32>,
 }
 
 impl ShadingMaterial {
@@ -79,6 +84,18 @@ impl ShadingMaterials {
                     curves_f32: f32s(family.values()),
                     direct_f32: terms.map_or_else(Vec::new, |t| f32s(&t.direct)),
                     base_f32: terms.map_or_else(Vec::new, |t| f32s(&t.base)),
+                    texel_direct: terms.map_or_else(Vec::new, |t| f32s(&t.bands.direct)),
+                    texel_reflected: terms.map_or_else(Vec::new, |t| {
+                        let b = &t.bands;
+                        let c_minus_e: Vec<f64> = b
+                            .reflected
+                            .iter()
+                            .zip(&b.emission)
+                            .map(|(c, e)| c - e)
+                            .collect();
+                        f32s(&c_minus_e)
+                    }),
+                    texel_emission: terms.map_or_else(Vec::new, |t| f32s(&t.bands.emission)),
                     family: family.clone(),
                 }
             })
@@ -99,60 +116,60 @@ impl ShadingMaterials {
         }
     }
 
-    /// Add `weight × Σ contributions` of `evaluation` to `acc` (one value per band): each
-    /// contribution's curve of its material's family, or the texel spectrum of its map image,
-    /// read in place.
+    /// Add the contributions of `evaluation` (one hit) to the pixel's sums, one value per
+    /// band: to `reflectance` Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to
+    /// `radiance` (with `[radiometry]`) Σₖ wₖ·(`direct`·Dₖ + Kₖ), `direct` = cos θ·visible,
+    /// without the path radiance (docs/theory.md eq. 43).
+    ///
+    /// Each contribution's spectrum ρₖ is resolved once: a curve of its material's family with
+    /// the curve's D and K made at load, or the texel spectrum of its reflectance image read in
+    /// place, with D and K made here from the band terms (eq. 44).
     #[inline]
-    pub fn accumulate(&self, evaluation: &Evaluation, weight: f32, acc: &mut [f32]) {
-        for c in evaluation.contributions() {
-            let w = weight * c.weight;
-            let curve = match c.image_map() {
-                None => self.materials[c.material.index()].curve(c.curve, self.n_bands),
-                Some(image) => self.maps.spectrum(image, c.curve),
-            };
-            for (a, &r) in acc.iter_mut().zip(curve) {
-                *a += w * r;
-            }
-        }
-    }
-
-    /// [`accumulate`](Self::accumulate) into `reflectance` (weight 1) and `shaded` (weight
-    /// `factor`), and the radiance of the curves lit by `direct` = cos θ·visible, without the
-    /// path radiance, into `radiance`: Σ wₖ·(direct·Dₖ + Kₖ) per band (docs/theory.md eq. 43).
-    /// One pass over each contribution's curve and terms; every sum takes the same operations
-    /// in the same order as the separate calls would.
-    #[inline]
-    pub fn accumulate_with_radiance(
+    pub fn accumulate(
         &self,
         evaluation: &Evaluation,
         factor: f32,
         direct: f32,
         reflectance: &mut [f32],
-        shaded: Option<&mut [f32]>,
-        radiance: &mut [f32],
+        mut shaded: Option<&mut [f32]>,
+        mut radiance: Option<&mut [f32]>,
     ) {
         let n = self.n_bands;
-        let (reflectance, radiance) = (&mut reflectance[..n], &mut radiance[..n]);
-        let mut shaded = shaded.map(|s| &mut s[..n]);
+        let reflectance = &mut reflectance[..n];
         for c in evaluation.contributions() {
             let material = &self.materials[c.material.index()];
-            let curve = &material.curve(c.curve, n)[..n];
-            let (d, k) = material.radiance_terms(c.curve, n);
-            let (d, k) = (&d[..n], &k[..n]);
-            let (w, wd) = (1.0 * c.weight, c.weight * direct);
-            match shaded.as_deref_mut() {
-                Some(s) => {
-                    let wf = factor * c.weight;
-                    for i in 0..n {
-                        reflectance[i] += w * curve[i];
-                        s[i] += wf * curve[i];
-                        radiance[i] += wd * d[i] + w * k[i];
-                    }
+            let rho = match c.image_map() {
+                None => material.curve(c.curve, n),
+                Some(image) => self.maps.spectrum(image, c.curve),
+            };
+            let rho = &rho[..n];
+            let w = c.weight;
+            for (a, &r) in reflectance.iter_mut().zip(rho) {
+                *a += w * r;
+            }
+            if let Some(s) = shaded.as_deref_mut() {
+                let wf = factor * w;
+                for (a, &r) in s[..n].iter_mut().zip(rho) {
+                    *a += wf * r;
                 }
-                None => {
-                    for i in 0..n {
-                        reflectance[i] += w * curve[i];
-                        radiance[i] += wd * d[i] + w * k[i];
+            }
+            if let Some(l) = radiance.as_deref_mut() {
+                let (l, wd) = (&mut l[..n], w * direct);
+                match c.image_map() {
+                    None => {
+                        let (d, k) = material.radiance_terms(c.curve, n);
+                        let (d, k) = (&d[..n], &k[..n]);
+                        for i in 0..n {
+                            l[i] += wd * d[i] + w * k[i];
+                        }
+                    }
+                    Some(_) => {
+                        let a = &material.texel_direct[..n];
+                        let c_e = &material.texel_reflected[..n];
+                        let e = &material.texel_emission[..n];
+                        for i in 0..n {
+                            l[i] += wd * (rho[i] * a[i]) + w * (e[i] + rho[i] * c_e[i]);
+                        }
                     }
                 }
             }

@@ -286,17 +286,14 @@ impl<'a> PixelShader<'a> {
                 in_shadow += u32::from(direct == 0.0);
                 factor = direct + sky;
             }
-            let shading = self.surfaces.shading;
-            let ev = &surface.evaluation;
-            if let Some(radiance) = radiance.as_deref_mut() {
-                let shaded = shaded.as_deref_mut();
-                shading.accumulate_with_radiance(ev, factor, direct, reflectance, shaded, radiance);
-            } else {
-                shading.accumulate(ev, 1.0, reflectance);
-                if let Some(shaded) = shaded.as_deref_mut() {
-                    shading.accumulate(ev, factor, shaded);
-                }
-            }
+            self.surfaces.shading.accumulate(
+                &surface.evaluation,
+                factor,
+                direct,
+                reflectance,
+                shaded.as_deref_mut(),
+                radiance.as_deref_mut(),
+            );
         }
         let spectra = std::iter::once(reflectance)
             .chain(shaded)
@@ -377,11 +374,6 @@ impl<'a> PixelShader<'a> {
 
 /// (material slot, curve) of the largest contribution (the first of equal ones).
 fn dominant(s: &SurfaceHit) -> Option<(usize, u32)> {
-    let mut best: Option<&crate::maps::Contribution> = None;
-    for c in s.evaluation.contributions() {
-        if best.is_none_or(|b| c.weight > b.weight) {
-            best = Some(c);
-        }
-    }
-    best.map(|c| (c.material.index(), c.curve))
+    let c = s.evaluation.largest()?;
+    Some((c.material.index(), c.curve))
 }

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use super::material::MAX_CURVES;
 use super::material::{MapEntry, Material};
-use super::radiometry::{RadianceTerms, Radiometry};
+use super::radiometry::{BandTerms, RadianceTerms, Radiometry};
 use super::sensor::Sensor;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
@@ -102,9 +102,6 @@ impl SceneShading {
             registry.add_family(&m.name, Arc::new(family))?;
         }
         let configs: Vec<MapConfig> = entries.iter().filter_map(|e| e.config.clone()).collect();
-        if radiometry.is_some() {
-            refuse_reflectance_images_with_radiance(scene_path, entries)?;
-        }
         check_curveless(scene_path, materials, geometry, &configs)?;
         let has_holes = configs.iter().any(|c| c.kind().can_cut_holes());
         let map_images = configs
@@ -131,6 +128,11 @@ impl SceneShading {
                         n_bands,
                         direct: vec![0.0; n_bands],
                         base: vec![0.0; n_bands],
+                        bands: BandTerms {
+                            direct: vec![0.0; n_bands],
+                            reflected: vec![0.0; n_bands],
+                            emission: vec![0.0; n_bands],
+                        },
                     }
                 } else {
                     r.curve_terms(sensor, native, m.temperature)
@@ -238,24 +240,4 @@ fn check_curveless(
         }
     }
     Ok(())
-}
-
-/// A reflectance image map's texels are spectra, not curves of a family, so they have no
-/// radiance terms (docs/theory.md eq. 43, made per curve at load): rather than give radiance
-/// from another spectrum, a scene with both is refused, naming the map.
-fn refuse_reflectance_images_with_radiance(scene_path: &Path, entries: &[MapEntry]) -> Result<()> {
-    let image_map = entries
-        .iter()
-        .find(|e| matches!(e.config, Some(MapConfig::Reflectance(_))));
-    match image_map {
-        Some(e) => Err(Error::parse(
-            scene_path,
-            Some(e.line),
-            "a reflectance image map (type = \"reflectance\") cannot be used with [radiometry] yet: \
-             its texel spectra have no radiance terms; remove [radiometry] (the reflectance \
-             cubes are then written) or the map"
-                .to_string(),
-        )),
-        None => Ok(()),
-    }
 }

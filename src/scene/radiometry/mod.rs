@@ -116,21 +116,15 @@ impl Radiometry {
             .collect())
     }
 
-    /// D_b and K_b of eq. 43 for every curve of `family` (at its own resolution) and band of
-    /// `sensor`, with emission at `temperature` (K; `None`: no emission).
-    pub fn curve_terms(
+    /// Per wavelength of `nodes`: a = τ_v τ_s E_sun / π, c = τ_v (E_sky/π + L_down) and
+    /// e = τ_v B(λ, T) (0 without a temperature), the factors of eq. 43's integrands.
+    fn node_terms(
         &self,
-        sensor: &Sensor,
-        family: &CurveFamily,
+        nodes: &[f64],
         temperature: Option<f64>,
-    ) -> Result<RadianceTerms> {
-        let mut grids = self.grids();
-        grids.push(family.wavelengths());
-        let bands = BandIntegrator::new(sensor, &grids)?;
-        let nodes = bands.nodes();
+    ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let atm = self.atmosphere.as_ref();
         let at = |t: Option<&Tabulated>, x: f64, none: f64| t.map_or(none, |t| t.at(x));
-        // Per union point: a = τ_v τ_s E_sun / π, c = τ_v (E_sky/π + L_down), e = τ_v B(λ, T).
         let mut a = Vec::with_capacity(nodes.len());
         let mut c = Vec::with_capacity(nodes.len());
         let mut e = Vec::with_capacity(nodes.len());
@@ -143,6 +137,21 @@ impl Radiometry {
             c.push(tau_v * (sky / PI + down));
             e.push(temperature.map_or(0.0, |t| tau_v * planck_radiance(x, t)));
         }
+        (a, c, e)
+    }
+
+    /// D_b and K_b of eq. 43 for every curve of `family` (at its own resolution) and band of
+    /// `sensor`, with emission at `temperature` (K; `None`: no emission).
+    pub fn curve_terms(
+        &self,
+        sensor: &Sensor,
+        family: &CurveFamily,
+        temperature: Option<f64>,
+    ) -> Result<RadianceTerms> {
+        let mut grids = self.grids();
+        grids.push(family.wavelengths());
+        let bands = BandIntegrator::new(sensor, &grids)?;
+        let (a, c, e) = self.node_terms(bands.nodes(), temperature);
         // Per band and weight wⱼ: D = Σ wⱼaⱼ·ρⱼ, K = Σ wⱼeⱼ + Σ wⱼ(cⱼ − eⱼ)·ρⱼ.
         let n_bands = sensor.n_bands();
         let mut direct_w = Vec::with_capacity(n_bands);
@@ -160,6 +169,7 @@ impl Radiometry {
         }
         let rho_on_nodes = family.resample(&bands.nodes)?;
         let mut terms = RadianceTerms {
+            bands: self.band_terms(sensor, temperature)?,
             n_bands,
             direct: Vec::with_capacity(family.n_curves() * n_bands),
             base: Vec::with_capacity(family.n_curves() * n_bands),
@@ -174,6 +184,33 @@ impl Radiometry {
         }
         Ok(terms)
     }
+    /// The terms of eq. 43 for a reflectance known only on the sensor's bands (a reflectance
+    /// image's texel, resampled at load): per band b, with aⱼ, cⱼ, eⱼ as in
+    /// [`curve_terms`](Self::curve_terms) on the union of the solar and atmosphere grids,
+    /// A_b = Σ wⱼaⱼ, C_b = Σ wⱼcⱼ and E_b = Σ wⱼeⱼ at `temperature` (K; `None`: 0), so that a
+    /// band value ρ_b has D_b = ρ_b·A_b and K_b = E_b + ρ_b·(C_b − E_b) (eq. 44): eq. 43 for a
+    /// ρ constant across each band's response.
+    pub fn band_terms(&self, sensor: &Sensor, temperature: Option<f64>) -> Result<BandTerms> {
+        let bands = BandIntegrator::new(sensor, &self.grids())?;
+        let (a, c, e) = self.node_terms(bands.nodes(), temperature);
+        let n = sensor.n_bands();
+        Ok(BandTerms {
+            direct: (0..n).map(|b| bands.integrate(b, &a)).collect(),
+            reflected: (0..n).map(|b| bands.integrate(b, &c)).collect(),
+            emission: (0..n).map(|b| bands.integrate(b, &e)).collect(),
+        })
+    }
+}
+
+/// The per-band terms of eq. 44 (see [`Radiometry::band_terms`]), W m⁻² sr⁻¹ µm⁻¹.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BandTerms {
+    /// A_b: the direct sun's radiance per unit reflectance and unit cos θ·visible.
+    pub direct: Vec<f64>,
+    /// C_b: sky and downwelling radiance per unit reflectance.
+    pub reflected: Vec<f64>,
+    /// E_b: the emission of a blackbody at the material's temperature (0 without one).
+    pub emission: Vec<f64>,
 }
 
 /// D_b and K_b of eq. 43, curve after curve (`n_curves × n_bands`).
@@ -184,6 +221,9 @@ pub struct RadianceTerms {
     pub direct: Vec<f64>,
     /// K: sky, downwelling and emission, W m⁻² sr⁻¹ µm⁻¹ (path radiance not included).
     pub base: Vec<f64>,
+    /// The terms of a reflectance given on the sensor's bands (a reflectance image's texels) at
+    /// the material's temperature (eq. 44).
+    pub bands: BandTerms,
 }
 
 /// The union grid of several spectra over the range the sensor needs, and each band's

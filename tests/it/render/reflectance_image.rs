@@ -223,19 +223,49 @@ fn images_without_wavelengths_are_refused_before_anything_is_written() {
     assert!(files_in(&d.path("out9")).is_empty());
 }
 
-/// Texel spectra have no radiance terms: a reflectance image with `[radiometry]` is refused,
-/// the message naming the map's line, and nothing is written.
+/// With `[radiometry]` a texel's spectrum ρ_b is lit like a curve (docs/theory.md eq. 40, 44):
+/// under a sun 30° from the zenith, an atmosphere table (τ_s = 0.8, τ_v = 0.9, L_path = 1,
+/// E_sky = 10) and the terrain at 1500 K, pixel (col, row) of the flat scene is
+/// τ_v·[ρ/π·(E_sun·τ_s·cos 30° + E_sky) + (1 − ρ)·B(λ, 1500 K)] + L_path per band, ρ the texel's
+/// value (bands without FWHM: the centre wavelengths).
 #[test]
-fn a_reflectance_image_with_radiometry_is_refused() {
+fn a_reflectance_image_with_radiometry_gives_the_radiance_equation() {
+    use mottle::scene::SolarSource;
+    use mottle::spectral::planck_radiance;
     let d = dir();
-    let text = format!(
-        "{}\n[radiometry]\n",
-        scene(&reflectance_map("site.hdr", "nearest"), "")
+    d.write(
+        "atm.csv",
+        "w,ts,tv,lp,es\n0.3,0.8,0.9,1,10\n1.0,0.8,0.9,1,10\n",
     );
-    let e = d.render(&text, "out", 1).unwrap_err().to_string();
-    assert!(
-        e.contains("cannot be used with [radiometry] yet") && e.contains("scene.toml:"),
-        "{e}"
+    let text = scene(&reflectance_map("site.hdr", "nearest"), "").replace(
+        "curves = \"flat.csv\"",
+        "curves = \"flat.csv\"\ntemperature = 1500.0",
+    ) + "\n[illumination]\nsun_zenith = 30.0\nsun_azimuth = 90.0\n\n\
+           [radiometry]\natmosphere = \"atm.csv\"\n";
+    d.render(&text, "out", 2).unwrap();
+    let cube = envi(&d.path("out/radiance.hdr"));
+    let sun = SolarSource::E490.read().unwrap();
+    let pi = std::f64::consts::PI;
+    for row in 0..H {
+        for col in 0..W {
+            for k in 0..BANDS {
+                let w = 0.40 + 0.05 * k as f64;
+                let rho = value(row * W + col, k) as f64;
+                let want = 0.9
+                    * (rho / pi * (sun.at(w) * 0.8 * 30f64.to_radians().cos() + 10.0)
+                        + (1.0 - rho) * planck_radiance(w, 1500.0))
+                    + 1.0;
+                let got = cube.pixel(row, col)[k] as f64;
+                assert!(
+                    (got / want - 1.0).abs() < 2e-6,
+                    "({col}, {row}) band {k}: {got} vs {want}"
+                );
+            }
+        }
+    }
+    // The reflectance cube is still the image.
+    assert_eq!(
+        pixel(&d, "out", 1, 2),
+        (0..BANDS).map(|k| value(2 * W + 1, k)).collect::<Vec<_>>()
     );
-    assert!(files_in(&d.path("out")).is_empty());
 }
