@@ -25,11 +25,15 @@
 //! than [`MAX_CONTRIBUTIONS`] entries for one hit. So evaluation never allocates and never fails.
 
 use super::evaluation::{Evaluation, MAX_CONTRIBUTIONS};
-use super::kind::{BandWeights, Choice, CurveLevel, MaterialLevel, NormalLevel, SpectrumLevel};
+use super::kind::{
+    BandWeights, Choice, CurveLevel, MaterialLevel, NormalLevel, SpectrumLevel, TemperatureLevel,
+};
 use super::lut::{Assignment, Target};
 use super::mixture_map::Blend;
 use super::registry::MaterialRegistry;
-use super::{CurveLevelMap, MaterialLevelMap, NormalLevelMap, SpectrumLevelMap};
+use super::{
+    CurveLevelMap, MaterialLevelMap, NormalLevelMap, SpectrumLevelMap, TemperatureLevelMap,
+};
 use crate::error::{Error, Result};
 use crate::geometry::MaterialId;
 use crate::spectral::Wavelengths;
@@ -45,6 +49,7 @@ struct Slots {
     curve_level: Option<usize>,
     normal_level: Option<usize>,
     spectrum_level: Option<usize>,
+    temperature_level: Option<usize>,
 }
 
 /// Collects maps and their attachments, then checks the whole chain in [`MapSetBuilder::build`].
@@ -56,6 +61,7 @@ pub struct MapSetBuilder<'r> {
     curve_level: Vec<CurveLevelMap>,
     normal_level: Vec<NormalLevelMap>,
     spectrum_level: Vec<SpectrumLevelMap>,
+    temperature_level: Vec<TemperatureLevelMap>,
 }
 
 impl<'r> MapSetBuilder<'r> {
@@ -67,6 +73,7 @@ impl<'r> MapSetBuilder<'r> {
             curve_level: Vec::new(),
             normal_level: Vec::new(),
             spectrum_level: Vec::new(),
+            temperature_level: Vec::new(),
         }
     }
 
@@ -127,6 +134,31 @@ impl<'r> MapSetBuilder<'r> {
             slot.spectrum_level = Some(index);
         }
         self.spectrum_level.push(map);
+        Ok(())
+    }
+
+    /// Attach a temperature-level map (a temperature map) to each of `materials`.
+    pub fn add_temperature_level(
+        &mut self,
+        map: impl Into<TemperatureLevelMap>,
+        materials: &[MaterialId],
+    ) -> Result<()> {
+        let map = map.into();
+        let index = self.temperature_level.len();
+        for &m in materials {
+            let slot = &mut self.slots[m.index()];
+            if let Some(other) = slot.temperature_level {
+                return Err(Error::invalid(format!(
+                    "material '{}' gets two temperature maps, '{}' and '{}': a material carries \
+                     at most one",
+                    self.registry.name(m),
+                    self.temperature_level[other].name(),
+                    map.name()
+                )));
+            }
+            slot.temperature_level = Some(index);
+        }
+        self.temperature_level.push(map);
         Ok(())
     }
 
@@ -198,6 +230,7 @@ impl<'r> MapSetBuilder<'r> {
             curve_level: self.curve_level,
             normal_level: self.normal_level,
             spectrum_level: self.spectrum_level,
+            temperature_level: self.temperature_level,
             uv_need: vec![None; n],
         };
         let mut state = vec![Visit::New; n];
@@ -243,6 +276,7 @@ pub struct MapSet {
     curve_level: Vec<CurveLevelMap>,
     normal_level: Vec<NormalLevelMap>,
     spectrum_level: Vec<SpectrumLevelMap>,
+    temperature_level: Vec<TemperatureLevelMap>,
     /// Per material: the first UV map reachable from it (map, material).
     uv_need: Vec<Option<(String, String)>>,
 }
@@ -309,6 +343,29 @@ impl MapSet {
         });
         map.and_then(|i| self.normal_level[i].normal_at(hit))
             .unwrap_or(hit.shading_normal)
+    }
+
+    /// Whether some material carries a temperature map.
+    #[inline]
+    pub fn has_temperature_maps(&self) -> bool {
+        !self.temperature_level.is_empty()
+    }
+
+    /// The lowest and highest temperature (K) the temperature maps can give; `None` without
+    /// temperature maps.
+    pub fn temperature_range(&self) -> Option<(f64, f64)> {
+        self.temperature_level
+            .iter()
+            .map(TemperatureLevel::range)
+            .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+    }
+
+    /// The temperature (K) of `material`'s temperature map at a hit; `None` where it has none
+    /// or the map does not apply there (the material's own `temperature` holds).
+    #[inline]
+    pub fn temperature(&self, material: MaterialId, hit: &Hit) -> Option<f32> {
+        let i = self.slots(material).temperature_level?;
+        self.temperature_level[i].temperature_at(hit)
     }
 
     /// The spectrum of texel `texel` of spectrum-level map `image` (a [`Contribution`]'s
@@ -518,9 +575,14 @@ impl MapSet {
                     let map = &self.spectrum_level[i];
                     (map.projector().needs_uvs(), map.name())
                 });
+                let temperatures = slots.temperature_level.map(|i| {
+                    let map = &self.temperature_level[i];
+                    (map.projector().needs_uvs(), map.name())
+                });
                 levels
                     .into_iter()
                     .chain(spectra)
+                    .chain(temperatures)
                     .find(|(uv, _)| *uv)
                     .map(|(_, name)| name.to_string())
             })

@@ -40,24 +40,28 @@ macro_rules! map_kinds {
             }
         }
 
-        $crate::maps::config::map_kinds!(@levels [] [] [] [] $($level $variant($built),)+);
+        $crate::maps::config::map_kinds!(@levels [] [] [] [] [] $($level $variant($built),)+);
     };
     // Sort the built maps into their levels, one kind at a time: [material] [curve] [normal]
-    // [spectrum].
-    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] MaterialLevel $v:ident($b:ty), $($rest:tt)*) => {
-        $crate::maps::config::map_kinds!(@levels [$($m)* $v($b),] [$($c)*] [$($n)*] [$($s)*] $($rest)*);
+    // [spectrum] [temperature].
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] [$($t:tt)*] MaterialLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)* $v($b),] [$($c)*] [$($n)*] [$($s)*] [$($t)*] $($rest)*);
     };
-    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] CurveLevel $v:ident($b:ty), $($rest:tt)*) => {
-        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)* $v($b),] [$($n)*] [$($s)*] $($rest)*);
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] [$($t:tt)*] CurveLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)* $v($b),] [$($n)*] [$($s)*] [$($t)*] $($rest)*);
     };
-    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] NormalLevel $v:ident($b:ty), $($rest:tt)*) => {
-        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)* $v($b),] [$($s)*] $($rest)*);
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] [$($t:tt)*] NormalLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)* $v($b),] [$($s)*] [$($t)*] $($rest)*);
     };
-    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] SpectrumLevel $v:ident($b:ty), $($rest:tt)*) => {
-        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)*] [$($s)* $v($b),] $($rest)*);
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] [$($t:tt)*] SpectrumLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)*] [$($s)* $v($b),] [$($t)*] $($rest)*);
     };
-    (@levels [$($mv:ident($mb:ty),)*] [$($cv:ident($cb:ty),)*] [$($nv:ident($nb:ty),)*] [$($sv:ident($sb:ty),)*]) => {
+    (@levels [$($m:tt)*] [$($c:tt)*] [$($n:tt)*] [$($s:tt)*] [$($t:tt)*] TemperatureLevel $v:ident($b:ty), $($rest:tt)*) => {
+        $crate::maps::config::map_kinds!(@levels [$($m)*] [$($c)*] [$($n)*] [$($s)*] [$($t)* $v($b),] $($rest)*);
+    };
+    (@levels [$($mv:ident($mb:ty),)*] [$($cv:ident($cb:ty),)*] [$($nv:ident($nb:ty),)*] [$($sv:ident($sb:ty),)*] [$($tv:ident($tb:ty),)*]) => {
         $crate::maps::config::map_kinds!(@normal $($nv($nb),)*);
+        $crate::maps::config::map_kinds!(@temperature $($tv($tb),)*);
         $crate::maps::config::map_kinds!(@spectrum $($sv($sb),)*);
         /// A built map that decides which materials are at a point, of any kind.
         #[derive(Debug, Clone)]
@@ -181,6 +185,49 @@ macro_rules! map_kinds {
             fn normal_at(&self, hit: &$crate::trace::Hit) -> Option<glam::DVec3> {
                 match self {
                     $(NormalLevelMap::$nv(m) => $crate::maps::NormalLevel::normal_at(m, hit),)*
+                }
+            }
+        }
+    };
+    // The built maps that give temperatures, of any kind.
+    (@temperature $($tv:ident($tb:ty),)*) => {
+        /// A built map that gives the surface temperature, of any kind.
+        #[derive(Debug, Clone)]
+        pub enum TemperatureLevelMap {
+            $($tv($tb),)*
+        }
+
+        $(impl From<$tb> for TemperatureLevelMap {
+            fn from(map: $tb) -> Self {
+                TemperatureLevelMap::$tv(map)
+            }
+        })*
+
+        impl $crate::maps::TemperatureLevel for TemperatureLevelMap {
+            fn name(&self) -> &str {
+                match self {
+                    $(TemperatureLevelMap::$tv(m) => $crate::maps::TemperatureLevel::name(m),)*
+                }
+            }
+            fn label(&self) -> &'static str {
+                match self {
+                    $(TemperatureLevelMap::$tv(m) => $crate::maps::TemperatureLevel::label(m),)*
+                }
+            }
+            fn projector(&self) -> &$crate::project::Projector {
+                match self {
+                    $(TemperatureLevelMap::$tv(m) => $crate::maps::TemperatureLevel::projector(m),)*
+                }
+            }
+            fn range(&self) -> (f64, f64) {
+                match self {
+                    $(TemperatureLevelMap::$tv(m) => $crate::maps::TemperatureLevel::range(m),)*
+                }
+            }
+            #[inline]
+            fn temperature_at(&self, hit: &$crate::trace::Hit) -> Option<f32> {
+                match self {
+                    $(TemperatureLevelMap::$tv(m) => $crate::maps::TemperatureLevel::temperature_at(m, hit),)*
                 }
             }
         }

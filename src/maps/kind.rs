@@ -192,6 +192,23 @@ pub trait SpectrumLevel: Debug + Send + Sync {
     fn spectrum(&self, texel: u32) -> &[f32];
 }
 
+/// A map that gives the surface temperature at a point (a temperature map): a level beside the
+/// chain, read for each contribution of its material ([`MapSet::temperature`]); where it does
+/// not apply, the material's own `temperature` holds.
+///
+/// [`MapSet::temperature`]: super::MapSet::temperature
+pub trait TemperatureLevel: Debug + Send + Sync {
+    fn name(&self) -> &str;
+    /// How messages name the kind: `"temperature map"`.
+    fn label(&self) -> &'static str;
+    fn projector(&self) -> &Projector;
+    /// The lowest and highest temperature the map can give, K.
+    fn range(&self) -> (f64, f64);
+    /// The temperature at a hit, K; `None` where the map does not apply (off its image where
+    /// its extend is `none`).
+    fn temperature_at(&self, hit: &Hit) -> Option<f32>;
+}
+
 /// How a sensor's bands are made from a spectrum on some grid: for band b, the (grid index,
 /// weight) pairs whose `Σ w·s[j]` is its value.
 pub type BandWeights = Vec<Vec<(usize, f64)>>;

@@ -14,7 +14,8 @@
 //!    [`MaterialMap`] (with [`DcLut`]: classification DCs → materials), [`TextureMap`] (with
 //!    [`random_curve`](crate::select::random_curve)), [`MixtureMap`], [`CurveMap`]; beside the
 //!    chain, [`BumpMap`] and [`NormalMap`] ([`NormalLevel`]: they tilt the shading normal) and
-//!    [`ReflectanceMap`] ([`SpectrumLevel`]: its texels are spectra);
+//!    [`ReflectanceMap`] ([`SpectrumLevel`]: its texels are spectra) and [`TemperatureMap`]
+//!    ([`TemperatureLevel`]: the surface temperature);
 //! 5. [`MapSet`] — the maps attached to materials, the chaining rule and its load-time checks;
 //! 6. [`MapConfig`] and [`load_maps`] — the scene file's form and how it is loaded.
 //!
@@ -36,6 +37,7 @@ mod material_map;
 mod mixture_map;
 mod normal_map;
 mod reflectance_map;
+mod temperature_map;
 mod texture_map;
 
 config::map_kinds! {
@@ -46,6 +48,7 @@ config::map_kinds! {
     "bump" => Bump(bump_map::BumpMapConfig) builds NormalLevel(bump_map::BumpMap),
     "normal" => Normal(normal_map::NormalMapConfig) builds NormalLevel(normal_map::NormalMap),
     "reflectance" => Reflectance(reflectance_map::ReflectanceMapConfig) builds SpectrumLevel(reflectance_map::ReflectanceMap),
+    "temperature" => Temperature(temperature_map::TemperatureMapConfig) builds TemperatureLevel(temperature_map::TemperatureMap),
 }
 
 pub use bump_map::{BumpMap, BumpMapConfig};
@@ -55,7 +58,7 @@ pub use curve_map::{CurveMap, CurveMapConfig};
 pub use evaluation::{Contribution, Evaluation, MAX_CONTRIBUTIONS};
 pub use kind::{
     BandWeights, Choice, CurveLevel, LoadContext, MapKind, MaterialLevel, NormalLevel, Outcome,
-    SpectrumLevel, SpectrumQuantity, TexelWeights,
+    SpectrumLevel, SpectrumQuantity, TemperatureLevel, TexelWeights,
 };
 pub use load::load_maps;
 pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
@@ -64,6 +67,7 @@ pub use mixture_map::{Blend, MixtureMap, MixtureMapConfig};
 pub use normal_map::{NORMAL_LENGTH_TOLERANCE, NormalMap, NormalMapConfig, NormalSpace};
 pub use reflectance_map::{ReflectanceMap, ReflectanceMapConfig, SpectralImage};
 pub use registry::{MaterialRegistry, NULL_MATERIAL};
+pub use temperature_map::{TemperatureMap, TemperatureMapConfig, TemperatureUnits};
 pub use texture_map::{
     RandomConfig, TexelCurves, TextureBandConfig, TextureMap, TextureMapConfig, TextureMode,
     WavelengthSpec,

@@ -3,9 +3,10 @@
 
 use std::sync::Arc;
 
-use crate::maps::{Evaluation, MapSet};
-use crate::scene::Scene;
+use crate::maps::{Contribution, Evaluation, MapSet};
+use crate::scene::{EmissionTable, Scene};
 use crate::spectral::CurveFamily;
+use crate::trace::Hit;
 
 /// One material ready to shade.
 #[derive(Debug, Clone)]
@@ -21,11 +22,12 @@ pub struct ShadingMaterial {
     /// With radiance: D and K of docs/theory.md eq. 43 as `f32`, curve after curve.
     direct_f32: Vec<f32>,
     base_f32: Vec<f32>,
-    /// With radiance: the terms of a texel spectrum ρ_b of a reflectance image on this material
-    /// (eq. 44), per band: A_b, C_b − E_b and E_b, so D_b = ρ_b·A_b, K_b = E_b + ρ_b·(C_b − E_b).
-    texel_direct: Vec<f32>,
-    texel_reflected: Vec<f32>,
-    texel_emission: Vec<f32>,
+    /// With radiance: the band terms of eq. 44 (A_b, C_b, and E_b at the material's own
+    /// temperature, 0 without one), so that a texel spectrum ρ_b of a reflectance image on this
+    /// material has D_b = ρ_b·A_b, K_b = ρ_b·C_b + (1 − ρ_b)·E_b.
+    band_direct: Vec<f32>,
+    band_reflected: Vec<f32>,
+    band_emission: Vec<f32>,
 }
 
 impl ShadingMaterial {
@@ -63,6 +65,8 @@ pub struct ShadingMaterials {
     pub path_radiance: Option<Vec<f32>>,
     /// Each material's temperature, K (NaN: none), for the temperature truth.
     pub temperatures: Vec<f32>,
+    /// With radiance and temperature maps: E_b(T) over the maps' temperatures (eq. 45).
+    emission: Option<EmissionTable>,
 }
 
 impl ShadingMaterials {
@@ -84,18 +88,9 @@ impl ShadingMaterials {
                     curves_f32: f32s(family.values()),
                     direct_f32: terms.map_or_else(Vec::new, |t| f32s(&t.direct)),
                     base_f32: terms.map_or_else(Vec::new, |t| f32s(&t.base)),
-                    texel_direct: terms.map_or_else(Vec::new, |t| f32s(&t.bands.direct)),
-                    texel_reflected: terms.map_or_else(Vec::new, |t| {
-                        let b = &t.bands;
-                        let c_minus_e: Vec<f64> = b
-                            .reflected
-                            .iter()
-                            .zip(&b.emission)
-                            .map(|(c, e)| c - e)
-                            .collect();
-                        f32s(&c_minus_e)
-                    }),
-                    texel_emission: terms.map_or_else(Vec::new, |t| f32s(&t.bands.emission)),
+                    band_direct: terms.map_or_else(Vec::new, |t| f32s(&t.bands.direct)),
+                    band_reflected: terms.map_or_else(Vec::new, |t| f32s(&t.bands.reflected)),
+                    band_emission: terms.map_or_else(Vec::new, |t| f32s(&t.bands.emission)),
                     family: family.clone(),
                 }
             })
@@ -113,21 +108,34 @@ impl ShadingMaterials {
                 .iter()
                 .map(|m| m.temperature.map_or(f32::NAN, |t| t as f32))
                 .collect(),
+            emission: shading.emission.clone(),
         }
     }
 
-    /// Add the contributions of `evaluation` (one hit) to the pixel's sums, one value per
+    /// The surface temperature (K) of contribution `c` at `hit`: its material's temperature
+    /// map where one applies, else the material's `temperature` (NaN: none).
+    #[inline]
+    pub fn temperature(&self, c: &Contribution, hit: &Hit) -> f32 {
+        self.maps
+            .temperature(c.material, hit)
+            .unwrap_or(self.temperatures[c.material.index()])
+    }
+
+    /// Add the contributions of `evaluation` at `hit` to the pixel's sums, one value per
     /// band: to `reflectance` Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to
     /// `radiance` (with `[radiometry]`) Σₖ wₖ·(`direct`·Dₖ + Kₖ), `direct` = cos θ·visible,
     /// without the path radiance (docs/theory.md eq. 43).
     ///
     /// Each contribution's spectrum ρₖ is resolved once: a curve of its material's family with
     /// the curve's D and K made at load, or the texel spectrum of its reflectance image read in
-    /// place, with D and K made here from the band terms (eq. 44).
+    /// place, with D and K made here from the band terms (eq. 44). Where the material's
+    /// temperature map applies, the emission is that of the map's temperature (eq. 45).
     #[inline]
+    #[allow(clippy::too_many_arguments)] // the pixel's sums and the hit's lighting, each once
     pub fn accumulate(
         &self,
         evaluation: &Evaluation,
+        hit: &Hit,
         factor: f32,
         direct: f32,
         reflectance: &mut [f32],
@@ -153,23 +161,43 @@ impl ShadingMaterials {
                     *a += wf * r;
                 }
             }
-            if let Some(l) = radiance.as_deref_mut() {
-                let (l, wd) = (&mut l[..n], w * direct);
-                match c.image_map() {
-                    None => {
-                        let (d, k) = material.radiance_terms(c.curve, n);
-                        let (d, k) = (&d[..n], &k[..n]);
-                        for i in 0..n {
-                            l[i] += wd * d[i] + w * k[i];
-                        }
+            let Some(l) = radiance.as_deref_mut() else {
+                continue;
+            };
+            let (l, wd) = (&mut l[..n], w * direct);
+            // E_b(T) at the temperature the map gives, if one applies here (eq. 45).
+            let mapped = self.emission.as_ref().and_then(|table| {
+                let t = self.maps.temperature(c.material, hit)?;
+                Some(table.rows_at(t))
+            });
+            let own = &material.band_emission[..];
+            match (c.image_map(), mapped) {
+                (None, None) => {
+                    let (d, k) = material.radiance_terms(c.curve, n);
+                    let (d, k) = (&d[..n], &k[..n]);
+                    for i in 0..n {
+                        l[i] += wd * d[i] + w * k[i];
                     }
-                    Some(_) => {
-                        let a = &material.texel_direct[..n];
-                        let c_e = &material.texel_reflected[..n];
-                        let e = &material.texel_emission[..n];
-                        for i in 0..n {
-                            l[i] += wd * (rho[i] * a[i]) + w * (e[i] + rho[i] * c_e[i]);
-                        }
+                }
+                (None, Some((e0, e1, f))) => {
+                    // K at the map's temperature: the curve's K with its own emission
+                    // (1 − ρ_b)·E_b(T_material) replaced by (1 − ρ_b)·E_b(T).
+                    let (d, k) = material.radiance_terms(c.curve, n);
+                    let (d, k, own) = (&d[..n], &k[..n], &own[..n]);
+                    for i in 0..n {
+                        let e = e0[i] + f * (e1[i] - e0[i]);
+                        l[i] += wd * d[i] + w * (k[i] + (1.0 - rho[i]) * (e - own[i]));
+                    }
+                }
+                (Some(_), mapped) => {
+                    let a = &material.band_direct[..n];
+                    let cr = &material.band_reflected[..n];
+                    for i in 0..n {
+                        let e = match mapped {
+                            Some((e0, e1, f)) => e0[i] + f * (e1[i] - e0[i]),
+                            None => own[i],
+                        };
+                        l[i] += wd * (rho[i] * a[i]) + w * (rho[i] * cr[i] + (1.0 - rho[i]) * e);
                     }
                 }
             }

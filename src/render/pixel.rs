@@ -103,7 +103,8 @@ impl PixelLayout {
             shadow: sun && scene.truth.shadow,
             temperature: scene.radiometry.is_some()
                 && scene.truth.temperature
-                && scene.materials.iter().any(|m| m.temperature.is_some()),
+                && (scene.materials.iter().any(|m| m.temperature.is_some())
+                    || scene.shading.maps.has_temperature_maps()),
         }
     }
 
@@ -239,7 +240,8 @@ impl<'a> PixelShader<'a> {
     ///
     /// Radiance (docs/theory.md eq. 43) = (1/n) Σ over the hits of Σₖ wₖ·(cos θᵢ·visible·Dₖ +
     /// Kₖ), plus the path radiance P; without a sun the direct term is 0. Temperature truth =
-    /// (1/n) Σ over the hits of Σₖ wₖ·Tₖ (the materials' temperatures).
+    /// (1/n) Σ over the hits of Σₖ wₖ·Tₖ (a material's temperature map where it applies, else
+    /// the material's temperature).
     pub fn shade(&self, scratch: &mut PixelScratch, col: u32, row: u32, out: &mut [f32]) {
         out.fill(0.0);
         let PixelMut {
@@ -277,7 +279,7 @@ impl<'a> PixelShader<'a> {
             if let Some([t]) = temperature.as_deref_mut() {
                 // NaN (a material without temperature) makes the pixel nodata below.
                 for c in surface.evaluation.contributions() {
-                    *t += c.weight * self.surfaces.shading.temperatures[c.material.index()];
+                    *t += c.weight * self.surfaces.shading.temperature(c, &surface.hit);
                 }
             }
             let (mut direct, mut factor) = (0.0, sky);
@@ -288,6 +290,7 @@ impl<'a> PixelShader<'a> {
             }
             self.surfaces.shading.accumulate(
                 &surface.evaluation,
+                &surface.hit,
                 factor,
                 direct,
                 reflectance,

@@ -326,8 +326,8 @@ pub struct TruthConfig {
     pub object_id: bool,
     /// `shadow.hdr/.img` (scenes with a sun): the share of the pixel's hits in shadow.
     pub shadow: bool,
-    /// `temperature.hdr/.img` (scenes with `[radiometry]` and material temperatures): the
-    /// pixel's mean surface temperature, K.
+    /// `temperature.hdr/.img` (scenes with `[radiometry]` and material temperatures or
+    /// temperature maps): the pixel's mean surface temperature, K.
     pub temperature: bool,
 }
 

@@ -34,7 +34,8 @@ pub use load::{OutputSettings, REFLECTANCE_SCALE_FACTOR, RenderSettings, SCENE_T
 pub use material::{ExpandRequest, MAX_CURVES, MapEntry, Material};
 pub use overrides::{Override, apply_overrides};
 pub use radiometry::{
-    Atmosphere, BandTerms, RadianceTerms, Radiometry, SolarSource, Tabulated, earth_sun_distance,
+    Atmosphere, BandTerms, EmissionTable, RadianceTerms, Radiometry, SolarSource, Tabulated,
+    earth_sun_distance,
 };
 pub use sampling::PixelSampler;
 pub use sensor::{GAUSSIAN_HALF_WIDTH_FWHM, Sensor, gaussian_weights};

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use super::material::MAX_CURVES;
 use super::material::{MapEntry, Material};
-use super::radiometry::{BandTerms, RadianceTerms, Radiometry};
+use super::radiometry::{BandTerms, EmissionTable, RadianceTerms, Radiometry};
 use super::sensor::Sensor;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
@@ -47,6 +47,9 @@ pub struct SceneShading {
     pub radiance: Option<Vec<RadianceTerms>>,
     /// With `[radiometry]`: the path radiance in every band (P_b of eq. 43).
     pub path_radiance: Option<Vec<f64>>,
+    /// With `[radiometry]` and temperature maps: the emission E_b(T) over the maps'
+    /// temperatures (eq. 45).
+    pub emission: Option<EmissionTable>,
 }
 
 impl SceneShading {
@@ -102,6 +105,9 @@ impl SceneShading {
             registry.add_family(&m.name, Arc::new(family))?;
         }
         let configs: Vec<MapConfig> = entries.iter().filter_map(|e| e.config.clone()).collect();
+        if radiometry.is_none() {
+            refuse_temperature_maps_without_radiometry(scene_path, entries)?;
+        }
         check_curveless(scene_path, materials, geometry, &configs)?;
         let has_holes = configs.iter().any(|c| c.kind().can_cut_holes());
         let map_images = configs
@@ -176,7 +182,15 @@ impl SceneShading {
             .map(|r| r.path_radiance(sensor))
             .transpose()
             .map_err(|e| e.context(scene_path.display()))?;
+        let emission = match (radiometry, maps.temperature_range()) {
+            (Some(r), Some((lo, hi))) => Some(
+                r.emission_table(sensor, lo, hi)
+                    .map_err(|e| e.context(scene_path.display()))?,
+            ),
+            _ => None,
+        };
         Ok(SceneShading {
+            emission,
             families,
             maps: Arc::new(maps),
             has_holes,
@@ -240,4 +254,27 @@ fn check_curveless(
         }
     }
     Ok(())
+}
+
+/// A temperature map feeds the thermal emission of the radiance and the temperature truth, both
+/// made with `[radiometry]` only: without it the map would do nothing, so it is refused, naming
+/// the map's line.
+fn refuse_temperature_maps_without_radiometry(
+    scene_path: &Path,
+    entries: &[MapEntry],
+) -> Result<()> {
+    match entries
+        .iter()
+        .find(|e| matches!(e.config, Some(MapConfig::Temperature(_))))
+    {
+        Some(e) => Err(Error::parse(
+            scene_path,
+            Some(e.line),
+            "a temperature map (type = \"temperature\") needs [radiometry]: its temperatures \
+             feed the radiance's thermal emission and the temperature truth, which are made \
+             only with radiance; add a [radiometry] section or remove the map"
+                .to_string(),
+        )),
+        None => Ok(()),
+    }
 }

@@ -15,7 +15,7 @@ pub(super) const KIND: ProductKind = ProductKind {
         OutputFile::data(TEMPERATURE),
         OutputFile::header("temperature.hdr"),
     ],
-    help: "ENVI float32 truth, with [radiometry] and material temperatures: the mean surface \
+    help: "ENVI float32 truth, with [radiometry] and material temperatures or temperature maps: the mean \
            temperature (K) of the pixel's hits, nodata where none hit or one has no temperature; \
            off with [truth] temperature = false",
     open: |spec| {

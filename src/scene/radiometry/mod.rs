@@ -200,6 +200,78 @@ impl Radiometry {
             emission: (0..n).map(|b| bands.integrate(b, &e)).collect(),
         })
     }
+    /// E_b(T) of eq. 44 for every band, tabulated over `lo..=hi` K for the temperatures a
+    /// temperature map gives at a hit (eq. 45): see [`EmissionTable`].
+    pub fn emission_table(&self, sensor: &Sensor, lo: f64, hi: f64) -> Result<EmissionTable> {
+        let bands = BandIntegrator::new(sensor, &self.grids())?;
+        let n_bands = sensor.n_bands();
+        let steps = ((hi - lo) / EmissionTable::STEP).ceil();
+        let n = (steps as usize + 1).clamp(2, EmissionTable::MAX_ROWS);
+        let step = ((hi - lo) / (n - 1) as f64).max(f64::MIN_POSITIVE);
+        let tau_v: Vec<f64> = bands
+            .nodes()
+            .iter()
+            .map(|&x| {
+                self.atmosphere
+                    .as_ref()
+                    .map_or(1.0, |a| a.view_transmittance.at(x))
+            })
+            .collect();
+        let mut values = Vec::with_capacity(n * n_bands);
+        for r in 0..n {
+            let t = lo + step * r as f64;
+            let e: Vec<f64> = bands
+                .nodes()
+                .iter()
+                .zip(&tau_v)
+                .map(|(&x, tv)| tv * planck_radiance(x, t))
+                .collect();
+            values.extend((0..n_bands).map(|b| bands.integrate(b, &e) as f32));
+        }
+        Ok(EmissionTable {
+            lo,
+            step,
+            rows: n,
+            n_bands,
+            values,
+        })
+    }
+}
+
+/// E_b(T) = ∫ g_b τ_v B(λ, T) of eq. 44 for every band, on a grid of temperatures
+/// `lo + k·step` (at most [`MAX_ROWS`](Self::MAX_ROWS) rows, steps of at most
+/// [`STEP`](Self::STEP) K when that fits), linear between rows (eq. 45): what a ray needs for an
+/// emission at the temperature a map gives, without Planck's law per hit. The relative error
+/// of the linear step is about step²/8·(c₂/λT²)², below 10⁻⁷ in the thermal infrared at 300 K
+/// with 0.01 K steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmissionTable {
+    pub lo: f64,
+    pub step: f64,
+    pub rows: usize,
+    pub n_bands: usize,
+    /// Row after row, `n_bands` values each, W m⁻² sr⁻¹ µm⁻¹.
+    pub values: Vec<f32>,
+}
+
+impl EmissionTable {
+    /// The finest step, K.
+    pub const STEP: f64 = 0.01;
+    /// The most rows (4096 × 200 bands = 3.3 MB).
+    pub const MAX_ROWS: usize = 4096;
+
+    /// The two rows around `t` (K, clamped to the table) and the weight of the upper one.
+    #[inline]
+    pub fn rows_at(&self, t: f32) -> (&[f32], &[f32], f32) {
+        let x = ((t as f64 - self.lo) / self.step).clamp(0.0, (self.rows - 1) as f64);
+        let r = (x as usize).min(self.rows - 2);
+        let n = self.n_bands;
+        (
+            &self.values[r * n..(r + 1) * n],
+            &self.values[(r + 1) * n..(r + 2) * n],
+            (x - r as f64) as f32,
+        )
+    }
 }
 
 /// The per-band terms of eq. 44 (see [`Radiometry::band_terms`]), W m⁻² sr⁻¹ µm⁻¹.

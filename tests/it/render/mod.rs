@@ -15,6 +15,7 @@ mod render_cli;
 mod sensor_independence;
 mod sensor_psf;
 mod sensor_stage;
+mod temperature_map;
 mod threads;
 mod truth;
 mod window;
