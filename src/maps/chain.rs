@@ -123,7 +123,7 @@ impl<'r> MapSetBuilder<'r> {
             if let Some(other) = slot.spectrum_level {
                 return Err(Error::invalid(format!(
                     "material '{}' gets two spectrum images, {} '{}' and {} '{}': a material \
-                     carries at most one reflectance image map",
+                     carries at most one reflectance or radiance image map",
                     self.registry.name(m),
                     self.spectrum_level[other].label(),
                     self.spectrum_level[other].name(),

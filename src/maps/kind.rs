@@ -218,6 +218,9 @@ pub type BandWeights = Vec<Vec<(usize, f64)>>;
 pub enum SpectrumQuantity {
     /// Reflectance factors, shaded like any curve.
     Reflectance,
+    /// At-sensor radiance, W m⁻² sr⁻¹ µm⁻¹: the radiance product takes it as it is (no sun,
+    /// atmosphere or emission), and the reflectance products have no value there.
+    Radiance,
 }
 
 /// Up to four texels (row-major indices) and their weights, summing to 1.

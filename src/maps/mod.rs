@@ -36,6 +36,7 @@ mod curve_map;
 mod material_map;
 mod mixture_map;
 mod normal_map;
+mod radiance_map;
 mod reflectance_map;
 mod temperature_map;
 mod texture_map;
@@ -48,6 +49,7 @@ config::map_kinds! {
     "bump" => Bump(bump_map::BumpMapConfig) builds NormalLevel(bump_map::BumpMap),
     "normal" => Normal(normal_map::NormalMapConfig) builds NormalLevel(normal_map::NormalMap),
     "reflectance" => Reflectance(reflectance_map::ReflectanceMapConfig) builds SpectrumLevel(reflectance_map::ReflectanceMap),
+    "radiance" => Radiance(radiance_map::RadianceMapConfig) builds SpectrumLevel(radiance_map::RadianceMap),
     "temperature" => Temperature(temperature_map::TemperatureMapConfig) builds TemperatureLevel(temperature_map::TemperatureMap),
 }
 
@@ -65,6 +67,7 @@ pub use lut::{Assignment, DcLut, LutEntry, Target, UnlistedRule};
 pub use material_map::{DcSpec, LutEntryConfig, MaterialMap, MaterialMapConfig};
 pub use mixture_map::{Blend, MixtureMap, MixtureMapConfig};
 pub use normal_map::{NORMAL_LENGTH_TOLERANCE, NormalMap, NormalMapConfig, NormalSpace};
+pub use radiance_map::{RadianceMap, RadianceMapConfig};
 pub use reflectance_map::{ReflectanceMap, ReflectanceMapConfig, SpectralImage};
 pub use registry::{MaterialRegistry, NULL_MATERIAL};
 pub use temperature_map::{TemperatureMap, TemperatureMapConfig, TemperatureUnits};

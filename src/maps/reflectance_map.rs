@@ -138,6 +138,8 @@ pub struct ReflectanceMap {
     spectra: Vec<f32>,
     /// Per texel, whether it carries a spectrum (`None`: all do).
     valid: Option<Vec<bool>>,
+    /// What the texels hold.
+    quantity: SpectrumQuantity,
 }
 
 impl ReflectanceMap {
@@ -201,7 +203,13 @@ impl ReflectanceMap {
             n_bands: b,
             spectra,
             valid,
+            quantity: SpectrumQuantity::Reflectance,
         })
+    }
+
+    /// The same map, its texels holding `quantity`.
+    pub fn holding(self, quantity: SpectrumQuantity) -> Self {
+        ReflectanceMap { quantity, ..self }
     }
 
     #[inline]
@@ -215,13 +223,16 @@ impl SpectrumLevel for ReflectanceMap {
         &self.name
     }
     fn label(&self) -> &'static str {
-        "reflectance map"
+        match self.quantity {
+            SpectrumQuantity::Reflectance => "reflectance map",
+            SpectrumQuantity::Radiance => "radiance map",
+        }
     }
     fn projector(&self) -> &Projector {
         &self.projector
     }
     fn quantity(&self) -> SpectrumQuantity {
-        SpectrumQuantity::Reflectance
+        self.quantity
     }
 
     /// The texel that contains the hit, or the four around it with their bilinear weights

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::maps::{Contribution, Evaluation, MapSet};
+use crate::maps::{Contribution, Evaluation, MapSet, SpectrumLevel, SpectrumQuantity};
 use crate::scene::{EmissionTable, Scene};
 use crate::spectral::CurveFamily;
 use crate::trace::Hit;
@@ -67,6 +67,8 @@ pub struct ShadingMaterials {
     pub temperatures: Vec<f32>,
     /// With radiance and temperature maps: E_b(T) over the maps' temperatures (eq. 45).
     emission: Option<EmissionTable>,
+    /// Per spectrum-level map: whether its texels are at-sensor radiance (a radiance image).
+    radiance_images: Vec<bool>,
 }
 
 impl ShadingMaterials {
@@ -109,6 +111,12 @@ impl ShadingMaterials {
                 .map(|m| m.temperature.map_or(f32::NAN, |t| t as f32))
                 .collect(),
             emission: shading.emission.clone(),
+            radiance_images: shading
+                .maps
+                .spectrum_maps()
+                .iter()
+                .map(|m| m.quantity() == SpectrumQuantity::Radiance)
+                .collect(),
         }
     }
 
@@ -130,6 +138,10 @@ impl ShadingMaterials {
     /// the curve's D and K made at load, or the texel spectrum of its reflectance image read in
     /// place, with D and K made here from the band terms (eq. 44). Where the material's
     /// temperature map applies, the emission is that of the map's temperature (eq. 45).
+    ///
+    /// A texel of a radiance image is added to `radiance` as it is (eq. 46) and to neither
+    /// reflectance sum; the weight of such contributions is returned (the pixel's reflectance
+    /// has no value where it is > 0, and its path radiance is left out for that share).
     #[inline]
     #[allow(clippy::too_many_arguments)] // the pixel's sums and the hit's lighting, each once
     pub fn accumulate(
@@ -141,9 +153,10 @@ impl ShadingMaterials {
         reflectance: &mut [f32],
         mut shaded: Option<&mut [f32]>,
         mut radiance: Option<&mut [f32]>,
-    ) {
+    ) -> f32 {
         let n = self.n_bands;
         let reflectance = &mut reflectance[..n];
+        let mut bypass = 0.0;
         for c in evaluation.contributions() {
             let material = &self.materials[c.material.index()];
             let rho = match c.image_map() {
@@ -152,6 +165,18 @@ impl ShadingMaterials {
             };
             let rho = &rho[..n];
             let w = c.weight;
+            if c.image_map()
+                .is_some_and(|image| self.radiance_images[image])
+            {
+                // At-sensor radiance: the radiance product takes it as it is.
+                if let Some(l) = radiance.as_deref_mut() {
+                    for (a, &r) in l[..n].iter_mut().zip(rho) {
+                        *a += w * r;
+                    }
+                }
+                bypass += w;
+                continue;
+            }
             for (a, &r) in reflectance.iter_mut().zip(rho) {
                 *a += w * r;
             }
@@ -202,5 +227,6 @@ impl ShadingMaterials {
                 }
             }
         }
+        bypass
     }
 }

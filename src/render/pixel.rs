@@ -260,6 +260,8 @@ impl<'a> PixelShader<'a> {
         let mut shadow_rays = 0u32;
         let mut in_shadow = 0u32;
         let mut first: Option<SurfaceHit> = None;
+        // The weight of the hits' contributions that are radiance-image texels.
+        let mut bypass = 0f32;
         for (s, ray) in scratch.rays.iter().enumerate() {
             let Some(surface) = self.surfaces.closest(ray) else {
                 if let Some(a) = abundance.as_deref_mut() {
@@ -288,7 +290,7 @@ impl<'a> PixelShader<'a> {
                 in_shadow += u32::from(direct == 0.0);
                 factor = direct + sky;
             }
-            self.surfaces.shading.accumulate(
+            bypass += self.surfaces.shading.accumulate(
                 &surface.evaluation,
                 &surface.hit,
                 factor,
@@ -298,11 +300,13 @@ impl<'a> PixelShader<'a> {
                 radiance.as_deref_mut(),
             );
         }
-        let spectra = std::iter::once(reflectance)
-            .chain(shaded)
-            .chain(radiance.as_deref_mut());
-        for spectrum in spectra {
-            if hits == 0 {
+        // Where a radiance image gave part of the pixel, its reflectance is unknown: nodata.
+        let reflectances = std::iter::once(reflectance).chain(shaded);
+        let spectra = reflectances
+            .map(|s| (s, bypass > 0.0))
+            .chain(radiance.as_deref_mut().map(|s| (s, false)));
+        for (spectrum, unknown) in spectra {
+            if hits == 0 || unknown {
                 spectrum.fill(self.nodata);
             } else {
                 let inv = 1.0 / hits as f32;
@@ -312,7 +316,13 @@ impl<'a> PixelShader<'a> {
         if let (Some(l), Some(path), true) =
             (radiance, &self.surfaces.shading.path_radiance, hits > 0)
         {
-            l.iter_mut().zip(path).for_each(|(v, &p)| *v += p);
+            if bypass == 0.0 {
+                l.iter_mut().zip(path).for_each(|(v, &p)| *v += p);
+            } else {
+                // The radiance images' share already holds its path radiance (eq. 46).
+                let share = (1.0 - bypass / hits as f32).max(0.0);
+                l.iter_mut().zip(path).for_each(|(v, &p)| *v += share * p);
+            }
         }
         // Divided (not multiplied by 1/N), so that k rays of one material give k/N correctly
         // rounded: exactly 1 for a pixel all of whose rays hit it.

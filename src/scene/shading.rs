@@ -106,7 +106,7 @@ impl SceneShading {
         }
         let configs: Vec<MapConfig> = entries.iter().filter_map(|e| e.config.clone()).collect();
         if radiometry.is_none() {
-            refuse_temperature_maps_without_radiometry(scene_path, entries)?;
+            refuse_radiometric_maps_without_radiometry(scene_path, entries)?;
         }
         check_curveless(scene_path, materials, geometry, &configs)?;
         let has_holes = configs.iter().any(|c| c.kind().can_cut_holes());
@@ -256,25 +256,33 @@ fn check_curveless(
     Ok(())
 }
 
-/// A temperature map feeds the thermal emission of the radiance and the temperature truth, both
-/// made with `[radiometry]` only: without it the map would do nothing, so it is refused, naming
-/// the map's line.
-fn refuse_temperature_maps_without_radiometry(
+/// Temperature and radiance image maps act on the radiance product only (a temperature map
+/// feeds its thermal emission and the temperature truth, a radiance image replaces it), which is
+/// made with `[radiometry]` only: without it such a map would do nothing useful, so the scene is
+/// refused, naming the map's line.
+fn refuse_radiometric_maps_without_radiometry(
     scene_path: &Path,
     entries: &[MapEntry],
 ) -> Result<()> {
-    match entries
-        .iter()
-        .find(|e| matches!(e.config, Some(MapConfig::Temperature(_))))
-    {
-        Some(e) => Err(Error::parse(
+    for e in entries {
+        let what = match e.config {
+            Some(MapConfig::Temperature(_)) => {
+                "a temperature map (type = \"temperature\") needs [radiometry]: its temperatures \
+                 feed the radiance's thermal emission and the temperature truth, which are made \
+                 only with radiance"
+            }
+            Some(MapConfig::Radiance(_)) => {
+                "a radiance image map (type = \"radiance\") needs [radiometry]: its texels are \
+                 the radiance product there, which is made only with radiance (the reflectance \
+                 products have no value where it covers)"
+            }
+            _ => continue,
+        };
+        return Err(Error::parse(
             scene_path,
             Some(e.line),
-            "a temperature map (type = \"temperature\") needs [radiometry]: its temperatures \
-             feed the radiance's thermal emission and the temperature truth, which are made \
-             only with radiance; add a [radiometry] section or remove the map"
-                .to_string(),
-        )),
-        None => Ok(()),
+            format!("{what}; add a [radiometry] section or remove the map"),
+        ));
     }
+    Ok(())
 }

@@ -269,3 +269,70 @@ fn a_reflectance_image_with_radiometry_gives_the_radiance_equation() {
         (0..BANDS).map(|k| value(2 * W + 1, k)).collect::<Vec<_>>()
     );
 }
+
+/// A radiance image map (docs/theory.md eq. 46): draped 1:1 with the sensor's bands, its texels
+/// come back exactly in `radiance.hdr` (nearest and bilinear at texel centres) — with a sun and an
+/// atmosphere table whose path radiance is not added again — and the reflectance cubes are
+/// nodata where it covers.
+#[test]
+fn a_draped_radiance_image_comes_back_exactly_in_radiance() {
+    let d = dir();
+    d.write(
+        "atm.csv",
+        "w,ts,tv,lp,es\n0.3,0.8,0.9,1,10\n1.0,0.8,0.9,1,10\n",
+    );
+    for sampling in ["nearest", "bilinear"] {
+        let text = scene(
+            &reflectance_map("site.hdr", sampling).replace("\"reflectance\"", "\"radiance\""),
+            "",
+        ) + "\n[illumination]\nsun_zenith = 30.0\nsun_azimuth = 90.0\n\n\
+             [radiometry]\natmosphere = \"atm.csv\"\n";
+        d.render(&text, sampling, 2).unwrap();
+        let cube = envi(&d.path(&format!("{sampling}/radiance.hdr")));
+        let nodata = envi(&d.path(&format!("{sampling}/reflectance.hdr")))
+            .header
+            .data_ignore_value
+            .unwrap() as f32;
+        for row in 0..H {
+            for col in 0..W {
+                let expect: Vec<f32> = (0..BANDS).map(|k| value(row * W + col, k)).collect();
+                assert_eq!(
+                    cube.pixel(row, col),
+                    &expect[..],
+                    "{sampling} ({col}, {row})"
+                );
+                assert_eq!(
+                    pixel(&d, sampling, col, row),
+                    vec![nodata; BANDS],
+                    "{sampling} ({col}, {row})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_radiance_images_are_refused_before_anything_is_written() {
+    let d = dir();
+    write_image(&d, "bare", 4, |t, k| value(t, k) as f64, "");
+    let radiance =
+        |image: &str| reflectance_map(image, "nearest").replace("\"reflectance\"", "\"radiance\"");
+    let cases = [
+        (
+            scene(&radiance("bare.hdr"), "") + "\n[radiometry]\n",
+            "radiance map 'site': ",
+            "bare.hdr: the header has no `wavelength` list",
+        ),
+        (
+            scene(&radiance("site.hdr"), ""),
+            "scene.toml:",
+            "a radiance image map (type = \"radiance\") needs [radiometry]",
+        ),
+    ];
+    for (i, (text, what, detail)) in cases.iter().enumerate() {
+        let out = format!("out{i}");
+        let e = d.render(text, &out, 1).unwrap_err().to_string();
+        assert!(e.contains(what) && e.contains(detail), "{e}");
+        assert!(files_in(&d.path(&out)).is_empty());
+    }
+}
