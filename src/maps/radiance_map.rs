@@ -11,53 +11,43 @@
 //! projector = { type = "drape", georeferenced = true }
 //! ```
 
-use std::path::PathBuf;
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{
-    LoadContext, MapKind, SpectrumLevel, SpectrumQuantity, TexelWeights, map_kind_common,
-};
-use super::load::{attach_to, in_map};
-use super::reflectance_map::{ReflectanceMap, SpectralImage};
+use super::kind::{LoadContext, MapKind, SpectrumLevel, SpectrumQuantity, TexelWeights};
+use super::reflectance_map::{ReflectanceMap, ReflectanceMapConfig};
 use crate::error::Result;
-use crate::project::{Projector, ProjectorConfig, Sampling};
+use crate::project::{Projector, ProjectorConfig};
 use crate::spectral::Wavelengths;
 use crate::trace::Hit;
 
-/// `type = "radiance"`: an ENVI image of at-sensor radiance spectra.
+/// `type = "radiance"`: the keys of a reflectance image map (`image`: an ENVI image whose
+/// header lists `wavelength`, values in W m⁻² sr⁻¹ µm⁻¹; `projector`; `sampling`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RadianceMapConfig {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    pub attach_to: Vec<String>,
-    /// An ENVI image (header or data file) whose header lists `wavelength`; values in
-    /// W m⁻² sr⁻¹ µm⁻¹.
-    pub image: PathBuf,
-    pub projector: ProjectorConfig,
-    /// `nearest` (default) or `bilinear` (the four texel spectra around the point, blended).
-    #[serde(default)]
-    pub sampling: Sampling,
-}
+#[serde(transparent)]
+pub struct RadianceMapConfig(pub ReflectanceMapConfig);
 
 impl MapKind for RadianceMapConfig {
-    map_kind_common!("radiance map", image);
+    fn label(&self) -> &'static str {
+        "radiance map"
+    }
+    fn name(&self) -> Option<&str> {
+        self.0.name()
+    }
+    fn attach_to(&self) -> &[String] {
+        self.0.attach_to()
+    }
+    fn projector(&self) -> &ProjectorConfig {
+        self.0.projector()
+    }
+    fn images(&self) -> Vec<&Path> {
+        self.0.images()
+    }
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
-        let attach = attach_to(&self.attach_to, cx)?;
-        let path = cx.base_dir.join(&self.image);
-        let mut spectra = SpectralImage::read(&path).map_err(|e| in_map(cx.what, e))?;
-        // Radiance is taken as stored: a `reflectance scale factor` is not about it.
-        spectra.scale_factor = 1.0;
-        let projector = self
-            .projector
-            .build_on(&spectra.raster)
-            .map_err(|e| in_map(cx.what, e))?;
-        let map = ReflectanceMap::new(cx.name, spectra, projector, self.sampling)
-            .map_err(|e| in_map(cx.what, e))?
-            .holding(SpectrumQuantity::Radiance);
+        let (map, attach) = self.0.build(cx, SpectrumQuantity::Radiance)?;
         builder.add_spectrum_level(RadianceMap(map), &attach)
     }
 }

@@ -50,16 +50,32 @@ impl MapKind for ReflectanceMapConfig {
     map_kind_common!("reflectance map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
+        let (map, attach) = self.build(cx, SpectrumQuantity::Reflectance)?;
+        builder.add_spectrum_level(map, &attach)
+    }
+}
+
+impl ReflectanceMapConfig {
+    /// The map of texels holding `quantity` and the materials it attaches to: the image read
+    /// with its wavelengths (its `reflectance scale factor` applied to reflectance only).
+    pub(super) fn build(
+        &self,
+        cx: &LoadContext<'_>,
+        quantity: SpectrumQuantity,
+    ) -> Result<(ReflectanceMap, Vec<crate::geometry::MaterialId>)> {
         let attach = attach_to(&self.attach_to, cx)?;
         let path = cx.base_dir.join(&self.image);
-        let spectra = SpectralImage::read(&path).map_err(|e| in_map(cx.what, e))?;
+        let mut spectra = SpectralImage::read(&path).map_err(|e| in_map(cx.what, e))?;
+        if quantity != SpectrumQuantity::Reflectance {
+            spectra.scale_factor = 1.0;
+        }
         let projector = self
             .projector
             .build_on(&spectra.raster)
             .map_err(|e| in_map(cx.what, e))?;
         let map = ReflectanceMap::new(cx.name, spectra, projector, self.sampling)
             .map_err(|e| in_map(cx.what, e))?;
-        builder.add_spectrum_level(map, &attach)
+        Ok((map.holding(quantity), attach))
     }
 }
 
