@@ -59,6 +59,34 @@ pub trait MapKind: Debug {
     }
 }
 
+/// The [`MapKind`] accessors every kind's configuration has the same way — `label` (the
+/// literal given), `name`, `attach_to` and `projector` read the fields of those names — and,
+/// with `image`, `images` (the one image of field `image`). Written once here; each kind's
+/// `impl MapKind` starts with `map_kind_common!("bump map", image);`.
+macro_rules! map_kind_common {
+    ($label:literal) => {
+        fn label(&self) -> &'static str {
+            $label
+        }
+        fn name(&self) -> Option<&str> {
+            self.name.as_deref()
+        }
+        fn attach_to(&self) -> &[String] {
+            &self.attach_to
+        }
+        fn projector(&self) -> &$crate::project::ProjectorConfig {
+            &self.projector
+        }
+    };
+    ($label:literal, image) => {
+        $crate::maps::kind::map_kind_common!($label);
+        fn images(&self) -> Vec<&std::path::Path> {
+            vec![self.image.as_path()]
+        }
+    };
+}
+pub(crate) use map_kind_common;
+
 /// What [`MapKind::load`] works with.
 #[derive(Debug, Clone, Copy)]
 pub struct LoadContext<'a> {
@@ -164,6 +192,23 @@ pub trait SpectrumLevel: Debug + Send + Sync {
     fn spectrum(&self, texel: u32) -> &[f32];
 }
 
+/// A map that gives the surface temperature at a point (a temperature map): a level beside the
+/// chain, read for each contribution of its material ([`MapSet::temperature`]); where it does
+/// not apply, the material's own `temperature` holds.
+///
+/// [`MapSet::temperature`]: super::MapSet::temperature
+pub trait TemperatureLevel: Debug + Send + Sync {
+    fn name(&self) -> &str;
+    /// How messages name the kind: `"temperature map"`.
+    fn label(&self) -> &'static str;
+    fn projector(&self) -> &Projector;
+    /// The lowest and highest temperature the map can give, K.
+    fn range(&self) -> (f64, f64);
+    /// The temperature at a hit, K; `None` where the map does not apply (off its image where
+    /// its extend is `none`).
+    fn temperature_at(&self, hit: &Hit) -> Option<f32>;
+}
+
 /// How a sensor's bands are made from a spectrum on some grid: for band b, the (grid index,
 /// weight) pairs whose `Σ w·s[j]` is its value.
 pub type BandWeights = Vec<Vec<(usize, f64)>>;
@@ -173,6 +218,9 @@ pub type BandWeights = Vec<Vec<(usize, f64)>>;
 pub enum SpectrumQuantity {
     /// Reflectance factors, shaded like any curve.
     Reflectance,
+    /// At-sensor radiance, W m⁻² sr⁻¹ µm⁻¹: the radiance product takes it as it is (no sun,
+    /// atmosphere or emission), and the reflectance products have no value there.
+    Radiance,
 }
 
 /// Up to four texels (row-major indices) and their weights, summing to 1.

@@ -20,7 +20,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::chain::MapSetBuilder;
-use super::kind::{LoadContext, MapKind, SpectrumLevel, SpectrumQuantity, TexelWeights};
+use super::kind::{
+    LoadContext, MapKind, SpectrumLevel, SpectrumQuantity, TexelWeights, map_kind_common,
+};
 use super::load::{attach_to, in_map};
 use crate::error::{Error, Result};
 use crate::io::envi::{EnviHeader, locate_envi_files};
@@ -45,33 +47,35 @@ pub struct ReflectanceMapConfig {
 }
 
 impl MapKind for ReflectanceMapConfig {
-    fn label(&self) -> &'static str {
-        "reflectance map"
-    }
-    fn name(&self) -> Option<&str> {
-        self.name.as_deref()
-    }
-    fn attach_to(&self) -> &[String] {
-        &self.attach_to
-    }
-    fn projector(&self) -> &ProjectorConfig {
-        &self.projector
-    }
-    fn images(&self) -> Vec<&Path> {
-        vec![self.image.as_path()]
-    }
+    map_kind_common!("reflectance map", image);
 
     fn load(&self, cx: &LoadContext<'_>, builder: &mut MapSetBuilder) -> Result<()> {
+        let (map, attach) = self.build(cx, SpectrumQuantity::Reflectance)?;
+        builder.add_spectrum_level(map, &attach)
+    }
+}
+
+impl ReflectanceMapConfig {
+    /// The map of texels holding `quantity` and the materials it attaches to: the image read
+    /// with its wavelengths (its `reflectance scale factor` applied to reflectance only).
+    pub(super) fn build(
+        &self,
+        cx: &LoadContext<'_>,
+        quantity: SpectrumQuantity,
+    ) -> Result<(ReflectanceMap, Vec<crate::geometry::MaterialId>)> {
         let attach = attach_to(&self.attach_to, cx)?;
         let path = cx.base_dir.join(&self.image);
-        let spectra = SpectralImage::read(&path).map_err(|e| in_map(cx.what, e))?;
+        let mut spectra = SpectralImage::read(&path).map_err(|e| in_map(cx.what, e))?;
+        if quantity != SpectrumQuantity::Reflectance {
+            spectra.scale_factor = 1.0;
+        }
         let projector = self
             .projector
             .build_on(&spectra.raster)
             .map_err(|e| in_map(cx.what, e))?;
         let map = ReflectanceMap::new(cx.name, spectra, projector, self.sampling)
             .map_err(|e| in_map(cx.what, e))?;
-        builder.add_spectrum_level(map, &attach)
+        Ok((map.holding(quantity), attach))
     }
 }
 
@@ -150,6 +154,8 @@ pub struct ReflectanceMap {
     spectra: Vec<f32>,
     /// Per texel, whether it carries a spectrum (`None`: all do).
     valid: Option<Vec<bool>>,
+    /// What the texels hold.
+    quantity: SpectrumQuantity,
 }
 
 impl ReflectanceMap {
@@ -213,7 +219,13 @@ impl ReflectanceMap {
             n_bands: b,
             spectra,
             valid,
+            quantity: SpectrumQuantity::Reflectance,
         })
+    }
+
+    /// The same map, its texels holding `quantity`.
+    pub fn holding(self, quantity: SpectrumQuantity) -> Self {
+        ReflectanceMap { quantity, ..self }
     }
 
     #[inline]
@@ -227,13 +239,16 @@ impl SpectrumLevel for ReflectanceMap {
         &self.name
     }
     fn label(&self) -> &'static str {
-        "reflectance map"
+        match self.quantity {
+            SpectrumQuantity::Reflectance => "reflectance map",
+            SpectrumQuantity::Radiance => "radiance map",
+        }
     }
     fn projector(&self) -> &Projector {
         &self.projector
     }
     fn quantity(&self) -> SpectrumQuantity {
-        SpectrumQuantity::Reflectance
+        self.quantity
     }
 
     /// The texel that contains the hit, or the four around it with their bilinear weights

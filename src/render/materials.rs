@@ -3,9 +3,10 @@
 
 use std::sync::Arc;
 
-use crate::maps::{Evaluation, MapSet};
-use crate::scene::Scene;
+use crate::maps::{Contribution, Evaluation, MapSet, SpectrumLevel, SpectrumQuantity};
+use crate::scene::{EmissionTable, Scene};
 use crate::spectral::CurveFamily;
+use crate::trace::Hit;
 
 /// One material ready to shade.
 #[derive(Debug, Clone)]
@@ -21,6 +22,12 @@ pub struct ShadingMaterial {
     /// With radiance: D and K of docs/theory.md eq. 43 as `f32`, curve after curve.
     direct_f32: Vec<f32>,
     base_f32: Vec<f32>,
+    /// With radiance: the band terms of eq. 44 (A_b, C_b, and E_b at the material's own
+    /// temperature, 0 without one), so that a texel spectrum ρ_b of a reflectance image on this
+    /// material has D_b = ρ_b·A_b, K_b = ρ_b·C_b + (1 − ρ_b)·E_b.
+    band_direct: Vec<f32>,
+    band_reflected: Vec<f32>,
+    band_emission: Vec<f32>,
 }
 
 impl ShadingMaterial {
@@ -58,6 +65,10 @@ pub struct ShadingMaterials {
     pub path_radiance: Option<Vec<f32>>,
     /// Each material's temperature, K (NaN: none), for the temperature truth.
     pub temperatures: Vec<f32>,
+    /// With radiance and temperature maps: E_b(T) over the maps' temperatures (eq. 45).
+    emission: Option<EmissionTable>,
+    /// Per spectrum-level map: whether its texels are at-sensor radiance (a radiance image).
+    radiance_images: Vec<bool>,
 }
 
 impl ShadingMaterials {
@@ -79,6 +90,9 @@ impl ShadingMaterials {
                     curves_f32: f32s(family.values()),
                     direct_f32: terms.map_or_else(Vec::new, |t| f32s(&t.direct)),
                     base_f32: terms.map_or_else(Vec::new, |t| f32s(&t.base)),
+                    band_direct: terms.map_or_else(Vec::new, |t| f32s(&t.bands.direct)),
+                    band_reflected: terms.map_or_else(Vec::new, |t| f32s(&t.bands.reflected)),
+                    band_emission: terms.map_or_else(Vec::new, |t| f32s(&t.bands.emission)),
                     family: family.clone(),
                 }
             })
@@ -96,66 +110,123 @@ impl ShadingMaterials {
                 .iter()
                 .map(|m| m.temperature.map_or(f32::NAN, |t| t as f32))
                 .collect(),
+            emission: shading.emission.clone(),
+            radiance_images: shading
+                .maps
+                .spectrum_maps()
+                .iter()
+                .map(|m| m.quantity() == SpectrumQuantity::Radiance)
+                .collect(),
         }
     }
 
-    /// Add `weight × Σ contributions` of `evaluation` to `acc` (one value per band): each
-    /// contribution's curve of its material's family, or the texel spectrum of its map image,
-    /// read in place.
+    /// The surface temperature (K) of contribution `c` at `hit`: its material's temperature
+    /// map where one applies, else the material's `temperature` (NaN: none).
     #[inline]
-    pub fn accumulate(&self, evaluation: &Evaluation, weight: f32, acc: &mut [f32]) {
-        for c in evaluation.contributions() {
-            let w = weight * c.weight;
-            let curve = match c.image_map() {
-                None => self.materials[c.material.index()].curve(c.curve, self.n_bands),
-                Some(image) => self.maps.spectrum(image, c.curve),
-            };
-            for (a, &r) in acc.iter_mut().zip(curve) {
-                *a += w * r;
-            }
-        }
+    pub fn temperature(&self, c: &Contribution, hit: &Hit) -> f32 {
+        self.maps
+            .temperature(c.material, hit)
+            .unwrap_or(self.temperatures[c.material.index()])
     }
 
-    /// [`accumulate`](Self::accumulate) into `reflectance` (weight 1) and `shaded` (weight
-    /// `factor`), and the radiance of the curves lit by `direct` = cos θ·visible, without the
-    /// path radiance, into `radiance`: Σ wₖ·(direct·Dₖ + Kₖ) per band (docs/theory.md eq. 43).
-    /// One pass over each contribution's curve and terms; every sum takes the same operations
-    /// in the same order as the separate calls would.
+    /// Add the contributions of `evaluation` at `hit` to the pixel's sums, one value per
+    /// band: to `reflectance` Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to
+    /// `radiance` (with `[radiometry]`) Σₖ wₖ·(`direct`·Dₖ + Kₖ), `direct` = cos θ·visible,
+    /// without the path radiance (docs/theory.md eq. 43).
+    ///
+    /// Each contribution's spectrum ρₖ is resolved once: a curve of its material's family with
+    /// the curve's D and K made at load, or the texel spectrum of its reflectance image read in
+    /// place, with D and K made here from the band terms (eq. 44). Where the material's
+    /// temperature map applies, the emission is that of the map's temperature (eq. 45).
+    ///
+    /// A texel of a radiance image is added to `radiance` as it is (eq. 46) and to neither
+    /// reflectance sum; the weight of such contributions is returned (the pixel's reflectance
+    /// has no value where it is > 0, and its path radiance is left out for that share).
     #[inline]
-    pub fn accumulate_with_radiance(
+    #[allow(clippy::too_many_arguments)] // the pixel's sums and the hit's lighting, each once
+    pub fn accumulate(
         &self,
         evaluation: &Evaluation,
+        hit: &Hit,
         factor: f32,
         direct: f32,
         reflectance: &mut [f32],
-        shaded: Option<&mut [f32]>,
-        radiance: &mut [f32],
-    ) {
+        mut shaded: Option<&mut [f32]>,
+        mut radiance: Option<&mut [f32]>,
+    ) -> f32 {
         let n = self.n_bands;
-        let (reflectance, radiance) = (&mut reflectance[..n], &mut radiance[..n]);
-        let mut shaded = shaded.map(|s| &mut s[..n]);
+        let reflectance = &mut reflectance[..n];
+        let mut bypass = 0.0;
         for c in evaluation.contributions() {
             let material = &self.materials[c.material.index()];
-            let curve = &material.curve(c.curve, n)[..n];
-            let (d, k) = material.radiance_terms(c.curve, n);
-            let (d, k) = (&d[..n], &k[..n]);
-            let (w, wd) = (1.0 * c.weight, c.weight * direct);
-            match shaded.as_deref_mut() {
-                Some(s) => {
-                    let wf = factor * c.weight;
-                    for i in 0..n {
-                        reflectance[i] += w * curve[i];
-                        s[i] += wf * curve[i];
-                        radiance[i] += wd * d[i] + w * k[i];
+            let rho = match c.image_map() {
+                None => material.curve(c.curve, n),
+                Some(image) => self.maps.spectrum(image, c.curve),
+            };
+            let rho = &rho[..n];
+            let w = c.weight;
+            if c.image_map()
+                .is_some_and(|image| self.radiance_images[image])
+            {
+                // At-sensor radiance: the radiance product takes it as it is.
+                if let Some(l) = radiance.as_deref_mut() {
+                    for (a, &r) in l[..n].iter_mut().zip(rho) {
+                        *a += w * r;
                     }
                 }
-                None => {
+                bypass += w;
+                continue;
+            }
+            for (a, &r) in reflectance.iter_mut().zip(rho) {
+                *a += w * r;
+            }
+            if let Some(s) = shaded.as_deref_mut() {
+                let wf = factor * w;
+                for (a, &r) in s[..n].iter_mut().zip(rho) {
+                    *a += wf * r;
+                }
+            }
+            let Some(l) = radiance.as_deref_mut() else {
+                continue;
+            };
+            let (l, wd) = (&mut l[..n], w * direct);
+            // E_b(T) at the temperature the map gives, if one applies here (eq. 45).
+            let mapped = self.emission.as_ref().and_then(|table| {
+                let t = self.maps.temperature(c.material, hit)?;
+                Some(table.rows_at(t))
+            });
+            let own = &material.band_emission[..];
+            match (c.image_map(), mapped) {
+                (None, None) => {
+                    let (d, k) = material.radiance_terms(c.curve, n);
+                    let (d, k) = (&d[..n], &k[..n]);
                     for i in 0..n {
-                        reflectance[i] += w * curve[i];
-                        radiance[i] += wd * d[i] + w * k[i];
+                        l[i] += wd * d[i] + w * k[i];
+                    }
+                }
+                (None, Some((e0, e1, f))) => {
+                    // K at the map's temperature: the curve's K with its own emission
+                    // (1 − ρ_b)·E_b(T_material) replaced by (1 − ρ_b)·E_b(T).
+                    let (d, k) = material.radiance_terms(c.curve, n);
+                    let (d, k, own) = (&d[..n], &k[..n], &own[..n]);
+                    for i in 0..n {
+                        let e = e0[i] + f * (e1[i] - e0[i]);
+                        l[i] += wd * d[i] + w * (k[i] + (1.0 - rho[i]) * (e - own[i]));
+                    }
+                }
+                (Some(_), mapped) => {
+                    let a = &material.band_direct[..n];
+                    let cr = &material.band_reflected[..n];
+                    for i in 0..n {
+                        let e = match mapped {
+                            Some((e0, e1, f)) => e0[i] + f * (e1[i] - e0[i]),
+                            None => own[i],
+                        };
+                        l[i] += wd * (rho[i] * a[i]) + w * (rho[i] * cr[i] + (1.0 - rho[i]) * e);
                     }
                 }
             }
         }
+        bypass
     }
 }

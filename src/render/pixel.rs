@@ -103,7 +103,8 @@ impl PixelLayout {
             shadow: sun && scene.truth.shadow,
             temperature: scene.radiometry.is_some()
                 && scene.truth.temperature
-                && scene.materials.iter().any(|m| m.temperature.is_some()),
+                && (scene.materials.iter().any(|m| m.temperature.is_some())
+                    || scene.shading.maps.has_temperature_maps()),
         }
     }
 
@@ -266,7 +267,8 @@ impl<'a> PixelShader<'a> {
     ///
     /// Radiance (docs/theory.md eq. 43) = (1/n) Σ over the hits of Σₖ wₖ·(cos θᵢ·visible·Dₖ +
     /// Kₖ), plus the path radiance P; without a sun the direct term is 0. Temperature truth =
-    /// (1/n) Σ over the hits of Σₖ wₖ·Tₖ (the materials' temperatures).
+    /// (1/n) Σ over the hits of Σₖ wₖ·Tₖ (a material's temperature map where it applies, else
+    /// the material's temperature).
     pub fn shade(&self, scratch: &mut PixelScratch, col: u32, row: u32, out: &mut [f32]) {
         out.fill(0.0);
         let PixelMut {
@@ -287,6 +289,8 @@ impl<'a> PixelShader<'a> {
         let mut shadow_rays = 0u32;
         let mut in_shadow = 0u32;
         let mut first: Option<SurfaceHit> = None;
+        // The weight of the hits' contributions that are radiance-image texels.
+        let mut bypass = 0f32;
         for (s, ray) in scratch.rays.iter().enumerate() {
             let Some(surface) = self.surfaces.closest(ray) else {
                 if let Some(a) = abundance.as_deref_mut() {
@@ -306,7 +310,7 @@ impl<'a> PixelShader<'a> {
             if let Some([t]) = temperature.as_deref_mut() {
                 // NaN (a material without temperature) makes the pixel nodata below.
                 for c in surface.evaluation.contributions() {
-                    *t += c.weight * self.surfaces.shading.temperatures[c.material.index()];
+                    *t += c.weight * self.surfaces.shading.temperature(c, &surface.hit);
                 }
             }
             let (mut direct, mut factor) = (0.0, sky);
@@ -315,23 +319,23 @@ impl<'a> PixelShader<'a> {
                 in_shadow += u32::from(direct == 0.0);
                 factor = direct + sky;
             }
-            let shading = self.surfaces.shading;
-            let ev = &surface.evaluation;
-            if let Some(radiance) = radiance.as_deref_mut() {
-                let shaded = shaded.as_deref_mut();
-                shading.accumulate_with_radiance(ev, factor, direct, reflectance, shaded, radiance);
-            } else {
-                shading.accumulate(ev, 1.0, reflectance);
-                if let Some(shaded) = shaded.as_deref_mut() {
-                    shading.accumulate(ev, factor, shaded);
-                }
-            }
+            bypass += self.surfaces.shading.accumulate(
+                &surface.evaluation,
+                &surface.hit,
+                factor,
+                direct,
+                reflectance,
+                shaded.as_deref_mut(),
+                radiance.as_deref_mut(),
+            );
         }
-        let spectra = std::iter::once(reflectance)
-            .chain(shaded)
-            .chain(radiance.as_deref_mut());
-        for spectrum in spectra {
-            if hits == 0 {
+        // Where a radiance image gave part of the pixel, its reflectance is unknown: nodata.
+        let reflectances = std::iter::once(reflectance).chain(shaded);
+        let spectra = reflectances
+            .map(|s| (s, bypass > 0.0))
+            .chain(radiance.as_deref_mut().map(|s| (s, false)));
+        for (spectrum, unknown) in spectra {
+            if hits == 0 || unknown {
                 spectrum.fill(self.nodata);
             } else {
                 let inv = 1.0 / hits as f32;
@@ -341,7 +345,13 @@ impl<'a> PixelShader<'a> {
         if let (Some(l), Some(path), true) =
             (radiance, &self.surfaces.shading.path_radiance, hits > 0)
         {
-            l.iter_mut().zip(path).for_each(|(v, &p)| *v += p);
+            if bypass == 0.0 {
+                l.iter_mut().zip(path).for_each(|(v, &p)| *v += p);
+            } else {
+                // The radiance images' share already holds its path radiance (eq. 46).
+                let share = (1.0 - bypass / hits as f32).max(0.0);
+                l.iter_mut().zip(path).for_each(|(v, &p)| *v += share * p);
+            }
         }
         // Divided (not multiplied by 1/N), so that k rays of one material give k/N correctly
         // rounded: exactly 1 for a pixel all of whose rays hit it.
@@ -406,11 +416,6 @@ impl<'a> PixelShader<'a> {
 
 /// (material slot, curve) of the largest contribution (the first of equal ones).
 fn dominant(s: &SurfaceHit) -> Option<(usize, u32)> {
-    let mut best: Option<&crate::maps::Contribution> = None;
-    for c in s.evaluation.contributions() {
-        if best.is_none_or(|b| c.weight > b.weight) {
-            best = Some(c);
-        }
-    }
-    best.map(|c| (c.material.index(), c.curve))
+    let c = s.evaluation.largest()?;
+    Some((c.material.index(), c.curve))
 }

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use super::material::MAX_CURVES;
 use super::material::{MapEntry, Material};
-use super::radiometry::{RadianceTerms, Radiometry};
+use super::radiometry::{BandTerms, EmissionTable, RadianceTerms, Radiometry};
 use super::sensor::Sensor;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
@@ -47,6 +47,9 @@ pub struct SceneShading {
     pub radiance: Option<Vec<RadianceTerms>>,
     /// With `[radiometry]`: the path radiance in every band (P_b of eq. 43).
     pub path_radiance: Option<Vec<f64>>,
+    /// With `[radiometry]` and temperature maps: the emission E_b(T) over the maps'
+    /// temperatures (eq. 45).
+    pub emission: Option<EmissionTable>,
 }
 
 impl SceneShading {
@@ -102,8 +105,8 @@ impl SceneShading {
             registry.add_family(&m.name, Arc::new(family))?;
         }
         let configs: Vec<MapConfig> = entries.iter().filter_map(|e| e.config.clone()).collect();
-        if radiometry.is_some() {
-            refuse_reflectance_images_with_radiance(scene_path, entries)?;
+        if radiometry.is_none() {
+            refuse_radiometric_maps_without_radiometry(scene_path, entries)?;
         }
         check_curveless(scene_path, materials, geometry, &configs)?;
         let has_holes = configs.iter().any(|c| c.kind().can_cut_holes());
@@ -131,6 +134,11 @@ impl SceneShading {
                         n_bands,
                         direct: vec![0.0; n_bands],
                         base: vec![0.0; n_bands],
+                        bands: BandTerms {
+                            direct: vec![0.0; n_bands],
+                            reflected: vec![0.0; n_bands],
+                            emission: vec![0.0; n_bands],
+                        },
                     }
                 } else {
                     r.curve_terms(sensor, native, m.temperature)
@@ -174,7 +182,15 @@ impl SceneShading {
             .map(|r| r.path_radiance(sensor))
             .transpose()
             .map_err(|e| e.context(scene_path.display()))?;
+        let emission = match (radiometry, maps.temperature_range()) {
+            (Some(r), Some((lo, hi))) => Some(
+                r.emission_table(sensor, lo, hi)
+                    .map_err(|e| e.context(scene_path.display()))?,
+            ),
+            _ => None,
+        };
         Ok(SceneShading {
+            emission,
             families,
             maps: Arc::new(maps),
             has_holes,
@@ -240,22 +256,33 @@ fn check_curveless(
     Ok(())
 }
 
-/// A reflectance image map's texels are spectra, not curves of a family, so they have no
-/// radiance terms (docs/theory.md eq. 43, made per curve at load): rather than give radiance
-/// from another spectrum, a scene with both is refused, naming the map.
-fn refuse_reflectance_images_with_radiance(scene_path: &Path, entries: &[MapEntry]) -> Result<()> {
-    let image_map = entries
-        .iter()
-        .find(|e| matches!(e.config, Some(MapConfig::Reflectance(_))));
-    match image_map {
-        Some(e) => Err(Error::parse(
+/// Temperature and radiance image maps act on the radiance product only (a temperature map
+/// feeds its thermal emission and the temperature truth, a radiance image replaces it), which is
+/// made with `[radiometry]` only: without it such a map would do nothing useful, so the scene is
+/// refused, naming the map's line.
+fn refuse_radiometric_maps_without_radiometry(
+    scene_path: &Path,
+    entries: &[MapEntry],
+) -> Result<()> {
+    for e in entries {
+        let what = match e.config {
+            Some(MapConfig::Temperature(_)) => {
+                "a temperature map (type = \"temperature\") needs [radiometry]: its temperatures \
+                 feed the radiance's thermal emission and the temperature truth, which are made \
+                 only with radiance"
+            }
+            Some(MapConfig::Radiance(_)) => {
+                "a radiance image map (type = \"radiance\") needs [radiometry]: its texels are \
+                 the radiance product there, which is made only with radiance (the reflectance \
+                 products have no value where it covers)"
+            }
+            _ => continue,
+        };
+        return Err(Error::parse(
             scene_path,
             Some(e.line),
-            "a reflectance image map (type = \"reflectance\") cannot be used with [radiometry] yet: \
-             its texel spectra have no radiance terms; remove [radiometry] (the reflectance \
-             cubes are then written) or the map"
-                .to_string(),
-        )),
-        None => Ok(()),
+            format!("{what}; add a [radiometry] section or remove the map"),
+        ));
     }
+    Ok(())
 }
