@@ -193,6 +193,21 @@ pub struct RenderConfig {
     /// Value written where no ray of a pixel hits a surface.
     #[serde(default = "default_nodata")]
     pub nodata: f64,
+    /// How heightfields are intersected; a speed choice only (the same bytes either way).
+    #[serde(default)]
+    pub heightfields: HeightfieldMode,
+}
+
+/// `[render] heightfields`: triangles in the BVH like a mesh's (the default), or a walk of the
+/// DEM grid through its min–max pyramid. Both give the same hits bit for bit
+/// (docs/render.md, "Heightfields traced on their grid"); the grid is faster for steep rays
+/// and stores no triangles, the BVH for oblique ones.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HeightfieldMode {
+    #[default]
+    Triangles,
+    Grid,
 }
 
 impl Default for RenderConfig {
@@ -202,6 +217,7 @@ impl Default for RenderConfig {
             seed: 0,
             threads: 0,
             nodata: default_nodata(),
+            heightfields: HeightfieldMode::default(),
         }
     }
 }

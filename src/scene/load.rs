@@ -187,7 +187,7 @@ impl Loader<'_> {
         let scene_file = self.src.path.display();
         let pool = thread_pool(render.threads).map_err(|e| e.context(&scene_file))?;
         let tracer = pool
-            .install(|| Tracer::new(geometry))
+            .install(|| Tracer::with_heightfields(geometry, render.heightfields))
             .map_err(|e| e.context(&scene_file))?;
         let mut per_object: Vec<(u32, usize)> = Vec::new();
         for &t in tracer.degenerate_triangles() {

@@ -3,6 +3,8 @@
 use super::Loader;
 use crate::error::Result;
 use crate::scene::SceneFile;
+use crate::scene::config::HeightfieldMode;
+use crate::trace::HeightfieldTracing;
 
 /// The most worker threads `[render] threads` may ask for (the loader starts them to build the
 /// BVH, so a claim of millions would exhaust the process before any render).
@@ -29,6 +31,10 @@ impl Loader<'_> {
             seed: c.seed,
             threads: c.threads,
             nodata: c.nodata,
+            heightfields: match c.heightfields {
+                HeightfieldMode::Triangles => HeightfieldTracing::Triangles,
+                HeightfieldMode::Grid => HeightfieldTracing::Grid,
+            },
         })
     }
 }
@@ -41,4 +47,6 @@ pub struct RenderSettings {
     /// Worker threads, 0 = one per core.
     pub threads: usize,
     pub nodata: f64,
+    /// How the tracer intersects heightfields (`[render] heightfields`).
+    pub heightfields: HeightfieldTracing,
 }

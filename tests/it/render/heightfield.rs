@@ -1,20 +1,23 @@
 //! The demo scene renders to the same bytes whether its heightfield is traced on its DEM grid
-//! or as triangles in the BVH (the default).
+//! or as triangles in the BVH (the default), chosen by the scene's `[render] heightfields`.
 
 use std::path::Path;
 
 use mottle::render::{RenderOptions, render_scene};
 use mottle::scene::Scene;
-use mottle::trace::{HeightfieldTracing, Tracer};
+use mottle::trace::HeightfieldTracing;
 
 fn render(heightfields: HeightfieldTracing, out: &Path) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("demo/demo.toml");
+    let key = match heightfields {
+        HeightfieldTracing::Grid => "heightfields = \"grid\"\n",
+        HeightfieldTracing::Triangles => "",
+    };
     let text = std::fs::read_to_string(&path)
         .unwrap()
-        .replace("width = 512\nheight = 512", "width = 96\nheight = 80");
-    let mut scene = Scene::from_text(&text, &path).unwrap();
-    let geometry = scene.tracer.geometry().clone();
-    scene.tracer = Tracer::with_heightfields(geometry, heightfields).unwrap();
+        .replace("width = 512\nheight = 512", "width = 96\nheight = 80")
+        .replacen("[render]\n", &format!("[render]\n{key}"), 1);
+    let scene = Scene::from_text(&text, &path).unwrap();
     let on_grid = scene.tracer.memory_bytes().1 > 0;
     assert_eq!(on_grid, heightfields == HeightfieldTracing::Grid);
     render_scene(
