@@ -160,7 +160,16 @@ def _data_file(product: str, headers: Mapping[str, str]) -> str:
     name = ENVI_FILES[product][0]
     stem, ext = os.path.splitext(name)
     ideal = f"{stem}-ideal{ext}"
-    return ideal if ideal in headers else name
+    if ideal in headers:
+        return ideal
+    if name in headers:
+        return name
+    found = sorted(h for h in headers if h.startswith(stem))
+    raise ValueError(
+        f"to_envi writes {name} ({ENVI_FILES[product][1].upper()} order), but this scene's "
+        f"[output] gives {', '.join(found) or 'no such file'}: set [output] interleave = \"bil\" "
+        "for to_envi, or render the scene with the CLI"
+    )
 
 
 def _header_name(data_file: str) -> str:

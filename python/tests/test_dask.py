@@ -96,3 +96,11 @@ def test_to_envi_with_a_sensor_stage_writes_the_ideal_cubes(client, small_scene,
         assert f.read_bytes() == (cli / f.name).read_bytes(), f.name
     # The sensed cube differs from the ideal one the arrays hold.
     assert (cli / "radiance.bil").read_bytes() != (cli / "radiance-ideal.bil").read_bytes()
+
+
+def test_to_envi_refuses_an_interleave_it_does_not_write(small_scene, tmp_path):
+    bsq = small_scene.replace({"output.interleave": "bsq"})
+    with pytest.raises(ValueError, match=r'to_envi writes reflectance.bil \(BIL order\), but this scene\'s \[output\] gives reflectance.bsq'):
+        mottle.dask.to_envi(bsq, tmp_path / "out", chunks=(16, 20))
+    # Refused before any tile was rendered: no data file, no temporary file.
+    assert not any(p.suffix in (".bil", ".bsq", ".tmp") for p in (tmp_path / "out").iterdir())

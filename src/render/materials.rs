@@ -205,8 +205,9 @@ impl ShadingMaterials {
                     }
                 }
                 (None, Some((e0, e1, f))) => {
-                    // K at the map's temperature: the curve's K with its own emission
-                    // (1 − ρ_b)·E_b(T_material) replaced by (1 − ρ_b)·E_b(T).
+                    // K at the map's temperature (docs/theory.md eq. 45, a band-level
+                    // approximation): the curve's K corrected by (1 − ρ_b)·(E_b(T) −
+                    // E_b(T_material)), on band means.
                     let (d, k) = material.radiance_terms(c.curve, n);
                     let (d, k, own) = (&d[..n], &k[..n], &own[..n]);
                     for i in 0..n {

@@ -8,8 +8,9 @@
 //! transform followed by a division by the cell size. Cell (i, j) spans `[i, i+1] × [j, j+1]`
 //! there. Level 0 of the pyramid holds the z range of each block of 4 × 4 cells, level `l+1`
 //! that of 2 × 2 blocks of level `l`, up to a single block. Memory: two `f32` per 16 cells, plus a
-//! third for the upper levels, plus 3 bits a cell for which triangles exist — about 1 byte a
-//! cell, a quarter of an `f32` DEM; no triangles are stored.
+//! third for the upper levels, plus 2 bits a cell for which of its triangles exist and a
+//! running count of them every 32 cells — about 1 byte a cell, a quarter of an `f32` DEM; no
+//! triangles are stored.
 //!
 //! Every cell the ray may cross is tested with the *same* triangles the BVH would hold — the
 //! geometry's vertices moved into the tracer's `f32` frame, in the geometry's vertex order — and
@@ -296,7 +297,7 @@ impl HeightfieldIntersector {
     ///
     /// The walk is incremental: the ray's stretch through the grid's box is swept block by
     /// block ([`sweep`], a 2-D DDA) at level 0, 3, 6, … — the first where it crosses at most
-    /// eight blocks. A block whose height range the ray passes only above (or below) is
+    /// eight blocks, or the coarsest multiple of 3 the pyramid has. A block whose height range the ray passes only above (or below) is
     /// skipped; in one it may meet, the part of the stretch inside the block's height range is
     /// swept at the level three finer (8 × 8 blocks), down to level 0 and then to cells, whose
     /// two triangles are tested. A steep ray (under one cell of horizontal travel through the
@@ -388,8 +389,9 @@ impl Walk<'_> {
                     let hi = [(i + BLOCK).min(grid.nx), (j + BLOCK).min(grid.ny)];
                     return self.cells([i, j], hi, (t0, t1), bound, test);
                 }
-                let child = level.saturating_sub(3);
-                let r = 1 << (level - child); // 8, except from the top of a short pyramid
+                // Levels are 0, 3, 6, …: a block holds 8 × 8 blocks of the level below.
+                let child = level - 3;
+                let r = 1 << 3;
                 let c = &grid.levels[child];
                 let hi = [((bx + 1) * r).min(c.nx), ((by + 1) * r).min(c.ny)];
                 self.blocks(child, [bx * r, by * r], hi, (t0, t1), bound, test)
