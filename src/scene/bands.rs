@@ -84,6 +84,46 @@ pub(crate) fn declared_unit(cell: &str) -> Option<WavelengthUnit> {
 /// (`wavelength_nm`, `nm`, `um` …) or, without one, from the unit rule of docs/theory.md §1; FWHM
 /// use the same unit.
 fn read_csv_bands(path: &Path) -> Result<BandTable> {
+    let table = read_wavelength_table(
+        path,
+        1..=2,
+        "`wavelength` or `wavelength,fwhm`",
+        "no band rows after the header",
+    )?;
+    let centres = Wavelengths::from_unit(table.column(0).collect(), table.unit)
+        .map_err(|e| e.context(path.display()))?;
+    let fwhm = (table.width == 2).then(|| table.column(1).map(|v| table.unit.to_um(v)).collect());
+    Ok(BandTable { centres, fwhm })
+}
+
+/// A small CSV table of numbers whose first column is a wavelength (band files, noise tables):
+/// a header row, then rows of finite numbers as wide as the header, `#` comments and blank
+/// rows skipped. The wavelength unit comes from the first header cell ([`declared_unit`]) or,
+/// without one, from the unit rule of docs/theory.md §1 applied to the first column.
+pub(crate) struct WavelengthTable {
+    /// Columns of the header (and of every row).
+    pub width: usize,
+    /// The rows' values, row after row, as written (wavelengths not yet converted).
+    values: Vec<f64>,
+    /// The unit of the first column.
+    pub unit: WavelengthUnit,
+}
+
+impl WavelengthTable {
+    /// Column `c` of every row, top to bottom.
+    pub fn column(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
+        self.values.iter().skip(c).step_by(self.width).copied()
+    }
+}
+
+/// Read a [`WavelengthTable`] whose header has a width in `widths` (`expected` says which, for
+/// the message); `no_rows` is the message for a table without data rows.
+pub(crate) fn read_wavelength_table(
+    path: &Path,
+    widths: std::ops::RangeInclusive<usize>,
+    expected: &str,
+    no_rows: &str,
+) -> Result<WavelengthTable> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(false)
@@ -110,38 +150,34 @@ fn read_csv_bands(path: &Path) -> Result<BandTable> {
             ));
         }
     };
-    if header.is_empty() || header.len() > 2 {
+    if !widths.contains(&header.len()) {
         return Err(Error::parse(
             path,
             line_of(&header),
             format!(
-                "the header has {} columns: expected `wavelength` or `wavelength,fwhm`",
+                "the header has {} columns: expected {expected}",
                 header.len()
             ),
         ));
     }
-    let has_fwhm = header.len() == 2;
+    let width = header.len();
     let declared = declared_unit(&header[0]);
-    let (mut centres, mut fwhm) = (Vec::new(), Vec::new());
+    let mut values = Vec::new();
     for rec in records {
         let rec = rec.map_err(csv_err)?;
         if rec.iter().all(str::is_empty) {
             continue;
         }
-        if rec.len() != header.len() {
+        if rec.len() != width {
             return Err(Error::parse(
                 path,
                 line_of(&rec),
-                format!(
-                    "row has {} cells, but the header has {}",
-                    rec.len(),
-                    header.len()
-                ),
+                format!("row has {} cells, but the header has {width}", rec.len()),
             ));
         }
         for (c, cell) in rec.iter().enumerate() {
-            let v = match cell.parse::<f64>() {
-                Ok(v) if v.is_finite() => v,
+            match cell.parse::<f64>() {
+                Ok(v) if v.is_finite() => values.push(v),
                 _ => {
                     return Err(Error::parse(
                         path,
@@ -153,21 +189,70 @@ fn read_csv_bands(path: &Path) -> Result<BandTable> {
                         ),
                     ));
                 }
-            };
-            if c == 0 {
-                centres.push(v)
-            } else {
-                fwhm.push(v)
             }
         }
     }
-    if centres.is_empty() {
-        return Err(Error::parse(path, None, "no band rows after the header"));
+    if values.is_empty() {
+        return Err(Error::parse(path, None, no_rows.to_string()));
     }
+    let wavelengths: Vec<f64> = values.iter().step_by(width).copied().collect();
     let unit =
-        WavelengthUnit::resolve(declared, &centres).map_err(|e| e.context(path.display()))?;
-    Ok(BandTable {
-        centres: Wavelengths::from_unit(centres, unit).map_err(|e| e.context(path.display()))?,
-        fwhm: has_fwhm.then(|| fwhm.into_iter().map(|v| unit.to_um(v)).collect()),
+        WavelengthUnit::resolve(declared, &wavelengths).map_err(|e| e.context(path.display()))?;
+    Ok(WavelengthTable {
+        width,
+        values,
+        unit,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::sensor_stage::read_noise_table;
+
+    fn file(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("table.csv");
+        std::fs::write(&path, text).unwrap();
+        (dir, path)
+    }
+
+    #[test]
+    fn band_files_and_noise_tables_share_one_reader_and_its_messages() {
+        let (_d, p) = file("wavelength_nm,fwhm\n# a comment\n500,10\n\n650,12\n");
+        let bands = read_csv_bands(&p).unwrap();
+        assert_eq!(bands.centres.as_slice(), &[0.5, 0.65]);
+        assert_eq!(bands.fwhm.unwrap(), vec![0.01, 0.012]);
+        let (_d, p) = file("wavelength_nm,nedl\n500,0.1\n650,0.2\n");
+        assert_eq!(read_noise_table(&p).unwrap(), vec![(0.5, 0.1), (0.65, 0.2)]);
+
+        let err = |r: Result<()>| r.unwrap_err().to_string();
+        let (_d, p) = file("wavelength\n0.5\n");
+        assert!(
+            err(read_noise_table(&p).map(|_| ()))
+                .contains(":1: the header has 1 columns: expected `wavelength,nedl`")
+        );
+        let (_d, p) = file("wavelength,fwhm,gain\n0.5,0.01,1\n");
+        assert!(
+            err(read_csv_bands(&p).map(|_| ()))
+                .contains("the header has 3 columns: expected `wavelength` or `wavelength,fwhm`")
+        );
+        let (_d, p) = file("wavelength,nedl\n0.5,0.1\n0.6,x\n");
+        assert!(
+            err(read_noise_table(&p).map(|_| ()))
+                .contains(":3: column 2 ('nedl'): 'x' is not a finite number")
+        );
+        let (_d, p) = file("wavelength,fwhm\n0.5\n");
+        assert!(
+            err(read_csv_bands(&p).map(|_| ()))
+                .contains(":2: row has 1 cells, but the header has 2")
+        );
+        let (_d, p) = file("wavelength\n# nothing\n");
+        assert!(err(read_csv_bands(&p).map(|_| ())).contains("no band rows after the header"));
+        let (_d, p) = file("");
+        assert!(
+            err(read_noise_table(&p).map(|_| ()))
+                .contains("the file is empty: expected a header row")
+        );
+    }
 }

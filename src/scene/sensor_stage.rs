@@ -6,9 +6,8 @@
 
 use std::path::Path;
 
-use super::bands::declared_unit;
+use super::bands::read_wavelength_table;
 use crate::error::{Error, Result};
-use crate::spectral::WavelengthUnit;
 
 /// A Gaussian PSF is cut off this many σ either side of its centre (the weights beyond are
 /// below 3.4·10⁻⁴ of the peak; the kept ones are normalised to sum 1).
@@ -241,77 +240,13 @@ pub fn noise_at_bands(table: &[(f64, f64)], centres: &[f64], source: &str) -> Re
 /// unit comes from the first header cell (`wavelength_nm`, `um` …) or, without one, from the
 /// unit rule of docs/theory.md §1; NEdL is in the product's units. Returns (µm, NEdL) rows.
 pub fn read_noise_table(path: &Path) -> Result<Vec<(f64, f64)>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut reader = ::csv::ReaderBuilder::new()
-        .has_headers(false)
-        .comment(Some(b'#'))
-        .flexible(true)
-        .trim(::csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let line_of = |r: &::csv::StringRecord| r.position().map(|p| p.line() as usize);
-    let mut records = reader.records();
-    let csv_err = |e: ::csv::Error| {
-        Error::parse(
-            path,
-            e.position().map(|p| p.line() as usize),
-            format!("not valid CSV: {e}"),
-        )
-    };
-    let header = match records.next() {
-        Some(r) => r.map_err(csv_err)?,
-        None => {
-            return Err(Error::parse(
-                path,
-                None,
-                "the file is empty: expected a header row",
-            ));
-        }
-    };
-    if header.len() != 2 {
-        return Err(Error::parse(
-            path,
-            line_of(&header),
-            format!(
-                "the header has {} columns: expected `wavelength,nedl`",
-                header.len()
-            ),
-        ));
-    }
-    let declared = declared_unit(&header[0]);
-    let mut rows = Vec::new();
-    for rec in records {
-        let rec = rec.map_err(csv_err)?;
-        if rec.iter().all(str::is_empty) {
-            continue;
-        }
-        let cell = |c: usize| match rec.get(c).map(str::parse::<f64>) {
-            Some(Ok(v)) if v.is_finite() => Ok(v),
-            _ => Err(Error::parse(
-                path,
-                line_of(&rec),
-                format!(
-                    "column {} ('{}'): '{}' is not a finite number",
-                    c + 1,
-                    &header[c],
-                    rec.get(c).unwrap_or("")
-                ),
-            )),
-        };
-        if rec.len() != 2 {
-            return Err(Error::parse(
-                path,
-                line_of(&rec),
-                format!("row has {} cells, but the header has 2", rec.len()),
-            ));
-        }
-        rows.push((cell(0)?, cell(1)?));
-    }
-    if rows.is_empty() {
-        return Err(Error::parse(path, None, "no rows after the header"));
-    }
-    let wl: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let unit = WavelengthUnit::resolve(declared, &wl).map_err(|e| e.context(path.display()))?;
-    Ok(rows.into_iter().map(|(w, v)| (unit.to_um(w), v)).collect())
+    let table =
+        read_wavelength_table(path, 2..=2, "`wavelength,nedl`", "no rows after the header")?;
+    Ok(table
+        .column(0)
+        .zip(table.column(1))
+        .map(|(w, v)| (table.unit.to_um(w), v))
+        .collect())
 }
 
 #[cfg(test)]
