@@ -110,6 +110,17 @@ impl CubeWriter {
         r
     }
 
+    /// The layout of a block of `lines` whole lines of this cube.
+    fn block_layout(&self, lines: usize) -> BlockLayout {
+        BlockLayout {
+            samples: self.header.samples,
+            bands: self.header.bands,
+            lines,
+            interleave: self.header.interleave,
+            data_type: self.header.data_type,
+        }
+    }
+
     /// [`write_pixels`](Self::write_pixels) encoding into the caller's `scratch` buffer (one
     /// buffer for several cubes written strip by strip).
     pub fn write_pixels_with<'a, T: Sample + 'a>(
@@ -119,13 +130,7 @@ impl CubeWriter {
     ) -> Result<()> {
         let count = pixels.len();
         let n = self.check_block(count * self.header.bands)?;
-        let block = BlockLayout {
-            samples: self.header.samples,
-            bands: self.header.bands,
-            lines: n,
-            interleave: self.header.interleave,
-            data_type: self.header.data_type,
-        };
+        let block = self.block_layout(n);
         let taken = encode_pixels(block, pixels, scratch);
         if taken != count {
             return Err(Error::invalid(format!(
@@ -148,13 +153,7 @@ impl CubeWriter {
         pixel: &(dyn Fn(usize) -> &'a [T] + Sync),
     ) -> Result<()> {
         let n = self.check_block(count * self.header.bands)?;
-        let block = BlockLayout {
-            samples: self.header.samples,
-            bands: self.header.bands,
-            lines: n,
-            interleave: self.header.interleave,
-            data_type: self.header.data_type,
-        };
+        let block = self.block_layout(n);
         let path = self.data.path().to_path_buf();
         let size = self.header.data_type.size() as u64;
         let (s, b, lines) = (
