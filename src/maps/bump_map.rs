@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use super::chain::MapSetBuilder;
 use super::kind::{LoadContext, MapKind, NormalLevel, map_kind_common};
 use super::load::{attach_to, in_map, read_image};
-use super::relief::{grid_axes, mirror_sign};
+use super::relief::{GridAxes, grid_axes, mirror_sign};
 use crate::error::{Error, Result};
 use crate::io::raster::{Raster, Samples};
 use crate::project::{Projector, ProjectorConfig, TexelFrame};
@@ -136,17 +136,35 @@ impl NormalLevel for BumpMap {
     /// the height differences h_c, h_r of the texel that contains the hit, the displaced
     /// surface p + h·n has the normal (∂p/∂c + h_c·n) × (∂p/∂r + h_r·n), normalised and turned
     /// to the side of n.
+    ///
+    /// With the axes given times s > 0 (P_c = s·∂p/∂c, P_r = s·∂p/∂r) and n × n = 0, the cross
+    /// product is, up to the factor s² > 0, P_c × P_r + h_c·s·(n × P_r) + h_r·s·(P_c × n): the
+    /// three cross products do not depend on the texel, so they are computed while its slopes
+    /// load, and the side of n is read before the normalisation.
     #[inline]
     fn normal_at(&self, hit: &Hit) -> Option<DVec3> {
         let frame = self.projector.frame();
         let (i, j) = TexelFrame::grid_texel(self.projector.grid(hit)?)?;
         let [hc, hr] = self.slopes[frame.index(frame.texel(i, j)?)];
-        let hc = hc as f64 * mirror_sign(frame.extend_x, i, frame.width());
-        let hr = hr as f64 * mirror_sign(frame.extend_y, j, frame.height());
-        let (pc, pr) = grid_axes(&self.projector, hit)?;
+        let GridAxes { pc, pr, scale, .. } = grid_axes(&self.projector, hit)?;
         let n = hit.shading_normal;
-        let tilted = (pc + hc * n).cross(pr + hr * n).try_normalize()?;
-        Some(if tilted.dot(n) < 0.0 { -tilted } else { tilted })
+        // The factors of h_c and h_r, with the mirror signs of the texel's tile: all known
+        // before the slopes arrive, so only two products and two sums wait for them.
+        let along_c = (scale * mirror_sign(frame.extend_x, i, frame.width())) * n.cross(pr);
+        let along_r = (scale * mirror_sign(frame.extend_y, j, frame.height())) * pc.cross(n);
+        let tilted = pc.cross(pr) + hc as f64 * along_c + hr as f64 * along_r;
+        let inv_len = tilted.length_recip();
+        if !(inv_len.is_finite() && inv_len > 0.0) {
+            return None;
+        }
+        Some(
+            tilted
+                * if tilted.dot(n) < 0.0 {
+                    -inv_len
+                } else {
+                    inv_len
+                },
+        )
     }
 }
 
@@ -175,6 +193,38 @@ mod tests {
 
     fn ground_hit(x: f64, y: f64) -> Hit {
         Hit::at_point(DVec3::new(x, y, 0.0), MaterialId(0))
+    }
+
+    /// The factored cross product equals eq. 34 written out (axes with their divisions, the
+    /// cross product of the displaced axes, normalised, turned to n) on tilted faces.
+    #[test]
+    fn the_tilted_normal_equals_the_naive_cross_product() {
+        use rand::rngs::ChaCha8Rng;
+        use rand::{RngExt, SeedableRng};
+        let map = ramp(8, 4, Extend::Repeat, false);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for k in 0..2000 {
+            let mut hit = ground_hit(rng.random_range(-20.0..20.0), rng.random_range(-9.0..9.0));
+            let v = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            if v.z.abs() < 0.05 || v.length() < 0.1 {
+                continue;
+            }
+            let n = v.normalize();
+            hit.shading_normal = n;
+            let frame = map.projector.frame();
+            let (i, j) = TexelFrame::grid_texel(map.projector.grid(&hit).unwrap()).unwrap();
+            let [hc, hr] = map.slopes[frame.index(frame.texel(i, j).unwrap())].map(f64::from);
+            let pc = 2.0 * DVec3::new(1.0, 0.0, -n.x / n.z);
+            let pr = -2.0 * DVec3::new(0.0, 1.0, -n.y / n.z);
+            let naive = (pc + hc * n).cross(pr + hr * n).normalize();
+            let naive = if naive.dot(n) < 0.0 { -naive } else { naive };
+            let got = map.normal_at(&hit).unwrap();
+            assert!((got - naive).length() < 1e-12, "{k}: {got} against {naive}");
+        }
     }
 
     /// A ramp rising 1 (10 DC × 0.1) per 2 m texel in +x: the normal of the plane z = x/2.

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::chain::MapSetBuilder;
 use super::kind::{LoadContext, MapKind, NormalLevel, map_kind_common};
 use super::load::{attach_to, in_map};
-use super::relief::{mirror_sign, tangent_frame};
+use super::relief::{TangentFrame, mirror_sign, tangent_frame};
 use crate::error::{Error, Result};
 use crate::io::raster::{BandSelection, Raster, Samples, read_raster};
 use crate::project::{Projector, ProjectorConfig, TexelFrame};
@@ -178,8 +178,9 @@ impl NormalLevel for NormalMap {
     }
 
     /// docs/theory.md eq. 35: tangent space n' = x·T + y·B + z·n with the frame (T, B) of the
-    /// projector's grid at the hit; object space n' = (x, y, z); turned to the side of the
-    /// hit's normal.
+    /// projector's grid at the hit; object space n' = (x, y, z) turned to the side of the hit's
+    /// normal. In tangent space n'·n = z > 0 (blue above half is checked at load), so no turn is
+    /// needed there.
     #[inline]
     fn normal_at(&self, hit: &Hit) -> Option<DVec3> {
         let frame = self.projector.frame();
@@ -187,19 +188,21 @@ impl NormalLevel for NormalMap {
         let t = frame.texel(i, j)?;
         let [x, y, z] = self.normals[frame.index(t)].map(f64::from);
         let n = hit.shading_normal;
-        let tilted = match self.space {
-            NormalSpace::Object => DVec3::new(x, y, z),
+        Some(match self.space {
+            NormalSpace::Object => {
+                let tilted = DVec3::new(x, y, z);
+                if tilted.dot(n) < 0.0 { -tilted } else { tilted }
+            }
             NormalSpace::Tangent => {
-                let (tx, ty) = tangent_frame(&self.projector, hit)?;
-                let flip = |f: bool| if f { -1.0 } else { 1.0 };
+                let TangentFrame { t, b, inv_len } = tangent_frame(&self.projector, hit)?;
+                let flip = |f: bool| if f { -inv_len } else { inv_len };
                 let sx = flip(frame.flip_x) * mirror_sign(frame.extend_x, i, frame.width());
                 // Rows grow downwards, so a mirrored row axis flips the image's "up" too.
                 let sy = flip(frame.flip_y) * mirror_sign(frame.extend_y, j, frame.height());
                 // Unit already (an orthonormal frame, a unit vector): no normalisation.
-                (sx * x) * tx + (sy * y) * ty + z * n
+                (sx * x) * t + (sy * y) * b + z * n
             }
-        };
-        Some(if tilted.dot(n) < 0.0 { -tilted } else { tilted })
+        })
     }
 }
 
