@@ -3,6 +3,7 @@ mod dem_formats;
 mod georef;
 mod heightfield;
 mod labels;
+mod lwir_example;
 mod output_section;
 mod outputs;
 mod outputs_folder;
