@@ -298,7 +298,8 @@ impl Scene {
     /// `[radiometry]`, before the sensor stage), the truths `abundance` (H × W × (materials +
     /// 1)), `shadow`, `temperature` (H × W float32) and `object_id` (uint32, 0 = none) that
     /// the scene keeps, `curve_index` (uint16), `mask` (uint8), `material` (uint16, 0 = none),
-    /// `hits` (uint32) — `Scene.products` lists them. `products` keeps only the named ones.
+    /// `hits` (uint32) — `Scene.products` lists them. `products` keeps only the named ones,
+    /// and the render computes only what they need (no shadow rays for reflectance alone).
     /// The GIL is released while rendering; Ctrl-C raises KeyboardInterrupt.
     #[pyo3(signature = (window = None, products = None, threads = None))]
     fn render<'py>(
@@ -333,7 +334,11 @@ impl Scene {
                 self.shading.get().expect("just set")
             }
         };
-        let arrays = render_interruptibly(py, &self.inner, shading, window, threads)?;
+        let names: Option<Vec<&str>> = products
+            .as_ref()
+            .map(|p| p.iter().map(String::as_str).collect());
+        let arrays =
+            render_interruptibly(py, &self.inner, shading, window, threads, names.as_deref())?;
         let wanted = |name: &str| {
             products
                 .as_ref()
@@ -435,6 +440,7 @@ fn render_interruptibly(
     shading: &ShadingMaterials,
     window: Option<Window>,
     threads: Option<usize>,
+    products: Option<&[&str]>,
 ) -> PyResult<RenderArrays> {
     let stop = StopFlag::new();
     let mut interrupt: Option<PyErr> = None;
@@ -444,7 +450,7 @@ fn render_interruptibly(
             let stop = &stop;
             s.spawn(move || {
                 let _ = done.send(render_window_prepared(
-                    scene, shading, window, threads, stop,
+                    scene, shading, window, threads, products, stop,
                 ));
             });
             loop {

@@ -246,16 +246,21 @@ pub fn render_window(
     stop: &StopFlag,
 ) -> Result<RenderArrays> {
     let shading = ShadingMaterials::prepare(scene);
-    render_window_prepared(scene, &shading, window, threads, stop)
+    render_window_prepared(scene, &shading, window, threads, None, stop)
 }
 
 /// [`render_window`] with the materials already prepared: a caller that renders many windows
 /// of one scene (tiles on a Dask worker) expands the families and loads the maps once.
+/// `products` (names of [`RenderArrays::products_of`]; `None` = all) limits the optional
+/// arrays to those named, and the work to what they need ([`PixelLayout::for_products`]: no
+/// shaded bands, radiance or shadow rays that nobody asked for); the arrays kept are the same
+/// values either way.
 pub fn render_window_prepared(
     scene: &Scene,
     shading: &ShadingMaterials,
     window: Option<Window>,
     threads: Option<usize>,
+    products: Option<&[&str]>,
     stop: &StopFlag,
 ) -> Result<RenderArrays> {
     let camera = &scene.camera;
@@ -264,8 +269,9 @@ pub fn render_window_prepared(
         .inside(camera.width(), camera.height())?;
     stop.check()?;
     let pool = thread_pool(threads.unwrap_or(scene.render.threads))?;
-    let layout = PixelLayout::for_scene(scene);
-    let mut arrays = RenderArrays::new(layout, window, scene.truth.object_id);
+    let layout = PixelLayout::for_scene(scene).for_products(products);
+    let object_id = scene.truth.object_id && products.is_none_or(|p| p.contains(&"object_id"));
+    let mut arrays = RenderArrays::new(layout, window, object_id);
     shade_window(
         scene,
         shading,

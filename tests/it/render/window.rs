@@ -4,7 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use mottle::render::{RenderOptions, StopFlag, Window, render_scene, render_window};
+use mottle::render::{
+    RenderOptions, ShadingMaterials, StopFlag, Window, render_scene, render_window,
+    render_window_prepared,
+};
 use mottle::scene::{Override, Scene, apply_overrides};
 
 fn demo_path() -> PathBuf {
@@ -295,4 +298,48 @@ fn cli_windows_and_mosaic_give_the_full_render() {
     let (code, err) = run(&["mosaic", &tiles[0], &tiles[0], "-o", &dir("m3"), "--quiet"]);
     assert_eq!(code, Some(2));
     assert!(err.contains("overlap"), "{err}");
+}
+
+/// Asking for some products only (what Python's `render(products=…)` does) computes only those
+/// parts of the record and gives the same values for them; the others are absent.
+#[test]
+fn a_window_of_some_products_has_their_values_only() {
+    let scene = small_demo();
+    let stop = StopFlag::new();
+    let full = render_window(&scene, None, Some(2), &stop).unwrap();
+    assert!(full.shaded.is_some() && full.radiance.is_some() && full.abundance.is_some());
+    let shading = ShadingMaterials::prepare(&scene);
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for wanted in [
+        &["radiance"][..],
+        &["abundance", "curve_index"],
+        &["shaded"],
+    ] {
+        let part =
+            render_window_prepared(&scene, &shading, None, Some(2), Some(wanted), &stop).unwrap();
+        assert_eq!(
+            bits(&part.reflectance),
+            bits(&full.reflectance),
+            "{wanted:?}"
+        );
+        assert_eq!(part.curve_index, full.curve_index);
+        assert_eq!(part.material, full.material);
+        assert_eq!(part.hits, full.hits);
+        for (name, got, all) in [
+            ("shaded", &part.shaded, &full.shaded),
+            ("radiance", &part.radiance, &full.radiance),
+            ("abundance", &part.abundance, &full.abundance),
+            ("shadow", &part.shadow, &full.shadow),
+        ] {
+            if wanted.contains(&name) {
+                assert_eq!(
+                    bits(got.as_ref().unwrap()),
+                    bits(all.as_ref().unwrap()),
+                    "{name}"
+                );
+            } else {
+                assert!(got.is_none(), "{name} not asked for in {wanted:?}");
+            }
+        }
+    }
 }
