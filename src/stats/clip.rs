@@ -40,31 +40,63 @@ impl Clip {
 
     /// Apply the rule to one curve in place and count what it changed.
     pub fn apply(self, values: &mut [f64]) -> ClipCounts {
-        let mut counts = ClipCounts {
-            values: values.len() as u64,
-            ..ClipCounts::default()
-        };
-        match self {
-            Clip::None => {}
-            Clip::Zero => {
-                for v in values.iter_mut().filter(|v| **v < 0.0) {
-                    *v = 0.0;
-                    counts.raised_to_zero += 1;
-                }
-            }
-            Clip::Unit => {
-                for v in values.iter_mut() {
-                    if *v < 0.0 {
-                        *v = 0.0;
-                        counts.raised_to_zero += 1;
-                    } else if *v > 1.0 {
-                        *v = 1.0;
-                        counts.lowered_to_one += 1;
-                    }
-                }
-            }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { apply_avx2(self, values) };
         }
-        counts
+        apply_body(self, values)
+    }
+}
+
+/// [`Clip::apply`] compiled for AVX2 (the same comparisons, so the same values).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn apply_avx2(clip: Clip, values: &mut [f64]) -> ClipCounts {
+    apply_body(clip, values)
+}
+
+/// Values a block of [`apply_body`] checks at once.
+const BLOCK: usize = 8;
+
+/// The rule value by value: a value below 0 becomes 0, with `Unit` one above 1 becomes 1; −0 and
+/// NaN are kept as they are. Values are checked a block at a time without branches (which
+/// vectorises) and only a block with a value to change is written: most blocks of a family have
+/// none, and a loop that stores "only where below 0" compiles to masked stores, which are
+/// microcoded and slow on some CPUs.
+#[inline(always)]
+fn apply_body(clip: Clip, values: &mut [f64]) -> ClipCounts {
+    let mut counts = ClipCounts {
+        values: values.len() as u64,
+        ..ClipCounts::default()
+    };
+    let (low, high) = match clip {
+        Clip::None => return counts,
+        Clip::Zero => (0.0, f64::INFINITY),
+        Clip::Unit => (0.0, 1.0),
+    };
+    let outside = |v: f64| v < low || v > high;
+    let (blocks, rest) = values.as_chunks_mut::<BLOCK>();
+    for block in blocks {
+        if block.iter().fold(false, |any, &v| any | outside(v)) {
+            clip_each(block, low, high, &mut counts);
+        }
+    }
+    clip_each(rest, low, high, &mut counts);
+    counts
+}
+
+/// Each value below `low` becomes `low`, each above `high` becomes `high`, counted.
+#[inline(always)]
+fn clip_each(values: &mut [f64], low: f64, high: f64, counts: &mut ClipCounts) {
+    for v in values {
+        if *v < low {
+            *v = low;
+            counts.raised_to_zero += 1;
+        } else if *v > high {
+            *v = high;
+            counts.lowered_to_one += 1;
+        }
     }
 }
 
@@ -120,6 +152,55 @@ mod tests {
         assert_eq!(v, [0.0, 0.2, 1.0, -0.0, 0.0]);
         assert_eq!((c.raised_to_zero, c.lowered_to_one), (1, 1));
         assert!((c.fraction() - 0.4).abs() < 1e-15);
+    }
+
+    /// The block-wise rule equals the plain value-by-value rule, bit for bit (−0 and NaN kept),
+    /// wherever in a block the values to change fall and whatever the length.
+    #[test]
+    fn blocks_equal_the_plain_rule() {
+        let plain = |clip: Clip, v: &mut [f64]| {
+            let mut c = ClipCounts {
+                values: v.len() as u64,
+                ..ClipCounts::default()
+            };
+            for x in v.iter_mut() {
+                if clip != Clip::None && *x < 0.0 {
+                    *x = 0.0;
+                    c.raised_to_zero += 1;
+                } else if clip == Clip::Unit && *x > 1.0 {
+                    *x = 1.0;
+                    c.lowered_to_one += 1;
+                }
+            }
+            c
+        };
+        let pool = [
+            0.3,
+            -0.2,
+            1.7,
+            -0.0,
+            f64::NAN,
+            0.0,
+            1.0,
+            -1e-300,
+            f64::INFINITY,
+        ];
+        for len in [0, 1, 7, 8, 9, 16, 29] {
+            for seed in 0..40usize {
+                let raw: Vec<f64> = (0..len)
+                    .map(|i| match (i * 7 + seed * 13) % 5 {
+                        0 | 1 => 0.5 + 0.01 * i as f64,
+                        _ => pool[(i * 3 + seed) % pool.len()],
+                    })
+                    .collect();
+                for clip in [Clip::Zero, Clip::None, Clip::Unit] {
+                    let (mut a, mut b) = (raw.clone(), raw.clone());
+                    assert_eq!(clip.apply(&mut a), plain(clip, &mut b), "{clip:?} {raw:?}");
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "{clip:?} {raw:?}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@ use crate::error::Result;
 use crate::io::atomic::write_atomic;
 use crate::io::curves::csv::write_csv_bands;
 use crate::io::curves::ems::write_ems_blocks;
-use crate::io::curves::numerals::{Precision, round_to_decimals};
+use crate::io::curves::numerals::{Precision, round_all_to_decimals};
 use crate::io::curves::{CurveFormat, WriteOptions, write_curves};
 use crate::io::envi::write_sli_blocks;
 use crate::spectral::CurveFamily;
@@ -132,7 +132,7 @@ impl ExpandPlan {
         let decimals = self.decimals;
         let round = |vals: &mut [f64]| {
             if let Some(d) = decimals {
-                vals.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+                round_all_to_decimals(vals, d);
             }
         };
         let (family, clipped) = match self.route()? {

@@ -55,13 +55,18 @@ fn synthesise_body(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64
     let r = loadings.len() / b;
     debug_assert_eq!(out.len(), c_count * b);
     debug_assert_eq!(z.len(), c_count * r);
-    for row in out.chunks_exact_mut(b) {
-        row.copy_from_slice(location);
+    if r == 0 {
+        for row in out.chunks_exact_mut(b) {
+            row.copy_from_slice(location);
+        }
+        return;
     }
     let mut zt = [0.0; ROW_BLOCK * CURVES];
     for j0 in (0..r).step_by(ROW_BLOCK) {
         let j1 = (j0 + ROW_BLOCK).min(r);
         let rows = &loadings[j0 * b..j1 * b];
+        // The sums start at the location (first row block) or at what the blocks before added.
+        let start = (j0 == 0).then_some(location);
         for t0 in (0..b).step_by(BAND_BLOCK) {
             let bands = t0..(t0 + BAND_BLOCK).min(b);
             let mut curves = out.chunks_exact_mut(CURVES * b);
@@ -72,20 +77,33 @@ fn synthesise_body(location: &[f64], loadings: &[f64], z: &[f64], out: &mut [f64
                         zt[j * CURVES + q] = v;
                     }
                 }
-                accumulate_group(group, bands.clone(), b, rows, &zt[..(j1 - j0) * CURVES]);
+                let zt = &zt[..(j1 - j0) * CURVES];
+                accumulate_group(group, bands.clone(), b, rows, zt, start);
             }
             let done = c_count - c_count % CURVES;
             for (c, oc) in curves.into_remainder().chunks_exact_mut(b).enumerate() {
                 let zc = &z[(done + c) * r + j0..(done + c) * r + j1];
-                accumulate(&mut oc[bands.clone()], t0, b, rows, zc);
+                let start = start.map(|l| &l[bands.clone()]);
+                accumulate(&mut oc[bands.clone()], t0, b, rows, zc, start);
             }
         }
     }
 }
 
-/// out[i] += Σⱼ z[j]·rows[j·stride + offset + i], j ascending, for one band block of one curve.
+/// out[i] = s[i] + Σⱼ z[j]·rows[j·stride + offset + i], j ascending, for one band block of one
+/// curve, where s is `start` (the same band block of the location) or else `out` itself.
 #[inline(always)]
-fn accumulate(out: &mut [f64], offset: usize, stride: usize, rows: &[f64], z: &[f64]) {
+fn accumulate(
+    out: &mut [f64],
+    offset: usize,
+    stride: usize,
+    rows: &[f64],
+    z: &[f64],
+    start: Option<&[f64]>,
+) {
+    if let Some(s) = start {
+        out.copy_from_slice(s);
+    }
     let n = out.len();
     let full = n - n % LANES;
     let mut i = 0;
@@ -117,7 +135,9 @@ const CURVES: usize = 4;
 /// other) over `bands`, with `zt[j·CURVES + q]` the draw of curve q for row j: every loading
 /// read from memory is used for the [`CURVES`] curves while it is in a register. Each output
 /// value is still its own accumulator that adds z·L for j ascending, the same operations as
-/// [`accumulate`] in the same order, so the bits are those of one curve at a time.
+/// [`accumulate`] in the same order, so the bits are those of one curve at a time. The sums start
+/// at `start` (the location, for the first block of basis rows: no separate pass copies it into
+/// `out`) or else at what `out` holds.
 #[inline(always)]
 fn accumulate_group(
     out: &mut [f64],
@@ -125,6 +145,7 @@ fn accumulate_group(
     stride: usize,
     rows: &[f64],
     zt: &[f64],
+    start: Option<&[f64]>,
 ) {
     let n = bands.len();
     let full = bands.start + n - n % LANES;
@@ -132,7 +153,10 @@ fn accumulate_group(
     while i < full {
         let mut acc = [[0.0f64; LANES]; CURVES];
         for (q, a) in acc.iter_mut().enumerate() {
-            a.copy_from_slice(&out[q * stride + i..q * stride + i + LANES]);
+            a.copy_from_slice(match start {
+                Some(s) => &s[i..i + LANES],
+                None => &out[q * stride + i..q * stride + i + LANES],
+            });
         }
         for (j, zj) in zt.chunks_exact(CURVES).enumerate() {
             let l = &rows[j * stride + i..j * stride + i + LANES];
@@ -149,7 +173,7 @@ fn accumulate_group(
     }
     for q in 0..CURVES {
         for t in full..bands.end {
-            let mut acc = out[q * stride + t];
+            let mut acc = start.map_or(out[q * stride + t], |s| s[t]);
             for (j, zj) in zt.chunks_exact(CURVES).enumerate() {
                 acc += zj[q] * rows[j * stride + t];
             }

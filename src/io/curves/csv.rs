@@ -95,10 +95,13 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
             ));
         }
         for (c, cell) in rec.iter().enumerate() {
-            let what = if c == 0 {
-                "wavelength".to_string()
-            } else {
-                format!("'{}'", names[c - 1])
+            // The column's label for a message, made only when there is one to give.
+            let what = || {
+                if c == 0 {
+                    "wavelength".to_string()
+                } else {
+                    format!("'{}'", names[c - 1])
+                }
             };
             let v: f64 = match cell.parse() {
                 Ok(v) => v,
@@ -106,14 +109,14 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
                     return Err(Error::parse(
                         path,
                         Some(line),
-                        format!("column {} ({what}) is empty", c + 1),
+                        format!("column {} ({}) is empty", c + 1, what()),
                     ));
                 }
                 Err(_) => {
                     return Err(Error::parse(
                         path,
                         Some(line),
-                        format!("column {} ({what}): '{cell}' is not a number", c + 1),
+                        format!("column {} ({}): '{cell}' is not a number", c + 1, what()),
                     ));
                 }
             };
@@ -122,8 +125,9 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<CurveFile> {
                     path,
                     Some(line),
                     format!(
-                        "column {} ({what}) is {cell}: expected a finite number",
-                        c + 1
+                        "column {} ({}) is {cell}: expected a finite number",
+                        c + 1,
+                        what()
                     ),
                 ));
             }

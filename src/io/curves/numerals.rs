@@ -87,6 +87,39 @@ pub fn round_to_decimals(v: f64, d: u32) -> f64 {
     }
 }
 
+/// [`round_to_decimals`] of every value of `values`, in place. Compiled for AVX2 where the CPU
+/// has it: the same IEEE operations on 4 values at a time, so the same bits.
+pub fn round_all_to_decimals(values: &mut [f64], d: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { round_all_avx2(values, d) };
+        return;
+    }
+    values
+        .iter_mut()
+        .for_each(|v| *v = round_to_decimals(*v, d));
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn round_all_avx2(values: &mut [f64], d: u32) {
+    // 4 values at a time, all stored when all are in the rounding's range (always, for
+    // reflectance): a loop of the plain `round_to_decimals`, which keeps values outside that
+    // range, compiles to masked stores, which are microcoded and slow on some CPUs.
+    let scale = pow10(d);
+    let (blocks, rest) = values.as_chunks_mut::<4>();
+    for block in blocks {
+        let x = block.map(|v| v * scale);
+        if x.iter().fold(true, |all, x| all & (x.abs() < MAGIC_LIMIT)) {
+            *block = x.map(|x| ((x + MAGIC) - MAGIC) / scale + 0.0);
+        } else {
+            block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+        }
+    }
+    rest.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+}
+
 /// 10⁷⁻ᵈ: K·10⁷⁻ᵈ is a value with d decimals in units of 10⁻⁷.
 const TO_SEVEN: [i64; 8] = [10_000_000, 1_000_000, 100_000, 10_000, 1_000, 100, 10, 1];
 /// 10ᵈ: 0 < K < 10ᵈ is a value with d decimals strictly between 0 and 1.
@@ -637,6 +670,37 @@ mod tests {
             push_fraction(&mut a, k);
             push_seven_decimals(&mut b, i64::from(k));
             assert_eq!(a, b, "{k}");
+        }
+    }
+
+    /// Rounding a slice (4 values at a time) gives the bits of rounding each value, also when a
+    /// block holds a value outside the rounding's range.
+    #[test]
+    fn rounding_a_slice_equals_rounding_each_value() {
+        let pool = [
+            0.123_456_789_5,
+            -0.0,
+            1e300,
+            -3e9,
+            f64::NAN,
+            0.000_000_05,
+            -0.000_000_05,
+            2.5e8,
+        ];
+        for d in [1, 3, 7, 9] {
+            for len in [0, 3, 4, 5, 13] {
+                let raw: Vec<f64> = (0..len)
+                    .map(|i| match i % 3 {
+                        0 => pool[(i + d as usize) % pool.len()],
+                        _ => (i as f64 * 0.618_033_988_7).fract(),
+                    })
+                    .collect();
+                let mut all = raw.clone();
+                round_all_to_decimals(&mut all, d);
+                for (a, &v) in all.iter().zip(&raw) {
+                    assert_eq!(a.to_bits(), round_to_decimals(v, d).to_bits(), "{v} d={d}");
+                }
+            }
         }
     }
 

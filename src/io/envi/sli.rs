@@ -178,24 +178,22 @@ pub fn write_sli_blocks(
     h.description = description.map(str::to_string);
 
     let encode = |index: usize, curve: &[f64], piece: &mut LittleEndianF32| {
-        // One pass that converts and checks without an early exit (it vectorises); the value
-        // is looked for only on failure.
         piece.0.resize(curve.len(), 0.0);
-        let mut too_large = false;
-        for (out, &v) in piece.0.iter_mut().zip(curve) {
-            too_large |= v.abs() > f32::MAX as f64;
-            *out = f32::from_bits((v as f32).to_bits().to_le());
+        if piece.fill(curve) {
+            return Ok(());
         }
-        match curve.iter().position(|v| v.abs() > f32::MAX as f64) {
-            Some(k) if too_large => Err(Error::invalid(format!(
-                "{}: curve '{}' has {:e} at {} µm, which does not fit a float32 library",
-                path.display(),
-                names[index],
-                curve[k],
-                wavelengths.as_slice()[k]
-            ))),
-            _ => Ok(()),
-        }
+        // The value is looked for only on failure.
+        let k = curve
+            .iter()
+            .position(|v| v.abs() > f32::MAX as f64)
+            .expect("a value beyond f32");
+        Err(Error::invalid(format!(
+            "{}: curve '{}' has {:e} at {} µm, which does not fit a float32 library",
+            path.display(),
+            names[index],
+            curve[k],
+            wavelengths.as_slice()[k]
+        )))
     };
     let blocks = CurveBlocks {
         bands: b,
@@ -215,6 +213,36 @@ pub fn write_sli_blocks(
 /// order) on any host.
 #[derive(Default)]
 struct LittleEndianF32(Vec<f32>);
+
+impl LittleEndianF32 {
+    /// Convert `curve` (as long as the buffer) in one pass without an early exit, so that it
+    /// vectorises (compiled for AVX2 where the CPU has it: the same conversions); false if a
+    /// value is too large for `f32`.
+    fn fill(&mut self, curve: &[f64]) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { convert_avx2(&mut self.0, curve) };
+        }
+        convert(&mut self.0, curve)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn convert_avx2(out: &mut [f32], curve: &[f64]) -> bool {
+    convert(out, curve)
+}
+
+#[inline(always)]
+fn convert(out: &mut [f32], curve: &[f64]) -> bool {
+    let mut too_large = false;
+    for (o, &v) in out.iter_mut().zip(curve) {
+        too_large |= v.abs() > f32::MAX as f64;
+        *o = f32::from_bits((v as f32).to_bits().to_le());
+    }
+    !too_large
+}
 
 impl AsRef<[u8]> for LittleEndianF32 {
     fn as_ref(&self) -> &[u8] {
