@@ -8,8 +8,11 @@
 #
 # usage: bench/run_expand_sli_bench.sh [RUNS]     (default 3)
 #        JOBS="mottle_csv mottle_ems …" to run some jobs only; the jobs dd_csv and dd_ems copy
-#        the bytes of mottle's CSV and .ems outputs with `dd` to the same medium (the time of
-#        writing them, the floor under any writer of those bytes)
+#        the bytes of mottle's CSV and .ems outputs with `dd` to the same medium (dd also pays
+#        a read copy); floor_csv:MODE and floor_ems:MODE write the same number of ready bytes
+#        with bench/write_floor.c (MODE: write:4M, write:64M, fwrite:4M, mmap:1, mmap:2 …, see
+#        there): the floor under any writer of those bytes, with the same temporary-name-fsync-
+#        rename as mottle
 # env:   OUTDIR (default /dev/shm), PYTHON (default /tmp/venv-expand/bin/python, created if
 #        missing), MOTTLE_SHARED_DATA (default ../shared/data)
 set -euo pipefail
@@ -36,9 +39,10 @@ else
 fi
 echo "outputs in $OUTDIR; $RUNS runs each, interleaved; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-if [[ " ${JOBS:-} " == *" dd_"* ]]; then
+if [[ " ${JOBS:-} " == *" dd_"* || " ${JOBS:-} " == *" floor_"* ]]; then
   "$MOTTLE" expand "$WORK/in.csv" -o "$WORK/src.csv" --count 10000 -q
   "$MOTTLE" expand "$WORK/in.csv" -o "$WORK/src.ems" --count 10000 -q
+  cc -O2 -pthread -o "$WORK/write_floor" bench/write_floor.c
 fi
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 declare -A T R
@@ -53,18 +57,25 @@ for _ in $(seq "$RUNS"); do
       numpy_f32) cmd=("$PYTHON" bench/expand_numpy.py "$WORK/in.csv" "$WORK/n.f32" --count 10000) ;;
       dd_csv) cmd=(dd if="$WORK/src.csv" of="$WORK/d.csv" bs=4M conv=fsync status=none) ;;
       dd_ems) cmd=(dd if="$WORK/src.ems" of="$WORK/d.ems" bs=4M conv=fsync status=none) ;;
+      floor_csv:*) cmd=("$WORK/write_floor" "$WORK/f.csv" "$(stat -c %s "$WORK/src.csv")" "${j#*:}") ;;
+      floor_ems:*) cmd=("$WORK/write_floor" "$WORK/f.ems" "$(stat -c %s "$WORK/src.ems")" "${j#*:}") ;;
     esac
     t0=$(date +%s.%N)
-    /usr/bin/time -f %M -o "$WORK/rss" "${cmd[@]}" > /dev/null
+    /usr/bin/time -f %M -o "$WORK/rss" "${cmd[@]}" > "$WORK/stdout"
     t1=$(date +%s.%N)
-    T[$j]+="$(echo "$t1 - $t0" | bc -l) "
+    if [[ $j == floor_* ]]; then
+      # The floor's own clock: from creating the file to the rename, without making the bytes.
+      T[$j]+="$(cut -d' ' -f2 "$WORK/stdout") "
+    else
+      T[$j]+="$(echo "$t1 - $t0" | bc -l) "
+    fi
     R[$j]+="$(tail -1 "$WORK/rss") "
   done
 done
 for j in $jobs; do
   t=$(printf '%s\n' ${T[$j]} | median); r=$(printf '%s\n' ${R[$j]} | median)
-  printf '%-11s median %6.2f s   peak %4d MB   runs: %s\n' "$j" "$t" "$((r / 1024))" "${T[$j]}"
-  declare "M_$j=$t"
+  printf '%-20s median %6.3f s   peak %4d MB   runs: %s\n' "$j" "$t" "$((r / 1024))" "${T[$j]}"
+  [[ $j == *:* ]] || declare "M_$j=$t"
 done
 ratio() { [[ -n "${!1:-}" && -n "${!2:-}" ]] && printf '%.2f' "$(echo "${!1} / ${!2}" | bc -l)" || printf -- '-'; }
 echo "numpy/mottle: CSV $(ratio M_numpy_csv M_mottle_csv)x, SLI (vs tofile float32) $(ratio M_numpy_f32 M_mottle_sli)x, EMS (vs tofile float32) $(ratio M_numpy_f32 M_mottle_ems)x"

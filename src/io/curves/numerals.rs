@@ -91,6 +91,12 @@ pub fn round_to_decimals(v: f64, d: u32) -> f64 {
 /// has it: the same IEEE operations on 4 values at a time, so the same bits.
 pub fn round_all_to_decimals(values: &mut [f64], d: u32) {
     #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        unsafe { round_all_avx2_fma(values, d) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
         unsafe { round_all_avx2(values, d) };
@@ -99,6 +105,43 @@ pub fn round_all_to_decimals(values: &mut [f64], d: u32) {
     values
         .iter_mut()
         .for_each(|v| *v = round_to_decimals(*v, d));
+}
+
+/// 2²⁵: for integers K with |K| ≤ 2²⁵ and d ≤ 15, [`quotient_without_division`] is K/10ᵈ
+/// correctly rounded (tested for every such K at d = 7, the default, and on a sample of them
+/// for other d).
+const NO_DIVISION_LIMIT: f64 = 33_554_432.0;
+
+/// K/y correctly rounded, from `inv` = 1/y rounded, without a division: q₀ = K·inv, then the
+/// exact residual r = K − q₀·y (one fused multiply-add) corrects it, q = q₀ + r·inv (Markstein's
+/// correction). Exact for the integers below [`NO_DIVISION_LIMIT`] (see there); a division costs
+/// several times as much as these three operations.
+#[inline(always)]
+fn quotient_without_division(k: f64, y: f64, inv: f64) -> f64 {
+    let q0 = k * inv;
+    let r = (-q0).mul_add(y, k);
+    r.mul_add(inv, q0)
+}
+
+/// [`round_all_avx2`] with the division replaced by [`quotient_without_division`] for the values
+/// whose K is below [`NO_DIVISION_LIMIT`] (every reflectance at 7 decimals): the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn round_all_avx2_fma(values: &mut [f64], d: u32) {
+    let scale = pow10(d);
+    let inv = 1.0 / scale;
+    let (blocks, rest) = values.as_chunks_mut::<4>();
+    for block in blocks {
+        let x = block.map(|v| v * scale);
+        if x.iter()
+            .fold(true, |all, x| all & (x.abs() < NO_DIVISION_LIMIT))
+        {
+            *block = x.map(|x| quotient_without_division((x + MAGIC) - MAGIC, scale, inv) + 0.0);
+        } else {
+            block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+        }
+    }
+    rest.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -700,6 +743,26 @@ mod tests {
                 for (a, &v) in all.iter().zip(&raw) {
                     assert_eq!(a.to_bits(), round_to_decimals(v, d).to_bits(), "{v} d={d}");
                 }
+            }
+        }
+    }
+
+    /// The quotient without a division is the division's for every integer K with |K| ≤ 2²⁵ at
+    /// 7 decimals, and for a sample of them at every other number of decimals.
+    #[test]
+    fn quotients_without_division_are_correctly_rounded() {
+        let limit = NO_DIVISION_LIMIT as i64;
+        for d in 1..=15 {
+            let y = pow10(d);
+            let inv = 1.0 / y;
+            let step = if d == 7 { 1 } else { 997 };
+            for k in (-limit..=limit).step_by(step) {
+                let k = k as f64;
+                assert_eq!(
+                    quotient_without_division(k, y, inv).to_bits(),
+                    (k / y).to_bits(),
+                    "K = {k}, d = {d}"
+                );
             }
         }
     }
