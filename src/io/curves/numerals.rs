@@ -87,6 +87,82 @@ pub fn round_to_decimals(v: f64, d: u32) -> f64 {
     }
 }
 
+/// [`round_to_decimals`] of every value of `values`, in place. Compiled for AVX2 where the CPU
+/// has it: the same IEEE operations on 4 values at a time, so the same bits.
+pub fn round_all_to_decimals(values: &mut [f64], d: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        unsafe { round_all_avx2_fma(values, d) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { round_all_avx2(values, d) };
+        return;
+    }
+    values
+        .iter_mut()
+        .for_each(|v| *v = round_to_decimals(*v, d));
+}
+
+/// 2²⁵: for integers K with |K| ≤ 2²⁵ and d ≤ 15, [`quotient_without_division`] is K/10ᵈ
+/// correctly rounded (tested for every such K at d = 7, the default, and on a sample of them
+/// for other d).
+const NO_DIVISION_LIMIT: f64 = 33_554_432.0;
+
+/// K/y correctly rounded, from `inv` = 1/y rounded, without a division: q₀ = K·inv, then the
+/// exact residual r = K − q₀·y (one fused multiply-add) corrects it, q = q₀ + r·inv (Markstein's
+/// correction). Exact for the integers below [`NO_DIVISION_LIMIT`] (see there); a division costs
+/// several times as much as these three operations.
+#[inline(always)]
+fn quotient_without_division(k: f64, y: f64, inv: f64) -> f64 {
+    let q0 = k * inv;
+    let r = (-q0).mul_add(y, k);
+    r.mul_add(inv, q0)
+}
+
+/// [`round_all_avx2`] with the division replaced by [`quotient_without_division`] for the values
+/// whose K is below [`NO_DIVISION_LIMIT`] (every reflectance at 7 decimals): the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn round_all_avx2_fma(values: &mut [f64], d: u32) {
+    let scale = pow10(d);
+    let inv = 1.0 / scale;
+    let (blocks, rest) = values.as_chunks_mut::<4>();
+    for block in blocks {
+        let x = block.map(|v| v * scale);
+        if x.iter()
+            .fold(true, |all, x| all & (x.abs() < NO_DIVISION_LIMIT))
+        {
+            *block = x.map(|x| quotient_without_division((x + MAGIC) - MAGIC, scale, inv) + 0.0);
+        } else {
+            block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+        }
+    }
+    rest.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn round_all_avx2(values: &mut [f64], d: u32) {
+    // 4 values at a time, all stored when all are in the rounding's range (always, for
+    // reflectance): a loop of the plain `round_to_decimals`, which keeps values outside that
+    // range, compiles to masked stores, which are microcoded and slow on some CPUs.
+    let scale = pow10(d);
+    let (blocks, rest) = values.as_chunks_mut::<4>();
+    for block in blocks {
+        let x = block.map(|v| v * scale);
+        if x.iter().fold(true, |all, x| all & (x.abs() < MAGIC_LIMIT)) {
+            *block = x.map(|x| ((x + MAGIC) - MAGIC) / scale + 0.0);
+        } else {
+            block.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+        }
+    }
+    rest.iter_mut().for_each(|v| *v = round_to_decimals(*v, d));
+}
+
 /// 10⁷⁻ᵈ: K·10⁷⁻ᵈ is a value with d decimals in units of 10⁻⁷.
 const TO_SEVEN: [i64; 8] = [10_000_000, 1_000_000, 100_000, 10_000, 1_000, 100, 10, 1];
 /// 10ᵈ: 0 < K < 10ᵈ is a value with d decimals strictly between 0 and 1.
@@ -637,6 +713,57 @@ mod tests {
             push_fraction(&mut a, k);
             push_seven_decimals(&mut b, i64::from(k));
             assert_eq!(a, b, "{k}");
+        }
+    }
+
+    /// Rounding a slice (4 values at a time) gives the bits of rounding each value, also when a
+    /// block holds a value outside the rounding's range.
+    #[test]
+    fn rounding_a_slice_equals_rounding_each_value() {
+        let pool = [
+            0.123_456_789_5,
+            -0.0,
+            1e300,
+            -3e9,
+            f64::NAN,
+            0.000_000_05,
+            -0.000_000_05,
+            2.5e8,
+        ];
+        for d in [1, 3, 7, 9] {
+            for len in [0, 3, 4, 5, 13] {
+                let raw: Vec<f64> = (0..len)
+                    .map(|i| match i % 3 {
+                        0 => pool[(i + d as usize) % pool.len()],
+                        _ => (i as f64 * 0.618_033_988_7).fract(),
+                    })
+                    .collect();
+                let mut all = raw.clone();
+                round_all_to_decimals(&mut all, d);
+                for (a, &v) in all.iter().zip(&raw) {
+                    assert_eq!(a.to_bits(), round_to_decimals(v, d).to_bits(), "{v} d={d}");
+                }
+            }
+        }
+    }
+
+    /// The quotient without a division is the division's for every integer K with |K| ≤ 2²⁵ at
+    /// 7 decimals, and for a sample of them at every other number of decimals.
+    #[test]
+    fn quotients_without_division_are_correctly_rounded() {
+        let limit = NO_DIVISION_LIMIT as i64;
+        for d in 1..=15 {
+            let y = pow10(d);
+            let inv = 1.0 / y;
+            let step = if d == 7 { 1 } else { 997 };
+            for k in (-limit..=limit).step_by(step) {
+                let k = k as f64;
+                assert_eq!(
+                    quotient_without_division(k, y, inv).to_bits(),
+                    (k / y).to_bits(),
+                    "K = {k}, d = {d}"
+                );
+            }
         }
     }
 
