@@ -60,6 +60,9 @@ for _ in $(seq "$RUNS"); do
       floor_csv:*) cmd=("$WORK/write_floor" "$WORK/f.csv" "$(stat -c %s "$WORK/src.csv")" "${j#*:}") ;;
       floor_ems:*) cmd=("$WORK/write_floor" "$WORK/f.ems" "$(stat -c %s "$WORK/src.ems")" "${j#*:}") ;;
     esac
+    # Every job writes a new file: the previous run's outputs are removed untimed, so no job
+    # pays for freeing an old file's pages when its rename replaces it.
+    rm -f "$WORK"/m.* "$WORK"/n.* "$WORK"/d.* "$WORK"/f.*
     t0=$(date +%s.%N)
     /usr/bin/time -f %M -o "$WORK/rss" "${cmd[@]}" > "$WORK/stdout"
     t1=$(date +%s.%N)
