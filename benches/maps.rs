@@ -16,7 +16,7 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::measurement::Measurement;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
 use mottle::geometry::MaterialId;
@@ -27,6 +27,10 @@ use mottle::project::{DrapeProjector, Origin, Projector, TexelFrame};
 use mottle::select::splitmix64;
 use mottle::select::{TextureBand, TextureSelector, material_key};
 use mottle::trace::Hit;
+
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+use cpu_time::CpuTime;
 
 const HITS: u64 = 10_000_000;
 const X0: f64 = 500_000.0;
@@ -182,42 +186,6 @@ fn scan(i: u64) -> DVec3 {
         Y0 - (i / 4000) as f64 * 1.3,
         0.0,
     )
-}
-
-/// CPU time of the calling thread in nanoseconds (Linux); wall time elsewhere.
-struct CpuTime;
-
-static WALL: WallTime = WallTime;
-
-fn thread_cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
-}
-
-impl Measurement for CpuTime {
-    type Intermediate = (Option<u64>, std::time::Instant);
-    type Value = u64;
-    fn start(&self) -> Self::Intermediate {
-        (thread_cpu_ns(), std::time::Instant::now())
-    }
-    fn end(&self, (cpu, wall): Self::Intermediate) -> u64 {
-        match (cpu, thread_cpu_ns()) {
-            (Some(a), Some(b)) => b - a,
-            _ => wall.elapsed().as_nanos() as u64,
-        }
-    }
-    fn add(&self, a: &u64, b: &u64) -> u64 {
-        a + b
-    }
-    fn zero(&self) -> u64 {
-        0
-    }
-    fn to_f64(&self, v: &u64) -> f64 {
-        *v as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        WALL.formatter() // nanoseconds, like wall time
-    }
 }
 
 fn bench<M: Measurement>(c: &mut Criterion<M>, group: &str) {

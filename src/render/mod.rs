@@ -23,6 +23,7 @@ pub mod material_png;
 mod materials;
 mod mosaic;
 mod noise;
+pub mod normals;
 mod outputs;
 mod pixel;
 pub mod preview;

@@ -1,103 +1,63 @@
 //! The sensor's noise (docs/theory.md eq. 52): a Gaussian draw added to every value with data,
-//! of standard deviation σ_b per band (NEdL) or |value|/SNR. The draws of pixel (col, row) of
-//! the camera's image come from its own counter-based stream ([`PixelStream`]: SplitMix64
-//! keyed by the noise seed and the pixel), band after band, so a value depends on (seed, pixel,
-//! band) only: the same on any thread count, strip size or window. Normal draws use
-//! `rand_distr`'s `StandardNormal` (ziggurat).
+//! of standard deviation σ_b per band (NEdL) or |value|/SNR. The draw of band b of pixel
+//! (col, row) of the camera's image is the b-th normal of [`CounterNormals`] (a counter hash
+//! keyed by the noise seed and the pixel, then Box–Muller, sixteen bands at a time), so a value
+//! depends on (seed, pixel, band) only: the same on any thread count, strip size or window.
 
-use std::convert::Infallible;
-
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng, TryRng};
-use rand_distr::StandardNormal;
-
+use super::normals::{BLOCK, CounterNormals, Lanes};
 use crate::scene::Noise;
-
-/// SplitMix64's output function (Steele, Lea & Flood 2014; the finaliser of MurmurHash3 with
-/// Stafford's constants): a bijective mix of 64 bits.
-#[inline(always)]
-fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// SplitMix64's increment (2⁶⁴/φ, odd).
-const GOLDEN_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
-
-/// The random stream of one pixel: SplitMix64 started at a state that mixes the key with the
-/// pixel's position; draw k is mix64(start + (k + 1)·γ), a counter-based generator that
-/// passes BigCrush. Written by hand (ten lines) because ChaCha8 set up per pixel cost 22 ns a
-/// value on the 2-core VM — as much as the whole trace and shade of a pixel's 199 bands —
-/// against ~3 ns for this with the ziggurat.
-struct PixelStream {
-    state: u64,
-}
-
-impl PixelStream {
-    #[inline]
-    fn new(key: u64, col: u32, row: u32) -> PixelStream {
-        PixelStream {
-            state: mix64(key ^ mix64(((row as u64) << 32) | col as u64)),
-        }
-    }
-}
-
-impl TryRng for PixelStream {
-    type Error = Infallible;
-
-    #[inline(always)]
-    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
-        self.state = self.state.wrapping_add(GOLDEN_GAMMA);
-        Ok(mix64(self.state))
-    }
-
-    #[inline(always)]
-    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
-        self.try_next_u64().map(|v| (v >> 32) as u32)
-    }
-
-    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
-        for chunk in dst.chunks_mut(8) {
-            let v = self.try_next_u64()?.to_le_bytes();
-            chunk.copy_from_slice(&v[..chunk.len()]);
-        }
-        Ok(())
-    }
-}
 
 /// Noise draws for one render.
 pub struct SensorNoise {
     noise: Noise,
-    key: u64,
+    normals: CounterNormals,
 }
 
 impl SensorNoise {
-    /// The noise `noise` drawn with `seed`, whose key is the first draw of ChaCha8 seeded
-    /// with it (rand's documented `seed_from_u64`), so that nearby seeds give unrelated keys.
+    /// The noise `noise` drawn with `seed` ([`CounterNormals::new`]).
     pub fn new(noise: &Noise, seed: u64) -> SensorNoise {
         SensorNoise {
             noise: noise.clone(),
-            key: ChaCha8Rng::seed_from_u64(seed).random(),
+            normals: CounterNormals::new(seed),
         }
+    }
+
+    /// The same noise through the build `lanes` of the generator, or `None` when this CPU
+    /// cannot run it (benchmarks and tests compare the builds; the bits are the same).
+    pub fn with_lanes(self, lanes: Lanes) -> Option<SensorNoise> {
+        Some(SensorNoise {
+            normals: self.normals.with_lanes(lanes)?,
+            ..self
+        })
+    }
+
+    /// The generator's draws.
+    pub fn normals(&self) -> &CounterNormals {
+        &self.normals
     }
 
     /// Add the noise of pixel (`col`, `row`) to its `values` (one per band).
     pub fn apply(&self, col: u32, row: u32, values: &mut [f32]) {
-        let mut rng = PixelStream::new(self.key, col, row);
         match &self.noise {
             Noise::PerBand(sigma) => {
-                for (v, s) in values.iter_mut().zip(sigma) {
-                    let z: f32 = rng.sample(StandardNormal);
-                    *v += s * z;
-                }
+                let n = values.len().min(sigma.len());
+                let (values, sigma) = (&mut values[..n], &sigma[..n]);
+                self.normals
+                    .for_blocks(col, row, n.div_ceil(BLOCK), |j, z| {
+                        let (v, s) = (&mut values[j * BLOCK..], &sigma[j * BLOCK..]);
+                        for ((v, s), z) in v.iter_mut().zip(s).zip(z) {
+                            *v += s * z;
+                        }
+                    });
             }
             Noise::Snr(snr) => {
                 let inv = 1.0 / snr;
-                for v in values.iter_mut() {
-                    let z: f32 = rng.sample(StandardNormal);
-                    *v += v.abs() * inv * z;
-                }
+                self.normals
+                    .for_blocks(col, row, values.len().div_ceil(BLOCK), |j, z| {
+                        for (v, z) in values[j * BLOCK..].iter_mut().zip(z) {
+                            *v += v.abs() * inv * z;
+                        }
+                    });
             }
         }
     }

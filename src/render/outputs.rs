@@ -28,6 +28,8 @@ pub struct Tally {
     pub material_pixels: Vec<u64>,
     /// Wall time spent writing (converting and writing the streamed files), seconds.
     pub write_seconds: f64,
+    /// Worker CPU time of the sensor stages' noise and quantisation, all cubes, seconds.
+    pub sensor_cpu_seconds: f64,
 }
 
 /// The open outputs of one render.
@@ -124,6 +126,10 @@ impl Outputs {
     pub fn finish(mut self, stop: &StopFlag) -> Result<(Tally, Vec<LegendEntry>, Vec<Staged>)> {
         let start = std::time::Instant::now();
         let mut staged: Vec<(Commit, Staged)> = Vec::new();
+        for product in &mut self.products {
+            product.end_strips(&mut self.scratch)?;
+            self.tally.sensor_cpu_seconds += product.sensor_cpu_seconds();
+        }
         for product in self.products {
             stop.check()?;
             staged.extend(product.finish(&self.tally)?);

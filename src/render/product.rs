@@ -138,6 +138,18 @@ pub trait Product: Send {
     /// none).
     fn set_georef(&mut self, _georef: &Georef) {}
 
+    /// After the last strip: process and write what the product still holds back (the last
+    /// rows of a PSF's ring).
+    fn end_strips(&mut self, _scratch: &mut Vec<u8>) -> Result<()> {
+        Ok(())
+    }
+
+    /// CPU seconds the render's workers spent on this product's sensor stage (noise and
+    /// quantisation, summed over the threads); 0 for a product without one.
+    fn sensor_cpu_seconds(&self) -> f64 {
+        0.0
+    }
+
     /// Complete every file under its temporary name; `tally` is what all the strips added up
     /// to. Each file comes with its commit phase.
     fn finish(self: Box<Self>, tally: &Tally) -> Result<Vec<(Commit, Staged)>>;

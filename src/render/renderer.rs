@@ -268,6 +268,7 @@ pub fn render_scene(
             prepare: prepare_seconds,
             trace_and_shade: times.shade_wall,
             trace_and_shade_cpu: times.shade_cpu,
+            sensor_cpu: tally.sensor_cpu_seconds,
             write: tally.write_seconds,
             total: options.load_seconds + start.elapsed().as_secs_f64(),
         },

@@ -92,6 +92,11 @@ pub struct Timings {
     /// CPU time the worker threads spent tracing and shading, summed over the threads
     /// (per-thread CPU clock around every tile; `null` where the platform has none).
     pub trace_and_shade_cpu: f64,
+    /// CPU time the worker threads spent on the sensor stage's noise and quantisation
+    /// (`[sensor]`), summed over the threads and the cubes that take it (per-thread CPU clock
+    /// around every row; 0 without noise or quantisation). It runs with the products, after
+    /// each strip's shading, so `trace_and_shade_cpu` does not include it.
+    pub sensor_cpu: f64,
     /// Converting and writing the outputs: wall time of the writer, measured around each
     /// strip's write and the end-of-render files.
     pub write: f64,

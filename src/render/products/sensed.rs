@@ -22,6 +22,7 @@ use crate::render::outputs::Tally;
 use crate::render::product::{Commit, OutputSpec, Product, Strip};
 use crate::render::psf::PsfStream;
 use crate::scene::{Noise, Quantisation};
+use crate::trace::thread_cpu_seconds;
 
 /// The DN of a pixel without data in a quantised cube (its `data ignore value`).
 pub const DN_NODATA: f32 = u16::MAX as f32;
@@ -90,6 +91,7 @@ pub(super) fn sensor_cube(
             pending: Vec::new(),
             pending_valid: Vec::new(),
             first_row: 0,
+            cpu_seconds: 0.0,
         },
         row: Vec::new(),
         valid: Vec::new(),
@@ -138,6 +140,8 @@ struct SensedRows {
     pending: Vec<f32>,
     pending_valid: Vec<bool>,
     first_row: usize,
+    /// Worker CPU seconds spent on the noise and DN so far.
+    cpu_seconds: f64,
 }
 
 impl SensedRows {
@@ -151,7 +155,8 @@ impl SensedRows {
     }
 
     /// The queued rows' noise and DN, on the render's workers (a value depends on its seed,
-    /// pixel and band only, so the rows go in parallel), then written.
+    /// pixel and band only, so the rows go in parallel), then written. Each row's work is
+    /// timed by its worker's CPU clock, for `timings_s.sensor_cpu` of the report.
     fn flush(&mut self, scratch: &mut Vec<u8>) -> Result<()> {
         if self.pending_valid.is_empty() {
             return Ok(());
@@ -163,11 +168,13 @@ impl SensedRows {
             Some(_) => DN_NODATA,
             None => self.nodata,
         };
-        self.pending
+        self.cpu_seconds += self
+            .pending
             .par_chunks_mut(w * b)
             .zip(self.pending_valid.par_chunks(w))
             .enumerate()
-            .for_each(|(j, (row, valid))| {
+            .map(|(j, (row, valid))| {
+                let start = thread_cpu_seconds();
                 let y = origin.1 + (first + j) as u32;
                 for (x, (px, &ok)) in row.chunks_exact_mut(b).zip(valid).enumerate() {
                     if !ok {
@@ -185,7 +192,9 @@ impl SensedRows {
                         }
                     }
                 }
-            });
+                thread_cpu_seconds() - start
+            })
+            .sum::<f64>();
         let r = self.sensed.write_values(&self.pending, scratch);
         self.pending.clear();
         self.pending_valid.clear();
@@ -242,8 +251,7 @@ impl Product for SensedCube {
         self.tail.sensed.set_georef(georef);
     }
 
-    fn finish(mut self: Box<Self>, tally: &Tally) -> Result<Vec<(Commit, Staged)>> {
-        let mut scratch = Vec::new();
+    fn end_strips(&mut self, scratch: &mut Vec<u8>) -> Result<()> {
         if let Some(psf) = &mut self.psf {
             let tail = &mut self.tail;
             psf.finish(&mut |r, v, ok| {
@@ -251,7 +259,14 @@ impl Product for SensedCube {
                 Ok(())
             })?;
         }
-        self.tail.flush(&mut scratch)?;
+        self.tail.flush(scratch)
+    }
+
+    fn sensor_cpu_seconds(&self) -> f64 {
+        self.tail.cpu_seconds
+    }
+
+    fn finish(self: Box<Self>, tally: &Tally) -> Result<Vec<(Commit, Staged)>> {
         let this = *self;
         let mut staged = Box::new(this.tail.sensed).finish(tally)?;
         staged.extend(Box::new(this.ideal).finish(tally)?);

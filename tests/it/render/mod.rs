@@ -3,6 +3,7 @@ mod dem_formats;
 mod georef;
 mod heightfield;
 mod labels;
+mod noise_draws;
 mod output_section;
 mod outputs;
 mod outputs_folder;
