@@ -31,11 +31,6 @@ impl SensorNoise {
         })
     }
 
-    /// The generator's draws.
-    pub fn normals(&self) -> &CounterNormals {
-        &self.normals
-    }
-
     /// Add the noise of pixel (`col`, `row`) to its `values` (one per band).
     pub fn apply(&self, col: u32, row: u32, values: &mut [f32]) {
         match &self.noise {
