@@ -4,6 +4,7 @@ mod georef;
 mod heightfield;
 mod labels;
 mod lwir_example;
+mod noise_draws;
 mod output_section;
 mod outputs;
 mod outputs_folder;
