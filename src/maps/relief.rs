@@ -105,7 +105,11 @@ pub(super) fn tangent_frame(projector: &Projector, hit: &Hit) -> Option<TangentF
 /// normal's component along that axis.
 #[inline]
 pub(super) fn mirror_sign(extend: Extend, k: i64, n: usize) -> f64 {
-    if extend.mirrored(k, n) { -1.0 } else { 1.0 }
+    if extend == Extend::Mirror && k.div_euclid(n as i64) % 2 != 0 {
+        -1.0
+    } else {
+        1.0
+    }
 }
 
 #[cfg(test)]

@@ -55,13 +55,6 @@ impl Extend {
         }
     }
 
-    /// Whether grid index `k` falls in a mirrored copy of the image (an odd tile under
-    /// [`Extend::Mirror`]; never under the other rules). `n` must be at least 1.
-    #[inline]
-    pub fn mirrored(self, k: i64, n: usize) -> bool {
-        self == Extend::Mirror && (k as u64) >= n as u64 && euclid_mod(k, 2 * n as i64) >= n as i64
-    }
-
     /// The name used in configuration files.
     pub fn name(self) -> &'static str {
         match self {
@@ -91,20 +84,6 @@ fn euclid_mod(k: i64, n: i64) -> i64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Odd tiles are the mirrored ones, for power-of-two and other sizes, negative indices too.
-    #[test]
-    fn mirrored_tiles_are_the_odd_ones() {
-        for n in [1usize, 3, 4, 8] {
-            for k in -40..=40i64 {
-                let odd = k.div_euclid(n as i64) % 2 != 0;
-                assert_eq!(Extend::Mirror.mirrored(k, n), odd, "k {k}, n {n}");
-                for e in [Extend::Repeat, Extend::Clamp, Extend::None] {
-                    assert!(!e.mirrored(k, n));
-                }
-            }
-        }
-    }
 
     #[test]
     fn each_rule_on_a_three_texel_axis() {
