@@ -228,6 +228,9 @@ def test_keyboard_interrupt_arrives_within_a_second(demo_path):
     script = textwrap.dedent(
         f"""
         import os, signal, threading, time, mottle
+        # Python leaves SIGINT ignored when it starts with it ignored (a batch job started in
+        # the background): install its KeyboardInterrupt handler, as an interactive run has it.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         scene = mottle.Scene.load({str(demo_path)!r}).replace({{"render.rays_per_pixel": 64}})
         def interrupt():
             time.sleep(1.0)

@@ -201,9 +201,32 @@ mod tests {
     fn the_tilted_normal_equals_the_naive_cross_product() {
         use rand::rngs::ChaCha8Rng;
         use rand::{RngExt, SeedableRng};
-        let map = ramp(8, 4, Extend::Repeat, false);
+        // Heights that vary along both axes (so both slopes and both mirror signs count), under
+        // repeat, and under mirror with flips.
+        let (w, h) = (8usize, 4usize);
+        let dcs: Vec<u8> = (0..h)
+            .flat_map(|r| (0..w).map(move |c| ((10 * c + 37 * r + 5 * c * r) % 251) as u8))
+            .collect();
+        let raster = Raster::new(w, h, 1, Samples::U8(dcs), "relief.png").unwrap();
+        let map_with = |extend: Extend, flip: bool| {
+            let frame = TexelFrame::new(w, h)
+                .with_extend(extend, extend)
+                .with_flips(flip, flip);
+            let drape = DrapeProjector::new(
+                DVec2::new(0.0, h as f64),
+                DVec2::splat(2.0),
+                Origin::UpperLeft,
+                frame,
+            );
+            BumpMap::new("relief", &raster, 0.1, Projector::Drape(drape.unwrap()))
+        };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        for k in 0..2000 {
+        for k in 0..4000 {
+            let map = if k % 2 == 0 {
+                map_with(Extend::Repeat, false)
+            } else {
+                map_with(Extend::Mirror, true)
+            };
             let mut hit = ground_hit(rng.random_range(-20.0..20.0), rng.random_range(-9.0..9.0));
             let v = DVec3::new(
                 rng.random_range(-1.0..1.0),
@@ -218,6 +241,8 @@ mod tests {
             let frame = map.projector.frame();
             let (i, j) = TexelFrame::grid_texel(map.projector.grid(&hit).unwrap()).unwrap();
             let [hc, hr] = map.slopes[frame.index(frame.texel(i, j).unwrap())].map(f64::from);
+            let hc = hc * mirror_sign(frame.extend_x, i, frame.width());
+            let hr = hr * mirror_sign(frame.extend_y, j, frame.height());
             let pc = 2.0 * DVec3::new(1.0, 0.0, -n.x / n.z);
             let pr = -2.0 * DVec3::new(0.0, 1.0, -n.y / n.z);
             let naive = (pc + hc * n).cross(pr + hr * n).normalize();

@@ -6,10 +6,13 @@
 //!
 //! ```text
 //! a = (c ⊕ k₀)·γ mod 2³²,   h_u = H(a ⊕ k₁),   h_v = H(a ⊕ k₂)   (counter hash, 32 bits)
-//! u = (⌊h_u / 2⌋ + ½) · 2⁻³¹ ∈ [2⁻³², 1],   r = √(−2 ln u)         (radius)
+//! u = fl(⌊h_u / 2⌋ + ½) · 2⁻³¹ ∈ [2⁻³², 1],   r = √(−2 ln u)       (radius)
 //! θ = q·π/2 + φ,   q = ⌊h_v / 2³⁰⌋,   φ = (h_v mod 2³⁰ − 2²⁹) · (π/2) / 2³⁰  (angle)
 //! z₁ = r cos θ,   z₂ = r sin θ                                       (Box–Muller)
 //! ```
+//!
+//! (fl: rounded to f32, as the code computes it — the ½ is lost for h_u ≥ 2²⁵, and u = 1,
+//! z = ±0, has probability ≈ 2⁻²⁵; φ may round to ±π/4 at the ends.)
 //!
 //! H is Wellons' `lowbias32` integer mixer (hash-prospector, 2018: xorshift-multiply in two
 //! rounds, a bijection of 32 bits with a measured avalanche bias of 0.17 ‰) and γ = 2³²/φ
@@ -33,7 +36,7 @@
 //! against f64), written out here instead of libm calls so that they vectorise; the division
 //! and the square root are IEEE's (correctly rounded). Rust never contracts
 //! a·b + c into a fused multiply-add, so the AVX2 build ([`Lanes::Avx2`], chosen at run time)
-//! and the portable build ([`Lanes::Portable`], the SSE2 baseline) do the same IEEE
+//! and the portable build ([`Lanes::Portable`], the target's baseline: SSE2 on x86-64) do the same IEEE
 //! operations in the same order and give the same bits (a test compares them).
 //!
 //! Written by hand because no well-kept crate draws normals this way: `rand_distr`'s
@@ -220,7 +223,7 @@ fn ln(u: f32) -> f32 {
 }
 
 /// (cos θ, sin θ) of the angle θ = q·π/2 + φ of the hash `h` (module docs): Cephes `cosf` and
-/// `sinf` on φ ∈ [−π/4, π/4), turned by q quarter turns.
+/// `sinf` on φ ∈ [−π/4, π/4] (the end rounded to f32), turned by q quarter turns.
 #[inline(always)]
 fn unit_circle(h: u32) -> (f32, f32) {
     let q = h >> 30;

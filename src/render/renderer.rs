@@ -180,7 +180,9 @@ pub fn render_scene(
         &mut out,
         &mut |done, _| progress(done, h),
     )?;
-    let (tally, legend, staged) = out.finish(stop)?;
+    // On the render's pool: the sensor stage's last rows (the PSF's tail) get their noise
+    // there, on `--threads` workers like every other row.
+    let (tally, legend, staged) = pool.install(|| out.finish(stop))?;
     // A window of a larger image (a tile) may rightly see nothing; a whole image may not.
     let whole_image = options.window.is_none();
     if tally.pixels_hit + tally.pixels_partial == 0 && !options.allow_empty && whole_image {

@@ -94,7 +94,8 @@ pub struct Timings {
     pub trace_and_shade_cpu: f64,
     /// CPU time the worker threads spent on the sensor stage's noise and quantisation
     /// (`[sensor]`), summed over the threads and the cubes that take it (per-thread CPU clock
-    /// around every row; 0 without noise or quantisation). It runs with the products, after
+    /// around every row; 0 without a `[sensor]` stage, near 0 with a PSF alone; `null` where the
+    /// platform has no thread clock). It runs with the products, after
     /// each strip's shading, so `trace_and_shade_cpu` does not include it.
     pub sensor_cpu: f64,
     /// Converting and writing the outputs: wall time of the writer, measured around each

@@ -91,7 +91,11 @@ pub fn round_to_decimals(v: f64, d: u32) -> f64 {
 /// has it: the same IEEE operations on 4 values at a time, so the same bits.
 pub fn round_all_to_decimals(values: &mut [f64], d: u32) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if d <= 15
+        && std::arch::is_x86_feature_detected!("avx2")
+        && std::arch::is_x86_feature_detected!("fma")
+    {
+        // The division-free quotient is exact for d ≤ 15 only (NO_DIVISION_LIMIT's note).
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         unsafe { round_all_avx2_fma(values, d) };
         return;

@@ -139,7 +139,8 @@ impl Loader<'_> {
                     Noise::PerBand(vec![nedl as f32; sensor.n_bands()])
                 }
                 (None, Some(snr), None) => {
-                    if !(snr.is_finite() && snr > 0.0) {
+                    // Stored as f32 and used as 1/SNR: both must be finite and > 0.
+                    if !(snr.is_finite() && snr > 0.0 && (snr as f32).recip().is_finite()) {
                         return Err(bad(format!(
                             "snr = {snr}: expected a finite signal-to-noise ratio > 0"
                         )));

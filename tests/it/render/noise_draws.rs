@@ -73,7 +73,7 @@ fn the_draws_pass_kolmogorov_smirnov_against_phi() {
     z.sort_by(f64::total_cmp);
     let n = z.len() as f64;
     let cdf = normal_cdf_sorted(&z);
-    // The reference Φ itself: Φ(0) = ½ and Φ(1.96) = 0.975 to 10⁻⁶.
+    // The reference Φ itself, read at the sorted draws nearest 0 and 1.96: ½ and 0.975 to 10⁻⁴.
     let near = |t: f64| z.partition_point(|&v| v < t);
     let (i0, i1) = (near(0.0), near(1.96));
     assert!((cdf[i0] - 0.5).abs() < 1e-4 && (cdf[i1] - 0.975).abs() < 1e-4);

@@ -278,6 +278,8 @@ fn bad_sensor_settings_fail_with_one_message_and_write_nothing() {
     let cases: &[(&str, &[&str])] = &[
         ("noise = { snr = 0 }", &["[sensor] noise", "snr = 0", "> 0"]),
         ("noise = { snr = -5 }", &["snr = -5"]),
+        // Positive, but 1/SNR overflows the f32 the noise uses.
+        ("noise = { snr = 1e-40 }", &["snr = 0.0000", "> 0"]),
         ("noise = { nedl = -0.1 }", &["nedl = -0.1", "≥ 0"]),
         ("noise = { nedl = nan }", &["nedl = NaN", "finite"]),
         (
