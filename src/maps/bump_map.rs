@@ -176,19 +176,35 @@ mod tests {
     use crate::geometry::MaterialId;
     use crate::project::{DrapeProjector, Extend, Origin};
 
-    fn ramp(w: usize, h: usize, extend: Extend, flip_x: bool) -> BumpMap {
-        let dcs: Vec<u8> = (0..h).flat_map(|_| (0..w).map(|c| 10 * c as u8)).collect();
-        let raster = Raster::new(w, h, 1, Samples::U8(dcs), "ramp.png").unwrap();
+    /// A bump map of the `w` × `h` heights `dc(col, row)` draped at 2 m texels from (0, h),
+    /// 0.1 world units per DC, with `extend` on both axes and the flips given.
+    fn draped(
+        w: usize,
+        h: usize,
+        dc: impl Fn(usize, usize) -> u8,
+        extend: Extend,
+        flips: (bool, bool),
+    ) -> BumpMap {
+        let dcs: Vec<u8> = (0..h)
+            .flat_map(|r| (0..w).map(move |c| (r, c)))
+            .map(|(r, c)| dc(c, r))
+            .collect();
+        let raster = Raster::new(w, h, 1, Samples::U8(dcs), "heights.png").unwrap();
         let frame = TexelFrame::new(w, h)
             .with_extend(extend, extend)
-            .with_flips(flip_x, false);
+            .with_flips(flips.0, flips.1);
         let drape = DrapeProjector::new(
             DVec2::new(0.0, h as f64),
             DVec2::splat(2.0),
             Origin::UpperLeft,
             frame,
         );
-        BumpMap::new("ramp", &raster, 0.1, Projector::Drape(drape.unwrap()))
+        BumpMap::new("heights", &raster, 0.1, Projector::Drape(drape.unwrap()))
+    }
+
+    /// A ramp rising 10 DC per column.
+    fn ramp(w: usize, h: usize, extend: Extend, flip_x: bool) -> BumpMap {
+        draped(w, h, |c, _| 10 * c as u8, extend, (flip_x, false))
     }
 
     fn ground_hit(x: f64, y: f64) -> Hit {
@@ -203,30 +219,14 @@ mod tests {
         use rand::{RngExt, SeedableRng};
         // Heights that vary along both axes (so both slopes and both mirror signs count), under
         // repeat, and under mirror with flips.
-        let (w, h) = (8usize, 4usize);
-        let dcs: Vec<u8> = (0..h)
-            .flat_map(|r| (0..w).map(move |c| ((10 * c + 37 * r + 5 * c * r) % 251) as u8))
-            .collect();
-        let raster = Raster::new(w, h, 1, Samples::U8(dcs), "relief.png").unwrap();
-        let map_with = |extend: Extend, flip: bool| {
-            let frame = TexelFrame::new(w, h)
-                .with_extend(extend, extend)
-                .with_flips(flip, flip);
-            let drape = DrapeProjector::new(
-                DVec2::new(0.0, h as f64),
-                DVec2::splat(2.0),
-                Origin::UpperLeft,
-                frame,
-            );
-            BumpMap::new("relief", &raster, 0.1, Projector::Drape(drape.unwrap()))
-        };
+        let dc = |c: usize, r: usize| ((10 * c + 37 * r + 5 * c * r) % 251) as u8;
+        let maps = [
+            draped(8, 4, dc, Extend::Repeat, (false, false)),
+            draped(8, 4, dc, Extend::Mirror, (true, true)),
+        ];
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for k in 0..4000 {
-            let map = if k % 2 == 0 {
-                map_with(Extend::Repeat, false)
-            } else {
-                map_with(Extend::Mirror, true)
-            };
+            let map = &maps[k % 2];
             let mut hit = ground_hit(rng.random_range(-20.0..20.0), rng.random_range(-9.0..9.0));
             let v = DVec3::new(
                 rng.random_range(-1.0..1.0),

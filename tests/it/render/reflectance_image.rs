@@ -89,6 +89,18 @@ fn pixel(d: &Dir, out: &str, col: usize, row: usize) -> Vec<f32> {
         .to_vec()
 }
 
+/// Every pixel of the cube `file` (in `d`) holds the image's texel spectrum exactly (a 1:1
+/// drape of the image written by [`write_image`] with [`value`]).
+fn assert_is_the_image(d: &Dir, file: &str) {
+    let cube = envi(&d.path(file));
+    for row in 0..H {
+        for col in 0..W {
+            let expect: Vec<f32> = (0..BANDS).map(|k| value(row * W + col, k)).collect();
+            assert_eq!(cube.pixel(row, col), &expect[..], "{file} ({col}, {row})");
+        }
+    }
+}
+
 #[test]
 fn a_draped_reflectance_image_comes_back_exactly() {
     let d = dir();
@@ -99,17 +111,7 @@ fn a_draped_reflectance_image_comes_back_exactly() {
             2,
         )
         .unwrap();
-        let cube = envi(&d.path(&format!("{sampling}/reflectance.hdr")));
-        for row in 0..H {
-            for col in 0..W {
-                let expect: Vec<f32> = (0..BANDS).map(|k| value(row * W + col, k)).collect();
-                assert_eq!(
-                    cube.pixel(row, col),
-                    &expect[..],
-                    "{sampling} ({col}, {row})"
-                );
-            }
-        }
+        assert_is_the_image(&d, &format!("{sampling}/reflectance.hdr"));
     }
 }
 
@@ -288,19 +290,13 @@ fn a_draped_radiance_image_comes_back_exactly_in_radiance() {
         ) + "\n[illumination]\nsun_zenith = 30.0\nsun_azimuth = 90.0\n\n\
              [radiometry]\natmosphere = \"atm.csv\"\n";
         d.render(&text, sampling, 2).unwrap();
-        let cube = envi(&d.path(&format!("{sampling}/radiance.hdr")));
+        assert_is_the_image(&d, &format!("{sampling}/radiance.hdr"));
         let nodata = envi(&d.path(&format!("{sampling}/reflectance.hdr")))
             .header
             .data_ignore_value
             .unwrap() as f32;
         for row in 0..H {
             for col in 0..W {
-                let expect: Vec<f32> = (0..BANDS).map(|k| value(row * W + col, k)).collect();
-                assert_eq!(
-                    cube.pixel(row, col),
-                    &expect[..],
-                    "{sampling} ({col}, {row})"
-                );
                 assert_eq!(
                     pixel(&d, sampling, col, row),
                     vec![nodata; BANDS],
