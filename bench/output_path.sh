@@ -13,8 +13,15 @@
 # before and after. BASE=/path/to/an/older/mottle runs that binary too, interleaved, for a
 # before / after comparison on the same load.
 #
+# The medium's own state matters: on a virtual machine that hands freed memory back to its host
+# (free page reporting), a page of /dev/shm costs several times more the first time after its
+# memory went back than when it was freed a moment ago (a `dd` of 10 GB: 6 s right after
+# another, 11 s after 3 s idle, 21–27 s after 10–30 s). So each timed job (render or dd) is
+# preceded, untimed, by writing and deleting a file of the job's size (WARM=0 leaves that out):
+# both start from the same state.
+#
 # Usage: bench/output_path.sh     (REPS=3, WORK=/dev/shm/mottle-output-bench, SIZES="512 2048",
-#                                  BASE=, NOISE=1)
+#                                  BASE=, NOISE=1, WARM=1)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -22,6 +29,7 @@ WORK=${WORK:-/dev/shm/mottle-output-bench}
 REPS=${REPS:-3}
 SIZES=${SIZES:-512 2048}
 NOISE=${NOISE:-1}
+WARM=${WARM:-1}
 MOTTLE=$ROOT/target/release/mottle
 (cd "$ROOT" && cargo build --release -q)
 rm -rf "$WORK"
@@ -37,15 +45,29 @@ if [[ -n "${BASE:-}" ]]; then binaries="base=$BASE $binaries"; fi
 
 # run NAME BINARY CASE SIZE ARGS…: one render, its figures appended to $LOG, then a dd of its
 # bytes (figures appended too); everything deleted.
+# warm BYTES: write and delete a file of BYTES bytes in $WORK (untimed; see above).
+warm() {
+    if [[ "$WARM" == 1 ]]; then
+        dd if=/dev/zero of="$WORK/warm.bin" bs=8M count=$(( ($1 + 8388607) / 8388608 )) status=none
+        rm -f "$WORK/warm.bin"
+    fi
+}
+
+# The bytes of a render of each size, from its previous run (before the first: 2600 a pixel,
+# a little more than the demo's products take).
+declare -A BYTES
+
 run() {
     local name=$1 bin=$2 case=$3 size=$4
     shift 4
     local out=$WORK/out
     rm -rf "$out"
+    warm "${BYTES[$case-$size]:-$(( size * size * 2600 ))}"
     /usr/bin/time -v "$bin" render "$SCENE" -o "$out" --quiet --force \
         --set camera.width="$size" --set camera.height="$size" "$@" 2> "$WORK/time.txt"
     local bytes rss
     bytes=$(du -sb "$out" | cut -f1)
+    BYTES[$case-$size]=$bytes
     rss=$(awk -F': ' '/Maximum resident/ {print $2}' "$WORK/time.txt")
     python3 - "$out/report.json" "$name" "$case" "$size" "$bytes" "$rss" >> "$LOG" <<'EOF'
 import json, sys
@@ -55,6 +77,7 @@ print("\t".join(sys.argv[2:5] + ["render", sys.argv[5], sys.argv[6],
       f"{r['write']:.3f}", f"{r['total']:.3f}"]))
 EOF
     rm -rf "$out"
+    warm "$bytes"
     local start end
     start=$(date +%s.%N)
     dd if=/dev/zero of="$WORK/dd.bin" bs=8M count=$(( (bytes + 8388607) / 8388608 )) status=none

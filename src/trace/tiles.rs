@@ -38,20 +38,30 @@ pub struct TileOrder {
 }
 
 impl TileOrder {
-    /// Memory one strip may use.
-    const STRIP_BYTES: usize = 64 << 20;
+    /// Memory one strip may use: small enough that a strip's records are still in the
+    /// processor's last-level cache when the sink reads them (to transpose them into the
+    /// cubes' interleave) right after they are shaded. (With 64 MiB strips, that transposition
+    /// read every record back from memory and took a quarter of a 2048²-pixel render's CPU.)
+    const STRIP_BYTES: usize = 16 << 20;
     /// Tile side used by [`TileOrder::for_image`].
     pub const TILE: u32 = 16;
 
-    /// 16 × 16 tiles and as many tile rows per strip as fit in 64 MiB (at least one, at most
+    /// 16 × 16 tiles and as many tile rows per strip as fit in [`Self::STRIP_BYTES`] (at most
     /// 16), for an image `width` pixels wide with `values_per_pixel` values of `value_bytes`.
+    /// When 16 rows do not fit, the tiles are flatter and as wide for the same 256 pixels (8 ×
+    /// 32 … 1 × 256, the tallest whose rows fit), and a strip is one row of them.
     pub fn for_image(width: u32, values_per_pixel: usize, value_bytes: usize) -> TileOrder {
         let row_bytes = width.max(1) as usize * values_per_pixel.max(1) * value_bytes.max(1);
-        let tile_rows = (Self::STRIP_BYTES / (row_bytes * Self::TILE as usize)).clamp(1, 16);
+        let mut tile_height = Self::TILE;
+        while tile_height > 1 && tile_height as usize * row_bytes > Self::STRIP_BYTES {
+            tile_height /= 2;
+        }
+        let tile_rows =
+            (Self::STRIP_BYTES / (row_bytes * tile_height as usize)).clamp(1, 16) as u32;
         TileOrder {
-            tile_width: Self::TILE,
-            tile_height: Self::TILE,
-            rows_per_strip: Self::TILE * tile_rows as u32,
+            tile_width: Self::TILE * Self::TILE / tile_height,
+            tile_height,
+            rows_per_strip: tile_height * tile_rows,
         }
     }
 

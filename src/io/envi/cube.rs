@@ -5,12 +5,13 @@
 //! written under temporary names and renamed by [`CubeWriter::finish`] (data first, then header),
 //! so an interrupted run leaves no cube under the final name.
 
-use std::io::{Seek, SeekFrom};
+use std::io::{Seek, SeekFrom, Write};
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
 use super::header::{EnviHeader, Interleave};
 use super::interleave::{BlockLayout, Part, Sample, encode_parts_par, encode_pixels};
+use super::part_writer::PartWriter;
 use crate::error::{Error, Result};
 use crate::io::atomic::{AtomicFile, Staged};
 
@@ -21,6 +22,9 @@ pub fn header_path_for(data_path: &Path) -> PathBuf {
 
 /// Writes an ENVI cube line by line.
 pub struct CubeWriter {
+    /// The thread that writes the parts of [`CubeWriter::write_pixels_par`], from its first
+    /// call on (first, so that a writer dropped unfinished ends it before its file goes).
+    parts: Option<PartWriter>,
     header: EnviHeader,
     data: AtomicFile,
     header_path: PathBuf,
@@ -28,6 +32,11 @@ pub struct CubeWriter {
     /// Reused conversion buffer (one block of lines in file layout).
     scratch: Vec<u8>,
 }
+
+/// Encoded bytes of [`CubeWriter::write_pixels_par`] that may wait for the cube's writing
+/// thread (about one strip of a render's cube, so a strip's writing overlaps the shading of
+/// the next; the memory does not depend on the image's size).
+const PARTS_IN_FLIGHT: usize = 48 << 20;
 
 impl CubeWriter {
     /// Start a cube at `data_path` (its header goes to [`header_path_for`]). The header's
@@ -70,6 +79,7 @@ impl CubeWriter {
             header_path,
             lines_done: 0,
             scratch: Vec::new(),
+            parts: None,
         })
     }
 
@@ -143,10 +153,12 @@ impl CubeWriter {
     }
 
     /// Append `count` pixels of whole lines (`pixel(i)` the values of pixel i, row-major),
-    /// encoded and written in parts on the current rayon pool ([`encode_parts_par`]): each
-    /// worker writes the parts it encodes at their offsets in the file (`pwrite`) while they
-    /// are in its cache, so no thread waits for another's writing, the block is never whole in
-    /// memory and the bytes are those of [`write_pixels`](Self::write_pixels).
+    /// encoded in parts on the current rayon pool ([`encode_parts_par`]) and written at their
+    /// offsets by the cube's writing thread ([`PartWriter`]): a worker hands each part over as
+    /// soon as it is encoded and goes on, the block is never whole in memory, and the bytes are
+    /// those of [`write_pixels`](Self::write_pixels). The parts may still be on their way to
+    /// the file when this returns; [`stage`](Self::stage) waits for them (and reports a failed
+    /// write, as does the next call).
     pub fn write_pixels_par<'a, T: Sample + Sync + 'a>(
         &mut self,
         count: usize,
@@ -168,21 +180,29 @@ impl CubeWriter {
             .stream_position()
             .map_err(|e| Error::io(&path, e))?;
         let done = self.lines_done as u64;
-        let file = self.data.writer().get_ref();
-        let put = |part: &Part, bytes: &[u8]| {
-            match part {
-                &Part::Line(l) => file.write_all_at(bytes, start + l as u64 * s * b * size),
+        if self.parts.is_none() {
+            // Whatever the buffered writer holds goes first; the thread writes by offset.
+            self.data
+                .writer()
+                .flush()
+                .map_err(|e| Error::io(&path, e))?;
+            let file = self.data.writer().get_ref().try_clone();
+            let writer = file.and_then(|f| PartWriter::new(f, PARTS_IN_FLIGHT));
+            self.parts = Some(writer.map_err(|e| Error::io(&path, e))?);
+        }
+        let parts = self.parts.as_ref().expect("the writer was just started");
+        parts.check().map_err(|e| Error::io(&path, e))?;
+        let put = |part: &Part, bytes: &mut Vec<u8>| {
+            let pieces = match part {
+                &Part::Line(l) => vec![(start + l as u64 * s * b * size, bytes.len())],
                 Part::Bands(k) => {
                     let plane = n * s as usize * size as usize;
-                    bytes
-                        .chunks(plane.max(1))
-                        .zip(k.clone())
-                        .try_for_each(|(p, k)| {
-                            file.write_all_at(p, ((k as u64 * lines as u64 + done) * s) * size)
-                        })
+                    k.clone()
+                        .map(|k| (((k as u64 * lines as u64 + done) * s) * size, plane))
+                        .collect()
                 }
-            }
-            .map_err(|e| Error::io(&path, e))
+            };
+            parts.send(bytes, pieces).map_err(|e| Error::io(&path, e))
         };
         let bad = |i: usize| {
             Error::invalid(format!(
@@ -268,7 +288,10 @@ impl CubeWriter {
 
     /// Check every line was written and complete data and header under their temporary names;
     /// commit them in the order returned (data, then header) to finish.
-    pub fn stage(self) -> Result<[Staged; 2]> {
+    pub fn stage(mut self) -> Result<[Staged; 2]> {
+        if let Some(parts) = self.parts.take() {
+            parts.finish().map_err(|e| Error::io(self.data.path(), e))?;
+        }
         if self.lines_done != self.header.lines {
             return Err(Error::invalid(format!(
                 "{}: only {} of {} lines were written",

@@ -16,10 +16,16 @@
 //! fixed-size little-endian value: ~10⁸ values a render go through it.
 
 use super::header::{DataType, Interleave};
+use super::transpose::transpose_f32_planes;
 
 /// A value that can be stored in every ENVI data type mottle writes. Conversions to integer
 /// types round (floats) and saturate at the type's range; NaN becomes 0.
 pub trait Sample: Copy {
+    /// The values as `f32`, when they are `f32` already (the vector transposition's input).
+    fn as_f32s(values: &[Self]) -> Option<&[f32]> {
+        let _ = values;
+        None
+    }
     fn to_f32(self) -> f32;
     fn to_f64(self) -> f64;
     fn to_u8(self) -> u8;
@@ -28,6 +34,10 @@ pub trait Sample: Copy {
 }
 
 impl Sample for f32 {
+    #[inline(always)]
+    fn as_f32s(values: &[f32]) -> Option<&[f32]> {
+        Some(values)
+    }
     #[inline(always)]
     fn to_f32(self) -> f32 {
         self
@@ -186,8 +196,9 @@ pub enum Part {
 }
 
 /// Where [`encode_parts_par`] hands each encoded part: `put(part, bytes)`, on the worker that
-/// encoded it.
-pub type PutPart<'p, E> = dyn Fn(&Part, &[u8]) -> Result<(), E> + Sync + 'p;
+/// encoded it. `put` may take the buffer (leaving another, e.g. one already written, in its
+/// place): the next part is encoded into whatever it leaves.
+pub type PutPart<'p, E> = dyn Fn(&Part, &mut Vec<u8>) -> Result<(), E> + Sync + 'p;
 
 thread_local! {
     /// A worker's buffer for the parts it encodes (kept: a part is a megabyte or so, and a
@@ -197,7 +208,7 @@ thread_local! {
 
 /// [`encode_pixels`] in parts on the current rayon pool, `pixel(i)` giving pixel `i` of the
 /// block (row-major): each part is encoded on a worker into its buffer and handed at once to
-/// `put(part, bytes)` there (which writes it while it is still in the core's cache), so the
+/// `put(part, bytes)` there (which writes it, or hands it to a writing thread), so the
 /// block is never whole in memory. The parts are cut along the block's outermost dimension —
 /// lines for BIL and BIP, groups of bands for BSQ — and are contiguous in the block's layout;
 /// concatenated in order they are [`encode_pixels`]'s bytes. The sample-major layouts (BIL,
@@ -257,9 +268,26 @@ fn parts_par<'a, T: Sample + Sync + 'a, E: Send, const N: usize>(
                 .collect()
         }
     };
+    // Bands of a line's pixels into planes: `f32` into a float32 file by the vector path
+    // ([`transpose_f32_planes`]), anything else one value at a time.
+    let planes = |px: &[&'a [T]],
+                  f32s: &mut Vec<&'a [f32]>,
+                  bands: std::ops::Range<usize>,
+                  plane: usize,
+                  at: usize,
+                  bytes: &mut [u8]| {
+        if block.data_type == DataType::F32 {
+            f32s.clear();
+            f32s.extend(px.iter().map_while(|p| T::as_f32s(p)));
+            if f32s.len() == px.len() {
+                return transpose_f32_planes(f32s, bands, plane, at, bytes);
+            }
+        }
+        transpose_planes(px, bands, plane, at, bytes, &encode)
+    };
     let outcome: Vec<Result<(), E>> = parts
         .par_iter()
-        .map_init(Vec::new, |px, part| {
+        .map_init(Default::default, |(px, f32s), part| {
             PART_BYTES.with_borrow_mut(|bytes| {
                 match part {
                     &Part::Line(l) => {
@@ -272,7 +300,7 @@ fn parts_par<'a, T: Sample + Sync + 'a, E: Send, const N: usize>(
                                 }
                             }
                         } else {
-                            transpose_planes(px, 0..b, s * N, 0, bytes, &encode);
+                            planes(px, f32s, 0..b, s * N, 0, bytes);
                         }
                     }
                     Part::Bands(bands) => {
@@ -281,7 +309,7 @@ fn parts_par<'a, T: Sample + Sync + 'a, E: Send, const N: usize>(
                         for l in 0..lines {
                             line_pixels(l * s, px)?;
                             // Line l of each of the part's band planes.
-                            transpose_planes(px, bands.clone(), plane, l * s * N, bytes, &encode);
+                            planes(px, f32s, bands.clone(), plane, l * s * N, bytes);
                         }
                     }
                 }
@@ -379,6 +407,7 @@ mod tests {
             (5, 1, 3),
             (2, 9, 4),
             (19, 3, 41),
+            (16, 2, 16),
         ] {
             let (stride, offset) = (bands + 3, 2);
             let mut f = vec![-7.0f32; samples * lines * stride];
@@ -427,10 +456,19 @@ mod tests {
                     let record = |i: usize| &f[i * stride + offset..i * stride + offset + bands];
                     let placed = std::sync::Mutex::new(vec![0xA5u8; want.len()]);
                     let size = dt.size();
-                    let put = |part: &Part, bytes: &[u8]| {
+                    let put = |part: &Part, bytes: &mut Vec<u8>| {
                         let at = match part {
                             Part::Line(l) => l * samples * bands * size,
                             Part::Bands(k) => k.start * lines * samples * size,
+                        };
+                        // Every other part takes the buffer, as a writing thread does: the
+                        // next part is encoded into an empty one.
+                        let taken;
+                        let bytes = if at % 2 == 0 {
+                            taken = std::mem::take(bytes);
+                            &taken
+                        } else {
+                            &*bytes
                         };
                         placed.lock().unwrap()[at..at + bytes.len()].copy_from_slice(bytes);
                         Ok::<(), usize>(())

@@ -4,8 +4,10 @@
 mod cube;
 mod header;
 mod interleave;
+mod part_writer;
 mod reader;
 mod sli;
+mod transpose;
 
 pub use cube::{CubeWriter, header_path_for};
 pub use header::{DataType, EnviHeader, Interleave};
