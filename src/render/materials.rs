@@ -142,9 +142,77 @@ impl ShadingMaterials {
     /// A texel of a radiance image is added to `radiance` as it is (eq. 46) and to neither
     /// reflectance sum; the weight of such contributions is returned (the pixel's reflectance
     /// has no value where it is > 0, and its path radiance is left out for that share).
+    ///
+    /// On CPUs with AVX2 the band loops run eight bands a step instead of four (the portable
+    /// build's SSE2): the same multiplications and additions in the same order, never fused,
+    /// so the sums are the same bits.
     #[inline]
     #[allow(clippy::too_many_arguments)] // the pixel's sums and the hit's lighting, each once
     pub fn accumulate(
+        &self,
+        evaluation: &Evaluation,
+        hit: &Hit,
+        factor: f32,
+        direct: f32,
+        reflectance: &mut [f32],
+        shaded: Option<&mut [f32]>,
+        radiance: Option<&mut [f32]>,
+    ) -> f32 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe {
+                self.accumulate_avx2(
+                    evaluation,
+                    hit,
+                    factor,
+                    direct,
+                    reflectance,
+                    shaded,
+                    radiance,
+                )
+            };
+        }
+        self.accumulate_bands(
+            evaluation,
+            hit,
+            factor,
+            direct,
+            reflectance,
+            shaded,
+            radiance,
+        )
+    }
+
+    /// [`ShadingMaterials::accumulate`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_avx2(
+        &self,
+        evaluation: &Evaluation,
+        hit: &Hit,
+        factor: f32,
+        direct: f32,
+        reflectance: &mut [f32],
+        shaded: Option<&mut [f32]>,
+        radiance: Option<&mut [f32]>,
+    ) -> f32 {
+        self.accumulate_bands(
+            evaluation,
+            hit,
+            factor,
+            direct,
+            reflectance,
+            shaded,
+            radiance,
+        )
+    }
+
+    /// The body of [`ShadingMaterials::accumulate`], inlined into each build of it.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_bands(
         &self,
         evaluation: &Evaluation,
         hit: &Hit,
