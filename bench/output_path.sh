@@ -43,8 +43,6 @@ LOG=$WORK/runs.tsv
 binaries="new=$MOTTLE"
 if [[ -n "${BASE:-}" ]]; then binaries="base=$BASE $binaries"; fi
 
-# run NAME BINARY CASE SIZE ARGS…: one render, its figures appended to $LOG, then a dd of its
-# bytes (figures appended too); everything deleted.
 # warm BYTES: write and delete a file of BYTES bytes in $WORK (untimed; see above).
 warm() {
     if [[ "$WARM" == 1 ]]; then
@@ -53,16 +51,18 @@ warm() {
     fi
 }
 
-# The bytes of a render of each size, from its previous run (before the first: 2600 a pixel,
-# a little more than the demo's products take).
+# The bytes of a render of each size, from its previous run (before the first: 2450 a pixel,
+# about what the demo's products take).
 declare -A BYTES
 
+# run NAME BINARY CASE SIZE ARGS…: one render, its figures appended to $LOG, then a dd of its
+# bytes (figures appended too); everything deleted.
 run() {
     local name=$1 bin=$2 case=$3 size=$4
     shift 4
     local out=$WORK/out
     rm -rf "$out"
-    warm "${BYTES[$case-$size]:-$(( size * size * 2600 ))}"
+    warm "${BYTES[$case-$size]:-$(( size * size * 2450 ))}"
     /usr/bin/time -v "$bin" render "$SCENE" -o "$out" --quiet --force \
         --set camera.width="$size" --set camera.height="$size" "$@" 2> "$WORK/time.txt"
     local bytes rss

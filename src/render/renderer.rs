@@ -1,5 +1,5 @@
-//! `render_scene`: a loaded scene → the output folder. The image is traced in 16 × 16 tiles in
-//! parallel, strip of rows by strip of rows ([`render_strips`]); each strip goes to the writers
+//! `render_scene`: a loaded scene → the output folder. The image is traced in tiles of 256
+//! pixels in parallel, strip of rows by strip of rows ([`render_strips`]); each strip goes to the writers
 //! in order, so memory stays bounded by one strip whatever the image height, and every byte is
 //! the same on any number of threads (a pixel depends on (seed, pixel, sample) only).
 

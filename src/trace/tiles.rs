@@ -185,3 +185,33 @@ where
     times.shade_cpu = cpu.into_inner().unwrap_or(f64::NAN);
     Ok(times)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Square tiles while 16 rows of records fit a strip; flatter ones (always 256 pixels, a
+    /// power-of-two height) and one tile row a strip beyond; a strip never over its budget
+    /// unless a single row is.
+    #[test]
+    fn strips_fit_their_budget_and_tiles_keep_256_pixels() {
+        let order = |w, vpp| {
+            let o = TileOrder::for_image(w, vpp, 4);
+            (o.tile_width, o.tile_height, o.rows_per_strip)
+        };
+        // 4 KB rows: 16 × 16 tiles, 16 tile rows a strip (the most).
+        assert_eq!(order(1024, 1), (16, 16, 256));
+        // The demo's 613 values a pixel at 512 (1.26 MB rows) and 2048 pixels (5.0 MB rows).
+        assert_eq!(order(512, 613), (32, 8, 8));
+        assert_eq!(order(2048, 613), (128, 2, 2));
+        // A row larger than the budget: one-row tiles and strips.
+        assert_eq!(order(100_000, 613), (256, 1, 1));
+        for (w, vpp) in [(1, 1), (640, 224), (2048, 613), (4096, 50), (9000, 613)] {
+            let (tw, th, rows) = order(w, vpp);
+            assert_eq!(tw * th, 256, "{w} × {vpp}");
+            assert!(th.is_power_of_two() && rows % th == 0, "{w} × {vpp}");
+            let strip = rows as usize * w as usize * vpp * 4;
+            assert!(th == 1 || strip <= TileOrder::STRIP_BYTES, "{w} × {vpp}");
+        }
+    }
+}

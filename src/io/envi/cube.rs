@@ -5,7 +5,7 @@
 //! written under temporary names and renamed by [`CubeWriter::finish`] (data first, then header),
 //! so an interrupted run leaves no cube under the final name.
 
-use std::io::{Seek, SeekFrom, Write};
+use std::io::{Seek, SeekFrom};
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
@@ -34,8 +34,8 @@ pub struct CubeWriter {
 }
 
 /// Encoded bytes of [`CubeWriter::write_pixels_par`] that may wait for the cube's writing
-/// thread (about one strip of a render's cube, so a strip's writing overlaps the shading of
-/// the next; the memory does not depend on the image's size).
+/// thread: a few strips of a render's cube, so that one strip's writing overlaps the shading
+/// of the next (the memory does not depend on the image's size).
 const PARTS_IN_FLIGHT: usize = 48 << 20;
 
 impl CubeWriter {
@@ -181,11 +181,8 @@ impl CubeWriter {
             .map_err(|e| Error::io(&path, e))?;
         let done = self.lines_done as u64;
         if self.parts.is_none() {
-            // Whatever the buffered writer holds goes first; the thread writes by offset.
-            self.data
-                .writer()
-                .flush()
-                .map_err(|e| Error::io(&path, e))?;
+            // (`stream_position` has flushed the buffered writer: the thread writes by offset
+            // through a handle of its own.)
             let file = self.data.writer().get_ref().try_clone();
             let writer = file.and_then(|f| PartWriter::new(f, PARTS_IN_FLIGHT));
             self.parts = Some(writer.map_err(|e| Error::io(&path, e))?);

@@ -347,6 +347,7 @@ fn transpose_planes<T: Sample, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
 
     /// The value of (line, sample, band) in the test images: distinct, and exact in every type.
     fn value(l: usize, x: usize, k: usize) -> u32 {
@@ -456,16 +457,18 @@ mod tests {
                     let record = |i: usize| &f[i * stride + offset..i * stride + offset + bands];
                     let placed = std::sync::Mutex::new(vec![0xA5u8; want.len()]);
                     let size = dt.size();
+                    let handed = AtomicUsize::new(0);
                     let put = |part: &Part, bytes: &mut Vec<u8>| {
                         let at = match part {
                             Part::Line(l) => l * samples * bands * size,
                             Part::Bands(k) => k.start * lines * samples * size,
                         };
-                        // Every other part takes the buffer, as a writing thread does: the
-                        // next part is encoded into an empty one.
+                        // Every other part takes the buffer, as a writing thread does, and
+                        // leaves a used one of another length with old bytes in its place:
+                        // the next part must be encoded over whatever it finds.
                         let taken;
-                        let bytes = if at % 2 == 0 {
-                            taken = std::mem::take(bytes);
+                        let bytes = if handed.fetch_add(1, Ordering::Relaxed).is_multiple_of(2) {
+                            taken = std::mem::replace(bytes, vec![0xEE; 7]);
                             &taken
                         } else {
                             &*bytes
@@ -504,6 +507,48 @@ mod tests {
                 w.write_pixels(records[2 * per_line..3 * per_line].chunks(bands))
                     .unwrap();
                 w.write_lines(&records[3 * per_line..]).unwrap();
+                w.finish().unwrap();
+                let got = std::fs::read(&path).unwrap();
+                assert_eq!(
+                    got,
+                    reference(samples, lines, bands, il, dt),
+                    "{il:?} {dt:?}"
+                );
+            }
+        }
+    }
+
+    /// A cube fed both ways — lines, then blocks in parts through the writing thread (wide
+    /// and deep enough for the vector transposition), then lines again — equals the naive
+    /// layout in every interleave and type, on a pool of two threads.
+    #[test]
+    fn a_cube_fed_lines_and_parallel_parts_equals_the_naive_layout() {
+        let (samples, lines, bands) = (19, 6, 17);
+        let records: Vec<f32> = (0..lines)
+            .flat_map(|l| (0..samples).flat_map(move |x| (0..bands).map(move |k| (l, x, k))))
+            .map(|(l, x, k)| value(l, x, k) as f32)
+            .collect();
+        let per_line = samples * bands;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for il in INTERLEAVES {
+            for dt in TYPES {
+                let dir = tempfile::tempdir().unwrap();
+                let path = dir.path().join("cube.img");
+                let header = crate::io::envi::EnviHeader::new(samples, lines, bands, dt, il);
+                let mut w = crate::io::envi::CubeWriter::create(&path, header).unwrap();
+                w.write_lines(&records[..per_line]).unwrap();
+                let records = &records[..];
+                let from = |first: usize| {
+                    move |i: usize| &records[(first + i) * bands..(first + i + 1) * bands]
+                };
+                pool.install(|| {
+                    w.write_pixels_par(2 * samples, &from(samples)).unwrap();
+                    w.write_pixels_par(samples, &from(3 * samples)).unwrap();
+                });
+                w.write_lines(&records[4 * per_line..]).unwrap();
                 w.finish().unwrap();
                 let got = std::fs::read(&path).unwrap();
                 assert_eq!(

@@ -58,6 +58,40 @@ fn again(e: &io::Error) -> io::Error {
     io::Error::new(e.kind(), e.to_string())
 }
 
+/// One part's end on the writing thread: its bytes leave the budget, its error (if any) is
+/// recorded and the senders are woken — on drop, so that a panic does it too (a sender
+/// waiting on the budget would otherwise wait for ever).
+struct Written<'a> {
+    shared: &'a Shared,
+    bytes: usize,
+    result: io::Result<()>,
+}
+
+impl Drop for Written<'_> {
+    fn drop(&mut self) {
+        let mut state = lock(&self.shared.state);
+        state.in_flight -= self.bytes;
+        if let Err(e) = std::mem::replace(&mut self.result, Ok(())) {
+            state.error.get_or_insert(e);
+        }
+        drop(state);
+        self.shared.written.notify_all();
+    }
+}
+
+/// Write `job` into `file` unless an earlier part failed.
+fn write_job(file: &File, shared: &Shared, job: &Job) -> io::Result<()> {
+    if lock(&shared.state).error.is_some() {
+        return Ok(()); // the file is lost already; the error is recorded
+    }
+    let mut at = 0;
+    for &(offset, len) in &job.pieces {
+        file.write_all_at(&job.bytes[at..at + len], offset)?;
+        at += len;
+    }
+    Ok(())
+}
+
 /// The writing thread of one file (see the module documentation).
 pub(crate) struct PartWriter {
     jobs: Option<Sender<Job>>,
@@ -77,27 +111,14 @@ impl PartWriter {
             .name("mottle-cube-writer".into())
             .spawn(move || {
                 for job in queue {
-                    let failed = lock(&theirs.state).error.is_some();
-                    let mut result = Ok(());
-                    let mut at = 0;
-                    if !failed {
-                        for &(offset, len) in &job.pieces {
-                            result = file.write_all_at(&job.bytes[at..at + len], offset);
-                            if result.is_err() {
-                                break;
-                            }
-                            at += len;
-                        }
-                    }
-                    let n = job.bytes.len();
+                    let mut done = Written {
+                        shared: &theirs,
+                        bytes: job.bytes.len(),
+                        result: Err(io::Error::other("the cube's writing thread panicked")),
+                    };
+                    done.result = write_job(&file, &theirs, &job);
+                    drop(done);
                     lock(&theirs.spares).push(job.bytes);
-                    let mut state = lock(&theirs.state);
-                    state.in_flight -= n;
-                    if let Err(e) = result {
-                        state.error.get_or_insert(e);
-                    }
-                    drop(state);
-                    theirs.written.notify_all();
                 }
             })?;
         Ok(PartWriter {
@@ -109,11 +130,16 @@ impl PartWriter {
     }
 
     /// Hand over the part in `bytes` — its pieces `(file offset, length)` are consecutive
-    /// stretches of it — leaving a written buffer (or an empty one) in its place. Waits while
-    /// the budget is full. Fails with the first error of an earlier write.
+    /// stretches covering it — leaving a written buffer (or an empty one) in its place. Waits
+    /// while the budget is full. Fails with the first error of an earlier write.
     pub(crate) fn send(&self, bytes: &mut Vec<u8>, pieces: Vec<(u64, usize)>) -> io::Result<()> {
-        debug_assert_eq!(pieces.iter().map(|p| p.1).sum::<usize>(), bytes.len());
         let n = bytes.len();
+        let covered: usize = pieces.iter().map(|p| p.1).sum();
+        if covered != n {
+            return Err(io::Error::other(format!(
+                "a part of {n} bytes was handed over with pieces covering {covered}"
+            )));
+        }
         let mut state = lock(&self.shared.state);
         while state.error.is_none() && state.in_flight > 0 && state.in_flight + n > self.budget {
             state = self
@@ -132,12 +158,17 @@ impl PartWriter {
             bytes: std::mem::replace(bytes, spare),
             pieces,
         };
-        let gone = || io::Error::other("the cube's writing thread has stopped");
-        self.jobs
+        let sent = self
+            .jobs
             .as_ref()
-            .ok_or_else(gone)?
-            .send(job)
-            .map_err(|_| gone())
+            .is_some_and(|jobs| jobs.send(job).is_ok());
+        if !sent {
+            // The thread is gone (it panicked): the part's bytes leave the budget again.
+            lock(&self.shared.state).in_flight -= n;
+            self.shared.written.notify_all();
+            return Err(io::Error::other("the cube's writing thread has stopped"));
+        }
+        Ok(())
     }
 
     /// The first error of the writes so far, if any (without waiting for the others).
@@ -157,7 +188,7 @@ impl PartWriter {
         }
     }
 
-    /// Close the queue and wait for the thread to write what is in it.
+    /// Close the queue and wait for the thread to work through what is in it.
     fn stop(&mut self) {
         drop(self.jobs.take());
         if let Some(thread) = self.thread.take()
@@ -171,9 +202,15 @@ impl PartWriter {
 }
 
 impl Drop for PartWriter {
-    /// A writer dropped unfinished (a failed or stopped render) still ends its thread before
-    /// the file it writes is removed.
+    /// A writer dropped unfinished (a failed or stopped render) ends its thread before the
+    /// file it writes is removed, without writing the parts still queued (they would go into a
+    /// file about to be deleted).
     fn drop(&mut self) {
+        if self.thread.is_some() {
+            lock(&self.shared.state)
+                .error
+                .get_or_insert_with(|| io::Error::other("the cube was abandoned"));
+        }
         self.stop();
     }
 }
@@ -198,6 +235,10 @@ mod tests {
         w.send(&mut bytes, vec![(2, 2)]).unwrap();
         // The buffer left in place is a written one (or empty), never the part just sent.
         assert_ne!(bytes, b"CD");
+        // Pieces that do not cover the part are refused, and nothing is written for them.
+        let mut bytes = b"zz".to_vec();
+        let e = w.send(&mut bytes, vec![(0, 1)]).unwrap_err();
+        assert!(e.to_string().contains("2 bytes") && e.to_string().contains("covering 1"));
         w.finish().unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"ABCDEFGHIJKL");
     }
@@ -207,21 +248,15 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("read-only.bin");
         std::fs::write(&path, b"x").unwrap();
-        // A handle open for reading only: every write fails (EBADF).
-        let w = PartWriter::new(File::open(&path).unwrap(), 1 << 20).unwrap();
+        // A handle open for reading only: every write fails (EBADF). With a budget of 3 bytes
+        // the second part waits until the first one's write has ended — failed — and is then
+        // refused with that error.
+        let w = PartWriter::new(File::open(&path).unwrap(), 3).unwrap();
         let mut bytes = b"abc".to_vec();
         w.send(&mut bytes, vec![(0, 3)]).unwrap();
-        let mut later = Err(io::Error::other("not yet"));
-        for _ in 0..1000 {
-            later = w.check();
-            if later.is_err() {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(1));
-        }
-        assert!(later.is_err(), "the failed write was never reported");
         let mut bytes = b"def".to_vec();
         assert!(w.send(&mut bytes, vec![(3, 3)]).is_err());
+        assert!(w.check().is_err());
         assert!(w.finish().is_err());
         assert_eq!(std::fs::read(&path).unwrap(), b"x");
     }

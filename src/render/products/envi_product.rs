@@ -138,9 +138,9 @@ impl<T: Sample + Sync + 'static> EnviProduct<T> {
 }
 
 impl Sink {
-    /// `count` pixels of whole rows, `pixel(i)` the values of pixel i: ENVI encoded and
-    /// written in parts by the render's workers ([`CubeWriter::write_pixels_par`]); GeoTIFF
-    /// through its tiled writer.
+    /// `count` pixels of whole rows, `pixel(i)` the values of pixel i: ENVI encoded in parts
+    /// by the render's workers and written by the cube's writing thread
+    /// ([`CubeWriter::write_pixels_par`]); GeoTIFF through its tiled writer.
     fn write<'a, U: Sample + Sync + 'a>(
         &mut self,
         count: usize,
