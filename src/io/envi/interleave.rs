@@ -487,26 +487,24 @@ mod tests {
         }
     }
 
-    /// Through [`CubeWriter`](crate::io::envi::CubeWriter), in blocks of 2, 1 and 2 lines (a
-    /// BSQ block goes to three places in the file): the whole file equals the naive layout.
-    #[test]
-    fn a_cube_written_in_odd_blocks_equals_the_naive_layout() {
-        let (samples, lines, bands) = (3, 5, 7);
+    /// A `samples × lines × bands` cube of [`value`]s written through
+    /// [`CubeWriter`](crate::io::envi::CubeWriter) by `feed(writer, records, values a line)`
+    /// equals the naive layout, in every interleave and type.
+    fn assert_fed_cube_is_naive(
+        (samples, lines, bands): (usize, usize, usize),
+        feed: impl Fn(&mut crate::io::envi::CubeWriter, &[f32], usize),
+    ) {
         let records: Vec<f32> = (0..lines)
             .flat_map(|l| (0..samples).flat_map(move |x| (0..bands).map(move |k| (l, x, k))))
             .map(|(l, x, k)| value(l, x, k) as f32)
             .collect();
-        let per_line = samples * bands;
         for il in INTERLEAVES {
             for dt in TYPES {
                 let dir = tempfile::tempdir().unwrap();
                 let path = dir.path().join("cube.img");
                 let header = crate::io::envi::EnviHeader::new(samples, lines, bands, dt, il);
                 let mut w = crate::io::envi::CubeWriter::create(&path, header).unwrap();
-                w.write_lines(&records[..2 * per_line]).unwrap();
-                w.write_pixels(records[2 * per_line..3 * per_line].chunks(bands))
-                    .unwrap();
-                w.write_lines(&records[3 * per_line..]).unwrap();
+                feed(&mut w, &records, samples * bands);
                 w.finish().unwrap();
                 let got = std::fs::read(&path).unwrap();
                 assert_eq!(
@@ -518,46 +516,37 @@ mod tests {
         }
     }
 
-    /// A cube fed both ways — lines, then blocks in parts through the writing thread (wide
-    /// and deep enough for the vector transposition), then lines again — equals the naive
-    /// layout in every interleave and type, on a pool of two threads.
+    /// In blocks of 2, 1 and 2 lines (a BSQ block goes to three places in the file).
+    #[test]
+    fn a_cube_written_in_odd_blocks_equals_the_naive_layout() {
+        assert_fed_cube_is_naive((3, 5, 7), |w, records, per_line| {
+            w.write_lines(&records[..2 * per_line]).unwrap();
+            w.write_pixels(records[2 * per_line..3 * per_line].chunks(7))
+                .unwrap();
+            w.write_lines(&records[3 * per_line..]).unwrap();
+        });
+    }
+
+    /// Fed both ways — lines, then blocks in parts through the writing thread (wide and deep
+    /// enough for the vector transposition), then lines again — on a pool of two threads.
     #[test]
     fn a_cube_fed_lines_and_parallel_parts_equals_the_naive_layout() {
-        let (samples, lines, bands) = (19, 6, 17);
-        let records: Vec<f32> = (0..lines)
-            .flat_map(|l| (0..samples).flat_map(move |x| (0..bands).map(move |k| (l, x, k))))
-            .map(|(l, x, k)| value(l, x, k) as f32)
-            .collect();
-        let per_line = samples * bands;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
             .unwrap();
-        for il in INTERLEAVES {
-            for dt in TYPES {
-                let dir = tempfile::tempdir().unwrap();
-                let path = dir.path().join("cube.img");
-                let header = crate::io::envi::EnviHeader::new(samples, lines, bands, dt, il);
-                let mut w = crate::io::envi::CubeWriter::create(&path, header).unwrap();
-                w.write_lines(&records[..per_line]).unwrap();
-                let records = &records[..];
-                let from = |first: usize| {
-                    move |i: usize| &records[(first + i) * bands..(first + i + 1) * bands]
-                };
-                pool.install(|| {
-                    w.write_pixels_par(2 * samples, &from(samples)).unwrap();
-                    w.write_pixels_par(samples, &from(3 * samples)).unwrap();
-                });
-                w.write_lines(&records[4 * per_line..]).unwrap();
-                w.finish().unwrap();
-                let got = std::fs::read(&path).unwrap();
-                assert_eq!(
-                    got,
-                    reference(samples, lines, bands, il, dt),
-                    "{il:?} {dt:?}"
-                );
-            }
-        }
+        let (samples, bands) = (19, 17);
+        assert_fed_cube_is_naive((samples, 6, bands), |w, records, per_line| {
+            w.write_lines(&records[..per_line]).unwrap();
+            let from = |first: usize| {
+                move |i: usize| &records[(first + i) * bands..(first + i + 1) * bands]
+            };
+            pool.install(|| {
+                w.write_pixels_par(2 * samples, &from(samples)).unwrap();
+                w.write_pixels_par(samples, &from(3 * samples)).unwrap();
+            });
+            w.write_lines(&records[4 * per_line..]).unwrap();
+        });
     }
 
     #[test]
