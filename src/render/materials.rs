@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use super::normals::Lanes;
 use crate::maps::{Contribution, Evaluation, MapSet, SpectrumLevel, SpectrumQuantity};
 use crate::scene::{EmissionTable, Scene};
 use crate::spectral::CurveFamily;
@@ -69,6 +70,8 @@ pub struct ShadingMaterials {
     emission: Option<EmissionTable>,
     /// Per spectrum-level map: whether its texels are at-sensor radiance (a radiance image).
     radiance_images: Vec<bool>,
+    /// Which build of [`ShadingMaterials::accumulate`]'s band loops runs (the same bits).
+    lanes: Lanes,
 }
 
 impl ShadingMaterials {
@@ -117,7 +120,17 @@ impl ShadingMaterials {
                 .iter()
                 .map(|m| m.quantity() == SpectrumQuantity::Radiance)
                 .collect(),
+            lanes: Lanes::detect(),
         }
+    }
+
+    /// The same materials with the band loops of `lanes` ([`Lanes::detect`] by default), or
+    /// `None` where this CPU has not got them. Either gives the same sums to the bit; the
+    /// choice is for tests and comparisons.
+    pub fn with_lanes(self, lanes: Lanes) -> Option<ShadingMaterials> {
+        lanes
+            .is_available()
+            .then_some(ShadingMaterials { lanes, ..self })
     }
 
     /// The surface temperature (K) of contribution `c` at `hit`: its material's temperature
@@ -159,8 +172,8 @@ impl ShadingMaterials {
         radiance: Option<&mut [f32]>,
     ) -> f32 {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
+        if self.lanes == Lanes::Avx2 {
+            // SAFETY: `Lanes::Avx2` is only set when the CPU has AVX2 (`detect`, `with_lanes`).
             return unsafe {
                 self.accumulate_avx2(
                     evaluation,

@@ -343,3 +343,33 @@ fn a_window_of_some_products_has_their_values_only() {
         }
     }
 }
+
+/// The shading's band loops give the same bits in their AVX2 build as in the portable one
+/// (reflectance, shaded and radiance sums of the demo: texture-mapped families, a sun, thermal
+/// emission), so the bytes of a render do not depend on the CPU.
+#[test]
+fn the_band_loops_give_the_same_bits_on_every_build() {
+    use mottle::render::normals::Lanes;
+    let scene = small_demo();
+    let stop = StopFlag::new();
+    let bits = |v: &Option<Vec<f32>>| {
+        v.as_ref()
+            .map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+    };
+    let render = |lanes| {
+        let shading = ShadingMaterials::prepare(&scene).with_lanes(lanes)?;
+        Some(render_window_prepared(&scene, &shading, None, Some(2), None, &stop).unwrap())
+    };
+    let portable = render(Lanes::Portable).expect("the portable build runs everywhere");
+    let Some(avx2) = render(Lanes::Avx2) else {
+        eprintln!("this CPU has no AVX2: only the portable build can run");
+        return;
+    };
+    assert!(portable.shaded.is_some() && portable.radiance.is_some());
+    assert_eq!(
+        bits(&Some(avx2.reflectance.clone())),
+        bits(&Some(portable.reflectance.clone()))
+    );
+    assert_eq!(bits(&avx2.shaded), bits(&portable.shaded));
+    assert_eq!(bits(&avx2.radiance), bits(&portable.radiance));
+}
