@@ -323,7 +323,7 @@ fn parts_par<'a, T: Sample + Sync + 'a, E: Send, const N: usize>(
 /// Bands `bands` of one line's pixels `px`, band k's values at byte `(k − bands.start) ·
 /// plane + at` of `dst`, eight pixels at a time.
 #[inline]
-fn transpose_planes<T: Sample, const N: usize>(
+pub(super) fn transpose_planes<T: Sample, const N: usize>(
     px: &[&[T]],
     bands: std::ops::Range<usize>,
     plane: usize,

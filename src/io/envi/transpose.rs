@@ -12,6 +12,8 @@
 
 use std::ops::Range;
 
+use super::interleave::transpose_planes;
+
 /// Bands `bands` of one line's pixels `px` (each `bands.end` values or more) written as
 /// little-endian `f32`: band k's values of the pixels, in order, from byte `(k − bands.start) ·
 /// plane + at` of `dst`.
@@ -31,15 +33,11 @@ pub(super) fn transpose_f32_planes(
     transpose_scalar(px, bands, plane, at, dst);
 }
 
-/// One value at a time (the reference, and the rest of the blocks of eight).
+/// One value at a time: the writers' generic transposition
+/// ([`transpose_planes`](super::interleave::transpose_planes)) with `f32`'s little-endian bytes
+/// (the reference, and the rest of the blocks of eight).
 fn transpose_scalar(px: &[&[f32]], bands: Range<usize>, plane: usize, at: usize, dst: &mut [u8]) {
-    let k0 = bands.start;
-    for k in bands {
-        let row = (k - k0) * plane + at;
-        for (x, p) in px.iter().enumerate() {
-            dst[row + 4 * x..row + 4 * x + 4].copy_from_slice(&p[k].to_le_bytes());
-        }
-    }
+    transpose_planes(px, bands, plane, at, dst, &|v: f32| v.to_le_bytes());
 }
 
 #[cfg(target_arch = "x86_64")]
