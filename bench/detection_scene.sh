@@ -10,6 +10,7 @@
 #
 # usage: bench/detection_scene.sh [RUNS] [MOTTLE ...]   (default 3 runs, target/release/mottle)
 #        RAYS="16 64 256" to choose the ray counts
+#        SCENE_TO=FILE writes the scene file there and exits (bench/traversal_counts.sh uses it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-3}
@@ -111,6 +112,7 @@ TOML
       "$((k + 1))" "$size" "$size" "$x" "$y"
   done
 } > "$WORK/detection.toml"
+if [ -n "${SCENE_TO:-}" ]; then cp "$WORK/detection.toml" "$SCENE_TO"; exit 0; fi
 echo "scene: $WORK/detection.toml; $RUNS runs, interleaved; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 declare -A TS CPU TOT

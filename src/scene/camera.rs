@@ -224,7 +224,8 @@ impl Camera {
     /// All rays of pixel (`col`, `row`) into `out` (cleared first).
     pub fn pixel_rays(&self, col: u32, row: u32, out: &mut Vec<Ray>) {
         let n = self.rays_per_pixel() as usize;
-        let mut offsets = [[0.0; 2]; 64];
+        // 16 on the stack: zeroing a larger array cost a few per cent of a 4-ray pixel's trace.
+        let mut offsets = [[0.0; 2]; 16];
         let mut heap = Vec::new();
         let buf: &mut [[f64; 2]] = if n <= offsets.len() {
             &mut offsets[..n]

@@ -78,9 +78,7 @@ impl Hit {
         b1 = b1.clamp(0.0, 1.0);
         b2 = b2.clamp(0.0, 1.0);
         if b1 + b2 > 1.0 {
-            let s = b1 + b2;
-            b1 /= s;
-            b2 /= s;
+            (b1, b2) = onto_edge(b1, b2);
         }
         let b0 = (1.0 - b1 - b2).max(0.0);
         let geometric = e1.cross(e2).normalize_or_zero();
@@ -184,6 +182,17 @@ fn fallback_frame(n: DVec3) -> (DVec3, DVec3) {
         return (DVec3::X, DVec3::Y);
     }
     n.any_orthonormal_pair()
+}
+
+/// Barycentric weights (b₁, b₂) with b₁ + b₂ > 1 scaled back onto the triangle's far edge.
+///
+/// Out of line and cold: the `f32` test accepts such a hit only within round-off of that edge,
+/// and inlined, the compiler computed these divisions for every hit, on the path to the result.
+#[cold]
+#[inline(never)]
+fn onto_edge(b1: f64, b2: f64) -> (f64, f64) {
+    let s = b1 + b2;
+    (b1 / s, b2 / s)
 }
 
 /// Barycentric weights (of the second and third vertex) of the point of the triangle's plane

@@ -11,8 +11,9 @@
 //! `obvhs`'s CWBVH decodes quantised child boxes at every node (a layout made for GPU memory
 //! bandwidth), and PLOC's bottom-up clusters of grid cells have ragged, overlapping boxes; a
 //! top-down split of a terrain gives clean rectangles. The target — half of Embree's
-//! throughput — needs both changes. The code stays safe Rust: the node test is fixed 4-lane
-//! min/max loops that the compiler turns into SSE.
+//! throughput — needs both changes. The code stays safe Rust but for the traversal stack's
+//! uninitialised slots ([`Stack`]): the node test is four-lane min/max on glam's `Vec4`,
+//! one SSE register.
 //!
 //! Layout: each node holds the boxes of up to four children as `[min/max][axis][child]` and a
 //! reference per child: an inner node index, a leaf (first triangle slot and count), or empty
@@ -23,13 +24,60 @@
 //! The build is a pure function of the boxes (subtrees are built in parallel but joined in
 //! order), so the tree — and every result — is the same on any number of threads.
 
-use glam::Vec3A;
+use std::mem::MaybeUninit;
+
+use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 
 /// Traversal stack capacity; the build refuses trees that could overflow it.
 const STACK: usize = 128;
+/// A traversal stack of [`STACK`] entries whose slots start uninitialised.
+///
+/// Why not `[T; STACK]`: zeroing 1 KB at every ray's start was 4 % of a nadir terrain ray's
+/// CPU time (a `memset` per query). Soundness does not rest on the tree's depth: `push`
+/// indexes the array with a bounds check, and `pop` reads only a slot that `push` wrote.
+struct Stack<T: Copy> {
+    slots: [MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new() -> Self {
+        Stack {
+            slots: [const { MaybeUninit::uninit() }; STACK],
+            len: 0,
+        }
+    }
+    #[inline(always)]
+    fn push(&mut self, value: T) {
+        self.slots[self.len] = MaybeUninit::new(value);
+        self.len += 1;
+    }
+    /// Push the `values` whose bit is set in `mask`, in order, without a branch per value:
+    /// each is written at the top, which advances past it only when it is kept. Needs four
+    /// free slots (see the build's depth check).
+    #[inline(always)]
+    fn push_masked(&mut self, values: [T; 4], mask: u32) {
+        let top = &mut self.slots[self.len..self.len + 4];
+        let mut kept = 0;
+        for (i, &value) in values.iter().enumerate() {
+            top[kept & 3] = MaybeUninit::new(value);
+            kept += ((mask >> i) & 1) as usize;
+        }
+        self.len += kept;
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        // SAFETY: slots below `len` were all written by `push` (it is the only writer and
+        // increments `len` after writing), and `len` only decreases here.
+        Some(unsafe { self.slots[self.len].assume_init() })
+    }
+}
+
 /// Binned-SAH bins per axis.
 const BINS: usize = 16;
 /// Groups at least this large are built as separate parts in parallel.
@@ -174,7 +222,8 @@ impl WideBvh {
         } else {
             build_part(&input, &mut prims)
         };
-        if 3 * part.depth + 1 > STACK {
+        // Three entries a level below the root, and four free slots for a node's pushes.
+        if 3 * part.depth + 4 > STACK {
             return Err(Error::invalid(format!(
                 "the BVH is {} levels deep: too deep to traverse",
                 part.depth
@@ -196,12 +245,9 @@ impl WideBvh {
     #[inline]
     pub fn closest(&self, ray: &TraversalRay, t_max: f32, mut test: impl FnMut(u32, f32) -> f32) {
         let mut t_max = t_max;
-        let mut stack = [(0u32, 0f32); STACK];
-        let mut top = 1;
-        stack[0] = (0, ray.t_min);
-        while top > 0 {
-            top -= 1;
-            let (r, t_enter) = stack[top];
+        let mut stack = Stack::new();
+        stack.push((0u32, ray.t_min));
+        while let Some((r, t_enter)) = stack.pop() {
             if t_enter > t_max {
                 continue;
             }
@@ -217,7 +263,16 @@ impl WideBvh {
             }
             let node = &self.nodes[r as usize];
             let (t_near, hit) = intersect_children(node, ray, t_max);
-            // Push the children hit, farthest first, so the nearest is popped next.
+            // Push the children hit, farthest first, so the nearest is popped next. One child
+            // hit (the common case deep in the tree) skips the sort and its four branches on
+            // the mask, which the branch predictor cannot learn.
+            if hit & (hit.wrapping_sub(1)) == 0 {
+                if hit != 0 {
+                    let i = hit.trailing_zeros() as usize & 3;
+                    stack.push((node.child[i], t_near[i]));
+                }
+                continue;
+            }
             let mut order = [(0f32, 0u32); 4];
             let mut n = 0;
             for (i, (&t, &child)) in t_near.iter().zip(&node.child).enumerate() {
@@ -232,8 +287,7 @@ impl WideBvh {
                 }
             }
             for &(t, c) in &order[..n] {
-                stack[top] = (c, t);
-                top += 1;
+                stack.push((c, t));
             }
         }
     }
@@ -241,11 +295,9 @@ impl WideBvh {
     /// True as soon as `test(slot)` accepts a primitive along the ray within `t_max`.
     #[inline]
     pub fn any(&self, ray: &TraversalRay, t_max: f32, mut test: impl FnMut(u32) -> bool) -> bool {
-        let mut stack = [0u32; STACK];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let r = stack[top];
+        let mut stack = Stack::new();
+        stack.push(0u32);
+        while let Some(r) = stack.pop() {
             if r & LEAF != 0 {
                 let (first, count) = leaf_range(r);
                 if (first..first + count).any(&mut test) {
@@ -255,12 +307,9 @@ impl WideBvh {
             }
             let node = &self.nodes[r as usize];
             let (_, hit) = intersect_children(node, ray, t_max);
-            for i in 0..4 {
-                if hit & (1 << i) != 0 {
-                    stack[top] = node.child[i];
-                    top += 1;
-                }
-            }
+            // The children entered, without a branch per child: which boxes a ray enters is
+            // data the branch predictor cannot learn.
+            stack.push_masked(node.child, hit);
         }
         false
     }
@@ -272,28 +321,26 @@ fn leaf_range(r: u32) -> (u32, u32) {
 }
 
 /// Slab test of the four child boxes: entry distances and a bit mask of the boxes entered
-/// within `[ray.t_min, t_max]`. Fixed 4-lane loops of min/max, which compile to SSE; empty
-/// children have inverted boxes and never pass.
+/// within `[ray.t_min, t_max]`, four lanes at once; empty children have inverted boxes and
+/// never pass. A NaN distance (a ray in a box's plane) keeps the lane's running bound.
 #[inline(always)]
 fn intersect_children(node: &Node, ray: &TraversalRay, t_max: f32) -> ([f32; 4], u32) {
-    let mut t_near = [ray.t_min; 4];
-    let mut t_far = [t_max; 4];
+    // glam's Vec4 is one SSE register: written as loops over four floats, the test was
+    // vectorised or not depending on the code around it.
+    let mut t_near = Vec4::splat(ray.t_min);
+    let mut t_far = Vec4::splat(t_max);
     for axis in 0..3 {
-        let near = &node.bounds[ray.near[axis] & 1][axis];
-        let far = &node.bounds[(ray.near[axis] ^ 1) & 1][axis];
-        let (o, inv) = (ray.origin[axis], ray.inv_dir[axis]);
-        for i in 0..4 {
-            let tn = (near[i] - o) * inv;
-            let tf = (far[i] - o) * inv;
-            t_near[i] = if tn > t_near[i] { tn } else { t_near[i] };
-            t_far[i] = if tf < t_far[i] { tf } else { t_far[i] };
-        }
+        let near = Vec4::from_array(node.bounds[ray.near[axis] & 1][axis]);
+        let far = Vec4::from_array(node.bounds[(ray.near[axis] ^ 1) & 1][axis]);
+        let (o, inv) = (
+            Vec4::splat(ray.origin[axis]),
+            Vec4::splat(ray.inv_dir[axis]),
+        );
+        // max/min as `a > b ? a : b` and `a < b ? a : b` (maxps, minps).
+        t_near = ((near - o) * inv).max(t_near);
+        t_far = ((far - o) * inv).min(t_far);
     }
-    let mut mask = 0;
-    for i in 0..4 {
-        mask |= ((t_near[i] <= t_far[i]) as u32) << i;
-    }
-    (t_near, mask)
+    (t_near.to_array(), t_near.cmple(t_far).bitmask())
 }
 
 /// Build the subtree over `prims` (at least two) as a part whose root is its node 0.

@@ -142,6 +142,44 @@ fn closest_hit_equals_brute_force_on_random_triangles() {
     assert!(hits > 500, "the test should hit often ({hits})");
 }
 
+/// Shadow rays (any hit, with early exit) and closest hits run the same box and triangle tests
+/// over the same BVH, so "something lies within the ray's range" must agree exactly: a child
+/// box the any-hit walk failed to push, or pushed twice, shows up here.
+#[test]
+fn occlusion_agrees_with_closest_hits_on_random_triangles_and_ranges() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let soup = random_soup(&mut rng, 400);
+    let ground = terrain(40, 30, DVec3::new(-20.0, -15.0, -1.0));
+    for g in [soup, ground] {
+        let tracer = Tracer::new(g).unwrap();
+        let (mut blocked, mut open) = (0, 0);
+        for _ in 0..4000 {
+            let o = DVec3::new(
+                rng.random_range(-15.0..15.0),
+                rng.random_range(-15.0..15.0),
+                rng.random_range(-3.0..15.0),
+            );
+            let range = rng.random_range(0.5..30.0);
+            let ray = Ray::new(o, random_direction(&mut rng)).with_range(0.0, range);
+            let occluded = tracer.occluded(&ray);
+            assert_eq!(
+                occluded,
+                tracer.closest_hit(&ray).is_some(),
+                "ray from {o} within {range}"
+            );
+            if occluded {
+                blocked += 1;
+            } else {
+                open += 1;
+            }
+        }
+        assert!(
+            blocked > 400 && open > 400,
+            "{blocked} blocked, {open} open"
+        );
+    }
+}
+
 /// A rough heightfield of `w × h` samples, heights 0–1.2 m on 1 m cells, at `offset`.
 fn terrain(w: usize, h: usize, offset: DVec3) -> Geometry {
     let z: Vec<f32> = (0..w * h).map(|i| ((i * 7919) % 13) as f32 * 0.1).collect();

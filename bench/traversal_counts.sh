@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Instruction and branch-mispredict counts of the tracer, under valgrind's cachegrind: exact and
+# repeatable where this machine's wall-clock times of the same binary vary by ±25 % between
+# processes. For each mottle binary given, renders a 100 × 40 px window of the detection-style
+# scene (bench/detection_scene.sh) at 64 rays/px on one thread with every product (so the sun's
+# shadow rays are traced), and prints the whole run's instructions and mispredicted branches and
+# those of the tracer's closest-hit and shadow-ray (any-hit) functions, their inlined traversal
+# included. Needs valgrind; about 10 s a binary.
+#
+# usage: bench/traversal_counts.sh MOTTLE [MOTTLE ...]   (default target/release/mottle)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BINS=("$@")
+[ ${#BINS[@]} -gt 0 ] || BINS=(target/release/mottle)
+OUTDIR=${OUTDIR:-/dev/shm}
+WORK=$(mktemp -d "$OUTDIR/mottle-counts.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+SCENE_TO="$WORK/detection.toml" bash bench/detection_scene.sh
+printf '%-40s %12s %12s   %-28s %-28s\n' binary instructions mispredicts \
+  "closest_hit (instr / misp)" "occluded (instr / misp)"
+for bin in "${BINS[@]}"; do
+  rm -rf "$WORK/out"
+  valgrind --tool=cachegrind --cache-sim=no --branch-sim=yes \
+    --cachegrind-out-file="$WORK/cg.out" --log-file="$WORK/cg.log" \
+    "$bin" render "$WORK/detection.toml" -o "$WORK/out" --quiet --threads 1 \
+    --window 150,150,100,40 --set render.rays_per_pixel=64
+  # cg_annotate lists (counts, file:function) per source file; sum each function over its files.
+  cg_annotate --show=Ir,Bcm --threshold=0 "$WORK/cg.out" | python3 -c '
+import re, sys
+total = None; per = {}
+for line in sys.stdin:
+    m = re.match(r"\s*([\d,]+) \(\s*[\d.]+%\)\s+([\d,]+|\.)(?: \(\s*[\d.]+%\))?\s+(\S.*)$", line)
+    if not m:
+        continue
+    ir, bcm = int(m[1].replace(",", "")), int(m[2].replace(",", "").replace(".", "0") or 0)
+    where = m[3]
+    if where.startswith("PROGRAM TOTALS") and total is None:
+        total = (ir, bcm)
+    for key in ("Tracer::closest_hit", "Tracer::occluded"):
+        if where.endswith(key) or (key in where and "{{closure}}" in where):
+            a = per.setdefault(key, [0, 0]); a[0] += ir; a[1] += bcm
+print(" ".join(str(x) for x in (total or (0, 0))), *(f"{per.get(k,[0,0])[0]} {per.get(k,[0,0])[1]}" for k in ("Tracer::closest_hit", "Tracer::occluded")))
+' | while read -r ir bcm cir cbcm oir obcm; do
+    printf '%-40s %10.0f M %10.2f M   %8.0f M / %6.2f M          %8.0f M / %6.2f M\n' "$bin" \
+      "$(echo "$ir / 1000000" | bc -l)" "$(echo "$bcm / 1000000" | bc -l)" \
+      "$(echo "$cir / 1000000" | bc -l)" "$(echo "$cbcm / 1000000" | bc -l)" \
+      "$(echo "$oir / 1000000" | bc -l)" "$(echo "$obcm / 1000000" | bc -l)"
+  done
+done
