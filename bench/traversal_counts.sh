@@ -27,23 +27,21 @@ for bin in "${BINS[@]}"; do
   # cg_annotate lists (counts, file:function) per source file; sum each function over its files.
   cg_annotate --show=Ir,Bcm --threshold=0 "$WORK/cg.out" | python3 -c '
 import re, sys
-total = None; per = {}
+total, per = (0, 0), {"Tracer::closest_hit": [0, 0], "Tracer::occluded": [0, 0]}
 for line in sys.stdin:
     m = re.match(r"\s*([\d,]+) \(\s*[\d.]+%\)\s+([\d,]+|\.)(?: \(\s*[\d.]+%\))?\s+(\S.*)$", line)
     if not m:
         continue
-    ir, bcm = int(m[1].replace(",", "")), int(m[2].replace(",", "").replace(".", "0") or 0)
+    ir, bcm = int(m[1].replace(",", "")), int(m[2].replace(",", "").replace(".", "0"))
     where = m[3]
-    if where.startswith("PROGRAM TOTALS") and total is None:
+    if where.startswith("PROGRAM TOTALS"):
         total = (ir, bcm)
-    for key in ("Tracer::closest_hit", "Tracer::occluded"):
+    for key, sums in per.items():
         if where.endswith(key) or (key in where and "{{closure}}" in where):
-            a = per.setdefault(key, [0, 0]); a[0] += ir; a[1] += bcm
-print(" ".join(str(x) for x in (total or (0, 0))), *(f"{per.get(k,[0,0])[0]} {per.get(k,[0,0])[1]}" for k in ("Tracer::closest_hit", "Tracer::occluded")))
-' | while read -r ir bcm cir cbcm oir obcm; do
-    printf '%-40s %10.0f M %10.2f M   %8.0f M / %6.2f M          %8.0f M / %6.2f M\n' "$bin" \
-      "$(echo "$ir / 1000000" | bc -l)" "$(echo "$bcm / 1000000" | bc -l)" \
-      "$(echo "$cir / 1000000" | bc -l)" "$(echo "$cbcm / 1000000" | bc -l)" \
-      "$(echo "$oir / 1000000" | bc -l)" "$(echo "$obcm / 1000000" | bc -l)"
-  done
+            sums[0] += ir
+            sums[1] += bcm
+(ci, cm), (oi, om) = per.values()
+print(f"{sys.argv[1]:<40} {total[0] / 1e6:10.0f} M {total[1] / 1e6:10.2f} M   "
+      f"{ci / 1e6:8.0f} M / {cm / 1e6:6.2f} M          {oi / 1e6:8.0f} M / {om / 1e6:6.2f} M")
+' "$bin"
 done

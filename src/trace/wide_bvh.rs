@@ -36,8 +36,8 @@ const STACK: usize = 128;
 /// A traversal stack of [`STACK`] entries whose slots start uninitialised.
 ///
 /// Why not `[T; STACK]`: zeroing 1 KB at every ray's start was 4 % of a nadir terrain ray's
-/// CPU time (a `memset` per query). Soundness does not rest on the tree's depth: `push`
-/// indexes the array with a bounds check, and `pop` reads only a slot that `push` wrote.
+/// CPU time (a `memset` per query). Soundness does not rest on the tree's depth: `push` and
+/// `push_masked` index the array with a bounds check, and `pop` reads only a slot they wrote.
 struct Stack<T: Copy> {
     slots: [MaybeUninit<T>; STACK],
     len: usize,
@@ -72,8 +72,9 @@ impl<T: Copy> Stack<T> {
     #[inline(always)]
     fn pop(&mut self) -> Option<T> {
         self.len = self.len.checked_sub(1)?;
-        // SAFETY: slots below `len` were all written by `push` (it is the only writer and
-        // increments `len` after writing), and `len` only decreases here.
+        // SAFETY: slots below `len` were all written: `push` writes a slot before counting it,
+        // `push_masked` counts only the slots below `len + kept`, each written when `kept`
+        // reached it; `len` only decreases here.
         Some(unsafe { self.slots[self.len].assume_init() })
     }
 }

@@ -519,9 +519,10 @@ mod tests {
     /// In blocks of 2, 1 and 2 lines (a BSQ block goes to three places in the file).
     #[test]
     fn a_cube_written_in_odd_blocks_equals_the_naive_layout() {
-        assert_fed_cube_is_naive((3, 5, 7), |w, records, per_line| {
+        let bands = 7;
+        assert_fed_cube_is_naive((3, 5, bands), |w, records, per_line| {
             w.write_lines(&records[..2 * per_line]).unwrap();
-            w.write_pixels(records[2 * per_line..3 * per_line].chunks(7))
+            w.write_pixels(records[2 * per_line..3 * per_line].chunks(bands))
                 .unwrap();
             w.write_lines(&records[3 * per_line..]).unwrap();
         });

@@ -20,6 +20,11 @@ fn small_demo() -> Scene {
     Scene::load_with(demo_path(), &sets).unwrap()
 }
 
+/// The bit patterns of `values`, for comparisons that must hold to the bit (NaN included).
+fn bits(values: &[f32]) -> Vec<u32> {
+    values.iter().map(|x| x.to_bits()).collect()
+}
+
 /// Read a little-endian float32 BIL cube as (row, column, band).
 fn read_bil(path: &Path, w: usize, h: usize, b: usize) -> Vec<f32> {
     let bytes = std::fs::read(path).unwrap();
@@ -309,7 +314,6 @@ fn a_window_of_some_products_has_their_values_only() {
     let full = render_window(&scene, None, Some(2), &stop).unwrap();
     assert!(full.shaded.is_some() && full.radiance.is_some() && full.abundance.is_some());
     let shading = ShadingMaterials::prepare(&scene);
-    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for wanted in [
         &["radiance"][..],
         &["abundance", "curve_index"],
@@ -352,10 +356,6 @@ fn the_band_loops_give_the_same_bits_on_every_build() {
     use mottle::render::normals::Lanes;
     let scene = small_demo();
     let stop = StopFlag::new();
-    let bits = |v: &Option<Vec<f32>>| {
-        v.as_ref()
-            .map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
-    };
     let render = |lanes| {
         let shading = ShadingMaterials::prepare(&scene).with_lanes(lanes)?;
         Some(render_window_prepared(&scene, &shading, None, Some(2), None, &stop).unwrap())
@@ -366,10 +366,13 @@ fn the_band_loops_give_the_same_bits_on_every_build() {
         return;
     };
     assert!(portable.shaded.is_some() && portable.radiance.is_some());
+    assert_eq!(bits(&avx2.reflectance), bits(&portable.reflectance));
     assert_eq!(
-        bits(&Some(avx2.reflectance.clone())),
-        bits(&Some(portable.reflectance.clone()))
+        avx2.shaded.as_deref().map(bits),
+        portable.shaded.as_deref().map(bits)
     );
-    assert_eq!(bits(&avx2.shaded), bits(&portable.shaded));
-    assert_eq!(bits(&avx2.radiance), bits(&portable.radiance));
+    assert_eq!(
+        avx2.radiance.as_deref().map(bits),
+        portable.radiance.as_deref().map(bits)
+    );
 }
