@@ -17,7 +17,7 @@ WORK=$(mktemp -d "$OUTDIR/mottle-counts.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 SCENE_TO="$WORK/detection.toml" bash bench/detection_scene.sh
 printf '%-40s %12s %12s   %-28s %-28s\n' binary instructions mispredicts \
-  "closest_hit (instr / misp)" "occluded (instr / misp)"
+  "closest hits (instr / misp)" "shadow rays (instr / misp)"
 for bin in "${BINS[@]}"; do
   rm -rf "$WORK/out"
   valgrind --tool=cachegrind --cache-sim=no --branch-sim=yes \
@@ -27,7 +27,11 @@ for bin in "${BINS[@]}"; do
   # cg_annotate lists (counts, file:function) per source file; sum each function over its files.
   cg_annotate --show=Ir,Bcm --threshold=0 "$WORK/cg.out" | python3 -c '
 import re, sys
-total, per = (0, 0), {"Tracer::closest_hit": [0, 0], "Tracer::occluded": [0, 0]}
+total = (0, 0)
+# Single rays and packets (Tracer::closest_hits, the occlusion packets).
+names = {"closest": ["Tracer::closest_hit", "Tracer::closest_hits"],
+         "occluded": ["Tracer::occluded", "Tracer::occluded_packets"]}
+per = {key: [0, 0] for key in names}
 for line in sys.stdin:
     m = re.match(r"\s*([\d,]+) \(\s*[\d.]+%\)\s+([\d,]+|\.)(?: \(\s*[\d.]+%\))?\s+(\S.*)$", line)
     if not m:
@@ -37,7 +41,7 @@ for line in sys.stdin:
     if where.startswith("PROGRAM TOTALS"):
         total = (ir, bcm)
     for key, sums in per.items():
-        if where.endswith(key) or (key in where and "{{closure}}" in where):
+        if any(where.endswith(f) or f + "::{{closure}}" in where for f in names[key]):
             sums[0] += ir
             sums[1] += bcm
 (ci, cm), (oi, om) = per.values()

@@ -3,7 +3,8 @@
 //!
 //! - `cargo bench --bench trace` runs criterion: BVH build, and tracing on 1 and 2 threads, both
 //!   of the precomputed rays (what the Embree harness does) and through the renderer's path
-//!   (`render_strips` + `Camera::pixel_rays` + `Tracer::closest_hit`);
+//!   (`render_strips` + `Camera::pixel_rays` + `Tracer::closest_hits`, a packet a pixel), and
+//!   the precomputed rays in packets of eight (`Tracer::closest_hits`);
 //! - `MOTTLE_TRACE_SUMMARY=1 cargo bench --bench trace` prints a plain table instead (median of
 //!   5 runs each), the figures quoted in docs/scene-format.md;
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
@@ -103,7 +104,23 @@ fn trace_rays(pool: &rayon::ThreadPool, tracer: &Tracer, rays: &[Ray]) -> (usize
     })
 }
 
-/// The renderer's path: rays generated per pixel inside the tiles, one value (mean t) a pixel.
+/// [`trace_rays`] in packets of eight consecutive rays (two pixels' worth; `Tracer::closest_hits`).
+fn trace_rays_packets(pool: &rayon::ThreadPool, tracer: &Tracer, rays: &[Ray]) -> (usize, f64) {
+    pool.install(|| {
+        rays.par_chunks(4096)
+            .map(|chunk| {
+                let mut hits = Vec::with_capacity(chunk.len());
+                tracer.closest_hits(chunk, &mut hits);
+                hits.iter()
+                    .flatten()
+                    .fold((0usize, 0.0f64), |(n, s), h| (n + 1, s + h.t))
+            })
+            .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+    })
+}
+
+/// The renderer's path: rays generated per pixel inside the tiles and traced together (a
+/// packet of the pixel's four), one value (mean t) a pixel.
 fn trace_image(pool: &rayon::ThreadPool, tracer: &Tracer, camera: &Camera) -> f64 {
     let order = TileOrder::for_image(camera.width(), 1, 4);
     let mut total = 0.0f64;
@@ -113,14 +130,11 @@ fn trace_image(pool: &rayon::ThreadPool, tracer: &Tracer, camera: &Camera) -> f6
         camera.height(),
         1,
         order,
-        Vec::new,
-        |rays: &mut Vec<Ray>, col, row, out: &mut [f32]| {
+        <(Vec<Ray>, Vec<_>)>::default,
+        |(rays, hits): &mut (Vec<Ray>, Vec<_>), col, row, out: &mut [f32]| {
             camera.pixel_rays(col, row, rays);
-            let s: f64 = rays
-                .iter()
-                .filter_map(|r| tracer.closest_hit(r))
-                .map(|h| h.t)
-                .sum();
+            tracer.closest_hits(rays, hits);
+            let s: f64 = hits.iter().flatten().map(|h| h.t).sum();
             out[0] = (s / rays.len() as f64) as f32;
             Ok(())
         },
@@ -232,9 +246,19 @@ fn summary_of(pools: &[rayon::ThreadPool], geometry: &Geometry, mode: Heightfiel
         );
     }
     for (k, pool) in pools.iter().enumerate() {
+        let (hits, sum_t) = trace_rays_packets(pool, &tracer, &rays);
+        let (wall, cpu) = time(runs(), || trace_rays_packets(pool, &tracer, &rays));
+        println!(
+            "closest_hits (packets of 8) of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
+            k + 1,
+            n / wall,
+            n / cpu
+        );
+    }
+    for (k, pool) in pools.iter().enumerate() {
         let (wall, cpu) = time(runs(), || trace_image(pool, &tracer, &cam));
         println!(
-            "render path (render_strips + pixel_rays + closest_hit), {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s",
+            "render path (render_strips + pixel_rays + closest_hits), {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s",
             k + 1,
             n / wall,
             n / cpu
@@ -309,6 +333,9 @@ fn criterion_benches(c: &mut Criterion) {
     for (k, pool) in pools.iter().enumerate() {
         g.bench_function(format!("precomputed_{}_threads", k + 1), |b| {
             b.iter(|| trace_rays(pool, &tracer, &rays))
+        });
+        g.bench_function(format!("precomputed_packets_{}_threads", k + 1), |b| {
+            b.iter(|| trace_rays_packets(pool, &tracer, &rays))
         });
         g.bench_function(format!("render_path_{}_threads", k + 1), |b| {
             b.iter(|| trace_image(pool, &tracer, &cam))

@@ -7,7 +7,7 @@ use glam::DVec3;
 use super::materials::ShadingMaterials;
 use super::surface::{SurfaceHit, Surfaces};
 use crate::scene::{Camera, Illumination, Scene};
-use crate::trace::Ray;
+use crate::trace::{Hit, Ray};
 
 /// `curve-index` value where the centre ray hit nothing.
 pub const NO_CURVE: u16 = u16::MAX;
@@ -222,9 +222,19 @@ fn optional_part_mut(
 }
 
 /// Per-worker scratch space.
+/// Rays of a pixel traced together before their hits are shaded: four packets, whose hits
+/// (about 330 bytes each) stay in the L1 cache until they are summed.
+const BATCH: usize = 32;
+
 #[derive(Default)]
 pub struct PixelScratch {
     rays: Vec<Ray>,
+    /// The rays' plain closest hits, then their surfaces.
+    hits: Vec<Option<Hit>>,
+    surfaces: Vec<Option<SurfaceHit>>,
+    /// The shadow rays of the hits that face the sun, and whether each is blocked.
+    shadow_rays: Vec<Ray>,
+    blocked: Vec<bool>,
 }
 
 /// Shades pixels.
@@ -284,6 +294,13 @@ impl<'a> PixelShader<'a> {
         let to_sun = (self.layout.needs_sun())
             .then(|| self.illumination.map(|i| i.sun_direction()))
             .flatten();
+        let PixelScratch {
+            rays,
+            hits: plain,
+            surfaces,
+            shadow_rays: sun_rays,
+            blocked,
+        } = scratch;
         let sky = self.illumination.map_or(0.0, |i| i.sky_fraction as f32);
         let mut hits = 0u32;
         let mut shadow_rays = 0u32;
@@ -291,43 +308,72 @@ impl<'a> PixelShader<'a> {
         let mut first: Option<SurfaceHit> = None;
         // The weight of the hits' contributions that are radiance-image texels.
         let mut bypass = 0f32;
-        for (s, ray) in scratch.rays.iter().enumerate() {
-            let Some(surface) = self.surfaces.closest(ray) else {
-                if let Some(a) = abundance.as_deref_mut() {
-                    *a.last_mut().expect("a `none` value") += 1.0;
-                }
-                continue;
-            };
-            if s == 0 {
-                first = Some(surface);
-            }
-            hits += 1;
-            if let Some(a) = abundance.as_deref_mut() {
-                for c in surface.evaluation.contributions() {
-                    a[c.material.index()] += c.weight;
-                }
-            }
-            if let Some([t]) = temperature.as_deref_mut() {
-                // NaN (a material without temperature) makes the pixel nodata below.
-                for c in surface.evaluation.contributions() {
-                    *t += c.weight * self.surfaces.shading.temperature(c, &surface.hit);
-                }
-            }
-            let (mut direct, mut factor) = (0.0, sky);
+        // The pixel's rays are traced together, a batch at a time (packets: the same hits as
+        // one by one), then the shadow rays of the batch's hits that face the sun, together
+        // too; the hits are then summed in the rays' order, as one by one.
+        for (b, batch) in rays.chunks(BATCH).enumerate() {
+            self.surfaces.closest_each(batch, plain, surfaces);
             if let Some(to_sun) = to_sun {
-                direct = self.sun_factor(&surface, to_sun, &mut shadow_rays);
-                in_shadow += u32::from(direct == 0.0);
-                factor = direct + sky;
+                // Room for a shadow ray a hit from the first pixel on, so that a pixel whose
+                // hits all face away allocates nothing later (tests/maps_no_alloc.rs).
+                sun_rays.clear();
+                sun_rays.reserve(batch.len());
+                blocked.clear();
+                blocked.reserve(batch.len());
+                sun_rays.extend(
+                    surfaces
+                        .iter()
+                        .flatten()
+                        .filter(|s| faces(&s.hit, to_sun))
+                        .map(|s| self.surfaces.tracer.shadow_ray(&s.hit, to_sun)),
+                );
+                self.surfaces.shadowed_each(sun_rays, blocked);
             }
-            bypass += self.surfaces.shading.accumulate(
-                &surface.evaluation,
-                &surface.hit,
-                factor,
-                direct,
-                reflectance,
-                shaded.as_deref_mut(),
-                radiance.as_deref_mut(),
-            );
+            let mut blocked = blocked.iter();
+            for (s, surface) in surfaces.iter().enumerate() {
+                let Some(surface) = surface else {
+                    if let Some(a) = abundance.as_deref_mut() {
+                        *a.last_mut().expect("a `none` value") += 1.0;
+                    }
+                    continue;
+                };
+                if b == 0 && s == 0 {
+                    first = Some(*surface);
+                }
+                hits += 1;
+                if let Some(a) = abundance.as_deref_mut() {
+                    for c in surface.evaluation.contributions() {
+                        a[c.material.index()] += c.weight;
+                    }
+                }
+                if let Some([t]) = temperature.as_deref_mut() {
+                    // NaN (a material without temperature) makes the pixel nodata below.
+                    for c in surface.evaluation.contributions() {
+                        *t += c.weight * self.surfaces.shading.temperature(c, &surface.hit);
+                    }
+                }
+                let (mut direct, mut factor) = (0.0, sky);
+                if let Some(to_sun) = to_sun {
+                    let visible = faces(&surface.hit, to_sun).then(|| {
+                        shadow_rays += 1;
+                        !*blocked
+                            .next()
+                            .expect("a shadow ray for each hit facing the sun")
+                    });
+                    direct = self.sun_factor(surface, to_sun, visible);
+                    in_shadow += u32::from(direct == 0.0);
+                    factor = direct + sky;
+                }
+                bypass += self.surfaces.shading.accumulate(
+                    &surface.evaluation,
+                    &surface.hit,
+                    factor,
+                    direct,
+                    reflectance,
+                    shaded.as_deref_mut(),
+                    radiance.as_deref_mut(),
+                );
+            }
         }
         // Where a radiance image gave part of the pixel, its reflectance is unknown: nodata.
         let reflectances = std::iter::once(reflectance).chain(shaded);
@@ -356,7 +402,7 @@ impl<'a> PixelShader<'a> {
         // Divided (not multiplied by 1/N), so that k rays of one material give k/N correctly
         // rounded: exactly 1 for a pixel all of whose rays hit it.
         if let Some(a) = abundance {
-            let n = scratch.rays.len() as f32;
+            let n = rays.len() as f32;
             a.iter_mut().for_each(|v| *v /= n);
         }
         if let Some([t]) = temperature {
@@ -374,7 +420,7 @@ impl<'a> PixelShader<'a> {
             };
         }
         // The centre ray: the first ray itself when a pixel has one ray (it is the centre).
-        let centre = if scratch.rays.len() == 1 {
+        let centre = if rays.len() == 1 {
             first
         } else {
             let ray = self.camera.ray_through(col as f64 + 0.5, row as f64 + 0.5);
@@ -393,16 +439,13 @@ impl<'a> PixelShader<'a> {
         };
     }
 
-    /// cos θᵢ · visible for one hit (0: the hit is in shadow). The shadow ray leaves the
-    /// geometric surface (and none is traced when the sun is behind it); cos θᵢ is taken with
-    /// the shading normal, which a bump or normal map tilts (docs/theory.md eq. 34–35).
+    /// cos θᵢ · visible for one hit (0: the hit is in shadow). `visible` is the verdict of
+    /// the hit's shadow ray, which leaves the geometric surface; none is traced (`None`) when
+    /// the sun is behind the face the camera sees ([`faces`]). cos θᵢ is taken with the shading
+    /// normal, which a bump or normal map tilts (docs/theory.md eq. 34–35).
     #[inline]
-    fn sun_factor(&self, surface: &SurfaceHit, to_sun: DVec3, shadow_rays: &mut u32) -> f32 {
-        if surface.hit.normal.dot(to_sun) <= 0.0 {
-            return 0.0; // the sun is behind the face the camera sees
-        }
-        *shadow_rays += 1;
-        if !self.surfaces.sunlit(&surface.hit, to_sun) {
+    fn sun_factor(&self, surface: &SurfaceHit, to_sun: DVec3, visible: Option<bool>) -> f32 {
+        if visible != Some(true) {
             return 0.0;
         }
         let normal = self
@@ -412,6 +455,13 @@ impl<'a> PixelShader<'a> {
             .shading_normal(&surface.hit, &surface.evaluation);
         normal.dot(to_sun).max(0.0) as f32
     }
+}
+
+/// Whether the sun (unit vector `to_sun`) shines on the face of `hit` that the camera sees:
+/// only then is a shadow ray traced.
+#[inline]
+fn faces(hit: &Hit, to_sun: DVec3) -> bool {
+    hit.normal.dot(to_sun) > 0.0
 }
 
 /// (material slot, curve) of the largest contribution (the first of equal ones).

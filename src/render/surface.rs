@@ -35,6 +35,31 @@ impl Surfaces<'_> {
     #[inline]
     pub fn closest(&self, ray: &Ray) -> Option<SurfaceHit> {
         let hit = self.tracer.closest_hit(ray)?;
+        self.surface_of(ray, hit)
+    }
+
+    /// [`Surfaces::closest`] of every ray of `rays`, into `surfaces` (cleared first); the
+    /// plain closest hits are traced in packets ([`Tracer::closest_hits`], the same hits),
+    /// into `hits`.
+    pub fn closest_each(
+        &self,
+        rays: &[Ray],
+        hits: &mut Vec<Option<Hit>>,
+        surfaces: &mut Vec<Option<SurfaceHit>>,
+    ) {
+        self.tracer.closest_hits(rays, hits);
+        surfaces.clear();
+        surfaces.extend(
+            rays.iter()
+                .zip(hits.iter())
+                .map(|(ray, hit)| self.surface_of(ray, (*hit)?)),
+        );
+    }
+
+    /// The surface of `ray`'s plain closest hit `hit`, or — when that is a hole — the closest
+    /// one behind it that is not.
+    #[inline]
+    fn surface_of(&self, ray: &Ray, hit: Hit) -> Option<SurfaceHit> {
         let evaluation = self.evaluate(&hit);
         if !evaluation.is_hole() {
             return Some(SurfaceHit { hit, evaluation });
@@ -59,6 +84,18 @@ impl Surfaces<'_> {
                 .occluded_where(&ray, |h| !self.evaluate(h).is_hole())
         } else {
             !self.tracer.occluded(&ray)
+        }
+    }
+
+    /// For shadow rays `rays` (from [`Tracer::shadow_ray`]), whether a surface that is really
+    /// there blocks each, into `blocked` (cleared first): [`Surfaces::sunlit`]'s test, negated,
+    /// traced in packets.
+    pub fn shadowed_each(&self, rays: &[Ray], blocked: &mut Vec<bool>) {
+        if self.shading.has_holes {
+            self.tracer
+                .occluded_each_where(rays, |_, h| !self.evaluate(h).is_hole(), blocked);
+        } else {
+            self.tracer.occluded_each(rays, blocked);
         }
     }
 }

@@ -21,7 +21,7 @@ pub fn local_triangle(v: [Vec3A; 3]) -> LocalTriangle {
 }
 
 /// A ray prepared for [`intersect`]: origin in the tracer's local frame and the shear constants.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct ShearedRay {
     /// Origin components along kx, ky, kz.
     ox: f32,
@@ -67,6 +67,20 @@ impl ShearedRay {
             sy: d[ky] / d[kz],
             sz: 1.0 / d[kz],
             t_min,
+        }
+    }
+
+    /// The same direction from another origin: equal to [`ShearedRay::new`] with this ray's
+    /// direction, without its divisions (a packet's parallel rays share them).
+    #[inline]
+    pub fn moved(&self, origin: Vec3A, t_min: f32) -> ShearedRay {
+        let o = origin.to_array();
+        ShearedRay {
+            ox: o[self.kx & 3],
+            oy: o[self.ky & 3],
+            oz: o[self.kz & 3],
+            t_min,
+            ..*self
         }
     }
 }

@@ -5,6 +5,7 @@ mod cpu_clock;
 mod heightfield;
 mod hit;
 mod intersect;
+mod packet;
 mod ray;
 mod tiles;
 mod tracer;

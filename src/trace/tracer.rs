@@ -5,6 +5,7 @@ use std::time::Duration;
 
 use super::heightfield::{GridRay, HeightfieldIntersector};
 use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
+use super::packet::PACKET;
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray};
 use crate::error::{Error, Result};
@@ -277,23 +278,30 @@ impl Tracer {
         mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) {
         self.bvh.closest(&ray.bvh, ray.t_max, |slot, t_max| {
-            let id = self.ids[slot as usize];
-            if id & GRID == 0 {
-                return test(id, &self.triangles[slot as usize], t_max);
-            }
-            let grid = &self.grids[(id & !GRID) as usize];
-            let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
-            let positions = self.geometry.positions();
-            let t = grid.walk(
-                positions,
-                self.frame,
-                &grid_ray,
-                &ray.sheared,
-                t_max,
-                &mut test,
-            );
-            if t < t_max { t } else { f32::INFINITY }
+            self.closest_in_slot(slot, ray, t_max, &mut test)
         });
+    }
+
+    /// The candidates of BVH `slot` for the closest-hit query of `ray`: its triangle, or the
+    /// triangles of a grid heightfield's walk. Returns the distance of the accepted hit (≤
+    /// `t_max`) or infinity.
+    #[inline(always)]
+    fn closest_in_slot(
+        &self,
+        slot: u32,
+        ray: &Prepared,
+        t_max: f32,
+        test: &mut impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        let id = self.ids[slot as usize];
+        if id & GRID == 0 {
+            return test(id, &self.triangles[slot as usize], t_max);
+        }
+        let grid = &self.grids[(id & !GRID) as usize];
+        let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
+        let positions = self.geometry.positions();
+        let t = grid.walk(positions, self.frame, &grid_ray, &ray.sheared, t_max, test);
+        if t < t_max { t } else { f32::INFINITY }
     }
 
     /// True as soon as `test(id, triangle)` accepts a candidate triangle along the ray.
@@ -304,29 +312,41 @@ impl Tracer {
         mut test: impl FnMut(u32, &LocalTriangle) -> bool,
     ) -> bool {
         self.bvh.any(&ray.bvh, ray.t_max, |slot| {
-            let id = self.ids[slot as usize];
-            if id & GRID == 0 {
-                return test(id, &self.triangles[slot as usize]);
-            }
-            let grid = &self.grids[(id & !GRID) as usize];
-            let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
-            let positions = self.geometry.positions();
-            let stop = |id, tri: &LocalTriangle, _| {
-                if test(id, tri) {
-                    f32::NEG_INFINITY
-                } else {
-                    f32::INFINITY
-                }
-            };
-            grid.walk(
-                positions,
-                self.frame,
-                &grid_ray,
-                &ray.sheared,
-                ray.t_max,
-                stop,
-            ) == f32::NEG_INFINITY
+            self.any_in_slot(slot, ray, &mut test)
         })
+    }
+
+    /// Whether `test` accepts a candidate of BVH `slot` along `ray` (its triangle, or a grid
+    /// heightfield's).
+    #[inline(always)]
+    fn any_in_slot(
+        &self,
+        slot: u32,
+        ray: &Prepared,
+        test: &mut impl FnMut(u32, &LocalTriangle) -> bool,
+    ) -> bool {
+        let id = self.ids[slot as usize];
+        if id & GRID == 0 {
+            return test(id, &self.triangles[slot as usize]);
+        }
+        let grid = &self.grids[(id & !GRID) as usize];
+        let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
+        let positions = self.geometry.positions();
+        let stop = |id, tri: &LocalTriangle, _| {
+            if test(id, tri) {
+                f32::NEG_INFINITY
+            } else {
+                f32::INFINITY
+            }
+        };
+        grid.walk(
+            positions,
+            self.frame,
+            &grid_ray,
+            &ray.sheared,
+            ray.t_max,
+            stop,
+        ) == f32::NEG_INFINITY
     }
 
     /// Bytes of the acceleration structures: BVH nodes, triangles and grid pyramids.
@@ -397,7 +417,13 @@ impl Tracer {
 
     /// True when any surface lies along `ray` within its range.
     pub fn occluded(&self, ray: &Ray) -> bool {
-        self.occluded_where(ray, |_| true)
+        // No filter: a candidate's distance is enough, no hit record is built.
+        let Some(prepared) = self.prepare(ray) else {
+            return false;
+        };
+        self.any_candidate(&prepared, |_, tri| {
+            intersect(&prepared.sheared, tri, prepared.t_max) != f32::INFINITY
+        })
     }
 
     /// True when any surface that `accept` keeps lies along `ray` within its range (the shadow
@@ -410,6 +436,114 @@ impl Tracer {
             let t = intersect(&prepared.sheared, tri, prepared.t_max);
             t != f32::INFINITY && accept(&Hit::refine(&self.geometry, ray, id, t))
         })
+    }
+
+    /// [`Tracer::prepare`] of a ray with the same direction as the one `like` was prepared
+    /// from: the direction's part (inverse, shear, whose divisions dominate) is `like`'s.
+    #[inline]
+    fn prepare_like(&self, ray: &Ray, like: &Prepared) -> Option<Prepared> {
+        let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
+        if !origin.is_finite() {
+            return None;
+        }
+        let t_min = ray.t_min as f32;
+        Some(Prepared {
+            bvh: like.bvh.moved(origin.to_array(), t_min),
+            sheared: like.sheared.moved(origin, t_min),
+            origin,
+            direction: like.direction,
+            t_max: ray.t_max as f32,
+        })
+    }
+
+    /// The closest hit of every ray of `rays`, as [`Tracer::closest_hit`] gives it, into
+    /// `hits` (cleared first). The rays are traced in packets of eight (`packet.rs`): faster
+    /// when neighbours share an origin/direction pattern, as a pixel's camera rays do, and the
+    /// same hits bit for bit whatever the rays.
+    pub fn closest_hits(&self, rays: &[Ray], hits: &mut Vec<Option<Hit>>) {
+        hits.clear();
+        let mut packet = Packet::new();
+        for chunk in rays.chunks(PACKET) {
+            packet.fill(self, chunk);
+            let n = packet.len;
+            // As closest_hit, lane by lane: the traversal's bounds, and the best hits.
+            let mut bound = packet.t_max;
+            let mut best_t = packet.t_max;
+            let mut best_id = [u32::MAX; PACKET];
+            self.bvh
+                .closest_packet(&packet.prepared[..n], &mut bound[..n], |i, slot, t_max| {
+                    let ray = &packet.prepared[i];
+                    self.closest_in_slot(slot, ray, t_max, &mut |id, tri, _| {
+                        let t = intersect(&ray.sheared, tri, best_t[i]);
+                        if t != f32::INFINITY && (t < best_t[i] || id < best_id[i]) {
+                            best_t[i] = t;
+                            best_id[i] = id;
+                        }
+                        t
+                    })
+                });
+            hits.extend(chunk.iter().zip(packet.lane).map(|(ray, lane)| {
+                let i = lane?;
+                (best_id[i] != u32::MAX)
+                    .then(|| Hit::refine(&self.geometry, ray, best_id[i], best_t[i]))
+            }));
+        }
+    }
+
+    /// Whether each ray of `rays` is blocked by a surface, as [`Tracer::occluded`] says, into
+    /// `blocked` (cleared first); traced in packets of eight like [`Tracer::closest_hits`]
+    /// (shadow rays towards the sun from neighbouring points share their direction).
+    pub fn occluded_each(&self, rays: &[Ray], blocked: &mut Vec<bool>) {
+        self.occluded_packets(rays, |_, _, _| true, blocked);
+    }
+
+    /// [`Tracer::occluded_each`] counting only the surfaces that `accept(ray index, hit)`
+    /// keeps, as [`Tracer::occluded_where`] does.
+    pub fn occluded_each_where(
+        &self,
+        rays: &[Ray],
+        mut accept: impl FnMut(usize, &Hit) -> bool,
+        blocked: &mut Vec<bool>,
+    ) {
+        self.occluded_packets(
+            rays,
+            |k, id, t| accept(k, &Hit::refine(&self.geometry, &rays[k], id, t)),
+            blocked,
+        );
+    }
+
+    /// The packet loop of the occlusion queries: `accept(ray index, triangle, t)` decides
+    /// whether a candidate hit blocks the ray.
+    #[inline]
+    fn occluded_packets(
+        &self,
+        rays: &[Ray],
+        mut accept: impl FnMut(usize, u32, f32) -> bool,
+        blocked: &mut Vec<bool>,
+    ) {
+        blocked.clear();
+        let mut packet = Packet::new();
+        for (c, chunk) in rays.chunks(PACKET).enumerate() {
+            packet.fill(self, chunk);
+            let n = packet.len;
+            let mask = self
+                .bvh
+                .any_packet(&packet.prepared[..n], &packet.t_max[..n], |i, slot| {
+                    let ray = &packet.prepared[i];
+                    let k = c * PACKET + packet.index[i];
+                    self.any_in_slot(slot, ray, &mut |id, tri| {
+                        let t = intersect(&ray.sheared, tri, ray.t_max);
+                        t != f32::INFINITY && accept(k, id, t)
+                    })
+                });
+            blocked.extend(
+                packet
+                    .lane
+                    .iter()
+                    .take(chunk.len())
+                    .map(|lane| lane.is_some_and(|i| mask & (1 << i) != 0)),
+            );
+        }
     }
 
     /// A ray from `hit` towards `direction` (e.g. the sun), started [`Tracer::epsilon`] off the
@@ -426,12 +560,73 @@ impl Tracer {
 
 /// A ray prepared for the queries: the BVH's form, the triangle test's, and the `f32` local
 /// origin and direction both derive from.
+#[derive(Clone, Copy, Default)]
 struct Prepared {
     bvh: TraversalRay,
     sheared: ShearedRay,
     origin: Vec3A,
     direction: Vec3A,
     t_max: f32,
+}
+
+/// Up to [`PACKET`] rays prepared for a packet query. Rays that see nothing (an origin beyond
+/// `f32`, see [`Tracer::prepare`]) get no lane; the others fill lanes `0..len` in order.
+struct Packet {
+    len: usize,
+    /// Lanes past `len` hold a default ray that nothing reads.
+    prepared: [Prepared; PACKET],
+    t_max: [f32; PACKET],
+    /// The ray (index in the chunk) of each lane.
+    index: [usize; PACKET],
+    /// The lane of each ray of the chunk, `None` for one that sees nothing.
+    lane: [Option<usize>; PACKET],
+}
+
+impl Packet {
+    fn new() -> Packet {
+        Packet {
+            len: 0,
+            prepared: [Prepared::default(); PACKET],
+            t_max: [0.0; PACKET],
+            index: [0; PACKET],
+            lane: [None; PACKET],
+        }
+    }
+
+    /// Prepare `rays` (at most [`PACKET`]) in place (a packet is reused: it is too large to
+    /// move around for each group of eight rays).
+    fn fill(&mut self, tracer: &Tracer, rays: &[Ray]) {
+        debug_assert!(rays.len() <= PACKET);
+        let packet = self;
+        packet.len = 0;
+        packet.lane = [None; PACKET];
+        // Parallel rays (an orthographic camera's, shadow rays to the sun) share the direction's
+        // part of the preparation: `like` is the last lane prepared in full, and its direction.
+        let mut like: Option<(DVec3, usize)> = None;
+        for (k, ray) in rays.iter().enumerate() {
+            let shared = like.filter(|&(d, _)| d == ray.direction);
+            let prepared = match shared {
+                Some((_, i)) => tracer.prepare_like(ray, &packet.prepared[i]),
+                None => tracer.prepare(ray),
+            };
+            let Some(p) = prepared else { continue };
+            let i = packet.len;
+            if shared.is_none() {
+                like = Some((ray.direction, i));
+            }
+            packet.t_max[i] = p.t_max;
+            packet.prepared[i] = p;
+            packet.index[i] = k;
+            packet.lane[k] = Some(i);
+            packet.len += 1;
+        }
+    }
+}
+
+impl AsRef<TraversalRay> for Prepared {
+    fn as_ref(&self) -> &TraversalRay {
+        &self.bvh
+    }
 }
 
 #[cfg(test)]

@@ -38,21 +38,21 @@ const STACK: usize = 128;
 /// Why not `[T; STACK]`: zeroing 1 KB at every ray's start was 4 % of a nadir terrain ray's
 /// CPU time (a `memset` per query). Soundness does not rest on the tree's depth: `push` and
 /// `push_masked` index the array with a bounds check, and `pop` reads only a slot they wrote.
-struct Stack<T: Copy> {
+pub(super) struct Stack<T: Copy> {
     slots: [MaybeUninit<T>; STACK],
     len: usize,
 }
 
 impl<T: Copy> Stack<T> {
     #[inline(always)]
-    fn new() -> Self {
+    pub(super) fn new() -> Self {
         Stack {
             slots: [const { MaybeUninit::uninit() }; STACK],
             len: 0,
         }
     }
     #[inline(always)]
-    fn push(&mut self, value: T) {
+    pub(super) fn push(&mut self, value: T) {
         self.slots[self.len] = MaybeUninit::new(value);
         self.len += 1;
     }
@@ -60,7 +60,7 @@ impl<T: Copy> Stack<T> {
     /// each is written at the top, which advances past it only when it is kept. Needs four
     /// free slots (see the build's depth check).
     #[inline(always)]
-    fn push_masked(&mut self, values: [T; 4], mask: u32) {
+    pub(super) fn push_masked(&mut self, values: [T; 4], mask: u32) {
         let top = &mut self.slots[self.len..self.len + 4];
         let mut kept = 0;
         for (i, &value) in values.iter().enumerate() {
@@ -70,7 +70,7 @@ impl<T: Copy> Stack<T> {
         self.len += kept;
     }
     #[inline(always)]
-    fn pop(&mut self) -> Option<T> {
+    pub(super) fn pop(&mut self) -> Option<T> {
         self.len = self.len.checked_sub(1)?;
         // SAFETY: slots below `len` were all written: `push` writes a slot before counting it,
         // `push_masked` counts only the slots below `len + kept`, each written when `kept`
@@ -85,7 +85,7 @@ const BINS: usize = 16;
 const PARALLEL_MIN: usize = 16 * 1024;
 
 const EMPTY: u32 = u32::MAX;
-const LEAF: u32 = 1 << 31;
+pub(super) const LEAF: u32 = 1 << 31;
 const COUNT_SHIFT: u32 = 27;
 const FIRST_MASK: u32 = (1 << COUNT_SHIFT) - 1;
 
@@ -126,10 +126,10 @@ impl Box3 {
 
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
-struct Node {
+pub(super) struct Node {
     /// `bounds[0]` = min, `bounds[1]` = max; then axis, then child.
     bounds: [[[f32; 4]; 3]; 2],
-    child: [u32; 4],
+    pub(super) child: [u32; 4],
 }
 
 impl Node {
@@ -149,12 +149,12 @@ impl Node {
 
 /// A ray as the traversal sees it: origin, inverse direction (all components finite and
 /// non-zero), and which bound is near on each axis.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct TraversalRay {
     origin: [f32; 3],
     inv_dir: [f32; 3],
     near: [usize; 3],
-    t_min: f32,
+    pub(super) t_min: f32,
 }
 
 impl TraversalRay {
@@ -167,6 +167,16 @@ impl TraversalRay {
             inv_dir,
             near: inv_dir.map(|i| if i >= 0.0 { 0 } else { 1 }),
             t_min,
+        }
+    }
+
+    /// The same direction from another origin (equal to [`TraversalRay::new`] with it).
+    #[inline]
+    pub fn moved(&self, origin: [f32; 3], t_min: f32) -> TraversalRay {
+        TraversalRay {
+            origin,
+            t_min,
+            ..*self
         }
     }
 }
@@ -234,6 +244,11 @@ impl WideBvh {
             nodes: part.nodes,
             order: part.order,
         })
+    }
+
+    #[inline(always)]
+    pub(super) fn node(&self, index: u32) -> &Node {
+        &self.nodes[index as usize]
     }
 
     /// Bytes of the nodes and the primitive order.
@@ -317,7 +332,7 @@ impl WideBvh {
 }
 
 #[inline(always)]
-fn leaf_range(r: u32) -> (u32, u32) {
+pub(super) fn leaf_range(r: u32) -> (u32, u32) {
     (r & FIRST_MASK, ((r & !LEAF) >> COUNT_SHIFT) + 1)
 }
 
@@ -326,6 +341,18 @@ fn leaf_range(r: u32) -> (u32, u32) {
 /// never pass. A NaN distance (a ray in a box's plane) keeps the lane's running bound.
 #[inline(always)]
 fn intersect_children(node: &Node, ray: &TraversalRay, t_max: f32) -> ([f32; 4], u32) {
+    let (t_near, entered) = intersect_children_lanes(node, ray, t_max);
+    (t_near.to_array(), entered.bitmask())
+}
+
+/// [`intersect_children`] with its results in lanes: the entry distances and which boxes are
+/// entered.
+#[inline(always)]
+pub(super) fn intersect_children_lanes(
+    node: &Node,
+    ray: &TraversalRay,
+    t_max: f32,
+) -> (Vec4, glam::BVec4A) {
     // glam's Vec4 is one SSE register: written as loops over four floats, the test was
     // vectorised or not depending on the code around it.
     let mut t_near = Vec4::splat(ray.t_min);
@@ -341,7 +368,7 @@ fn intersect_children(node: &Node, ray: &TraversalRay, t_max: f32) -> ([f32; 4],
         t_near = ((near - o) * inv).max(t_near);
         t_far = ((far - o) * inv).min(t_far);
     }
-    (t_near.to_array(), t_near.cmple(t_far).bitmask())
+    (t_near, t_near.cmple(t_far))
 }
 
 /// Build the subtree over `prims` (at least two) as a part whose root is its node 0.

@@ -12,7 +12,7 @@ use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 
 #[path = "../../../benches/support/terrain.rs"]
-mod terrain;
+pub(super) mod terrain;
 
 /// Both tracers of `g`; the grid one must really use its grid.
 fn tracers(g: &Geometry) -> (Tracer, Tracer) {
@@ -44,7 +44,13 @@ fn agree(grid: &Tracer, bvh: &Tracer, ray: &Ray) -> bool {
 }
 
 /// Random rays over a `cols × rows` grid in its object frame, mapped to the world by `t`.
-fn random_rays(rng: &mut ChaCha8Rng, cols: f64, rows: f64, t: &Transform, n: usize) -> Vec<Ray> {
+pub(super) fn random_rays(
+    rng: &mut ChaCha8Rng,
+    cols: f64,
+    rows: f64,
+    t: &Transform,
+    n: usize,
+) -> Vec<Ray> {
     let world = |p: DVec3| t.linear() * p + t.translation();
     let mut rays = Vec::with_capacity(n);
     for k in 0..n {

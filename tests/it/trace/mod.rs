@@ -1,3 +1,4 @@
 mod heightfield;
+mod packets;
 mod queries;
 mod tiles;

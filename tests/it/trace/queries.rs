@@ -41,7 +41,7 @@ fn brute_force(g: &Geometry, ray: &Ray) -> Option<(f64, u32)> {
     best
 }
 
-fn random_soup(rng: &mut ChaCha8Rng, n: usize) -> Geometry {
+pub(super) fn random_soup(rng: &mut ChaCha8Rng, n: usize) -> Geometry {
     let mut mesh = Mesh::default();
     for k in 0..n {
         let c = DVec3::new(
@@ -78,7 +78,7 @@ fn random_soup(rng: &mut ChaCha8Rng, n: usize) -> Geometry {
     g
 }
 
-fn random_direction(rng: &mut ChaCha8Rng) -> DVec3 {
+pub(super) fn random_direction(rng: &mut ChaCha8Rng) -> DVec3 {
     loop {
         let d = DVec3::new(
             rng.random_range(-1.0..1.0),
