@@ -4,7 +4,8 @@
 # processes. For each mottle binary given, renders a 100 × 40 px window of the detection-style
 # scene (bench/detection_scene.sh) at 64 rays/px on one thread with every product (so the sun's
 # shadow rays are traced), and prints the whole run's instructions and mispredicted branches and
-# those of the tracer's closest-hit and shadow-ray (any-hit) functions, their inlined traversal
+# those of the tracer's closest-hit and shadow-ray (any-hit) functions, one by one or in packets
+# (with the packets' set-up, shared by both, apart), their inlined traversal
 # included. Needs valgrind; about 10 s a binary.
 #
 # usage: bench/traversal_counts.sh MOTTLE [MOTTLE ...]   (default target/release/mottle)
@@ -16,8 +17,8 @@ OUTDIR=${OUTDIR:-/dev/shm}
 WORK=$(mktemp -d "$OUTDIR/mottle-counts.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 SCENE_TO="$WORK/detection.toml" bash bench/detection_scene.sh
-printf '%-40s %12s %12s   %-28s %-28s\n' binary instructions mispredicts \
-  "closest hits (instr / misp)" "shadow rays (instr / misp)"
+printf '%-40s %12s %12s   %-28s %-28s %-28s\n' binary instructions mispredicts \
+  "closest hits (instr / misp)" "shadow rays (instr / misp)" "packet set-up (instr / misp)"
 for bin in "${BINS[@]}"; do
   rm -rf "$WORK/out"
   valgrind --tool=cachegrind --cache-sim=no --branch-sim=yes \
@@ -30,7 +31,9 @@ import re, sys
 total = (0, 0)
 # Single rays and packets (Tracer::closest_hits, the occlusion packets).
 names = {"closest": ["Tracer::closest_hit", "Tracer::closest_hits"],
-         "occluded": ["Tracer::occluded", "Tracer::occluded_packets"]}
+         "occluded": ["Tracer::occluded", "Tracer::occluded_where", "Tracer::occluded_each",
+                      "Tracer::occluded_each_where", "Tracer::occluded_packets"],
+         "packets": ["Packet::new", "Packet::fill"]}
 per = {key: [0, 0] for key in names}
 for line in sys.stdin:
     m = re.match(r"\s*([\d,]+) \(\s*[\d.]+%\)\s+([\d,]+|\.)(?: \(\s*[\d.]+%\))?\s+(\S.*)$", line)
@@ -44,8 +47,9 @@ for line in sys.stdin:
         if any(where.endswith(f) or f + "::{{closure}}" in where for f in names[key]):
             sums[0] += ir
             sums[1] += bcm
-(ci, cm), (oi, om) = per.values()
+(ci, cm), (oi, om), (pi, pm) = per.values()
 print(f"{sys.argv[1]:<40} {total[0] / 1e6:10.0f} M {total[1] / 1e6:10.2f} M   "
-      f"{ci / 1e6:8.0f} M / {cm / 1e6:6.2f} M          {oi / 1e6:8.0f} M / {om / 1e6:6.2f} M")
+      f"{ci / 1e6:8.0f} M / {cm / 1e6:6.2f} M          {oi / 1e6:8.0f} M / {om / 1e6:6.2f} M"
+      f"          {pi / 1e6:8.0f} M / {pm / 1e6:6.2f} M")
 ' "$bin"
 done

@@ -308,11 +308,21 @@ impl<'a> PixelShader<'a> {
         let mut first: Option<SurfaceHit> = None;
         // The weight of the hits' contributions that are radiance-image texels.
         let mut bypass = 0f32;
+        // The centre ray (for the labels) goes last, traced with the pixel's rays in a spare
+        // lane of their last packet; a pixel of one ray is its own centre.
+        let n = rays.len();
+        let mut centre: Option<SurfaceHit> = None;
+        if n > 1 {
+            rays.push(self.camera.ray_through(col as f64 + 0.5, row as f64 + 0.5));
+        }
         // The pixel's rays are traced together, a batch at a time (packets: the same hits as
         // one by one), then the shadow rays of the batch's hits that face the sun, together
         // too; the hits are then summed in the rays' order, as one by one.
         for (b, batch) in rays.chunks(BATCH).enumerate() {
             self.surfaces.closest_each(batch, plain, surfaces);
+            if b * BATCH + batch.len() > n {
+                centre = surfaces.pop().flatten();
+            }
             if let Some(to_sun) = to_sun {
                 // Room for a shadow ray a hit from the first pixel on, so that a pixel whose
                 // hits all face away allocates nothing later (tests/maps_no_alloc.rs).
@@ -402,7 +412,7 @@ impl<'a> PixelShader<'a> {
         // Divided (not multiplied by 1/N), so that k rays of one material give k/N correctly
         // rounded: exactly 1 for a pixel all of whose rays hit it.
         if let Some(a) = abundance {
-            let n = rays.len() as f32;
+            let n = n as f32;
             a.iter_mut().for_each(|v| *v /= n);
         }
         if let Some([t]) = temperature {
@@ -420,12 +430,9 @@ impl<'a> PixelShader<'a> {
             };
         }
         // The centre ray: the first ray itself when a pixel has one ray (it is the centre).
-        let centre = if rays.len() == 1 {
-            first
-        } else {
-            let ray = self.camera.ray_through(col as f64 + 0.5, row as f64 + 0.5);
-            self.surfaces.closest(&ray)
-        };
+        if n == 1 {
+            centre = first;
+        }
         let (material, curve) = match centre.and_then(|c| dominant(&c)) {
             Some((m, c)) => (m as u32 + 1, c.min(NO_CURVE as u32 - 1)),
             None => (0, NO_CURVE as u32),
