@@ -6,6 +6,7 @@ use glam::DVec3;
 
 use super::materials::ShadingMaterials;
 use super::surface::{SurfaceHit, Surfaces};
+use crate::maps::Evaluation;
 use crate::scene::{Camera, Illumination, Scene};
 use crate::trace::{Hit, Ray};
 
@@ -229,9 +230,10 @@ const BATCH: usize = 32;
 #[derive(Default)]
 pub struct PixelScratch {
     rays: Vec<Ray>,
-    /// The rays' plain closest hits, then their surfaces.
+    /// The rays' closest surfaces (holes passed through) and what the maps make of each (an
+    /// empty evaluation where a ray hits nothing), kept apart so no hit record is copied.
     hits: Vec<Option<Hit>>,
-    surfaces: Vec<Option<SurfaceHit>>,
+    evaluations: Vec<Evaluation>,
     /// The shadow rays of the hits that face the sun, and whether each is blocked.
     shadow_rays: Vec<Ray>,
     blocked: Vec<bool>,
@@ -297,7 +299,7 @@ impl<'a> PixelShader<'a> {
         let PixelScratch {
             rays,
             hits: plain,
-            surfaces,
+            evaluations,
             shadow_rays: sun_rays,
             blocked,
         } = scratch;
@@ -319,9 +321,13 @@ impl<'a> PixelShader<'a> {
         // one by one), then the shadow rays of the batch's hits that face the sun, together
         // too; the hits are then summed in the rays' order, as one by one.
         for (b, batch) in rays.chunks(BATCH).enumerate() {
-            self.surfaces.closest_each(batch, plain, surfaces);
+            self.surfaces.closest_each(batch, plain, evaluations);
             if b * BATCH + batch.len() > n {
-                centre = surfaces.pop().flatten();
+                let evaluation = evaluations.pop().expect("an evaluation a ray");
+                centre = plain
+                    .pop()
+                    .flatten()
+                    .map(|hit| SurfaceHit { hit, evaluation });
             }
             if let Some(to_sun) = to_sun {
                 // Room for a shadow ray a hit from the first pixel on, so that a pixel whose
@@ -331,52 +337,55 @@ impl<'a> PixelShader<'a> {
                 blocked.clear();
                 blocked.reserve(batch.len());
                 sun_rays.extend(
-                    surfaces
+                    plain
                         .iter()
                         .flatten()
-                        .filter(|s| faces(&s.hit, to_sun))
-                        .map(|s| self.surfaces.tracer.shadow_ray(&s.hit, to_sun)),
+                        .filter(|hit| faces(hit, to_sun))
+                        .map(|hit| self.surfaces.tracer.shadow_ray(hit, to_sun)),
                 );
                 self.surfaces.shadowed_each(sun_rays, blocked);
             }
             let mut blocked = blocked.iter();
-            for (s, surface) in surfaces.iter().enumerate() {
-                let Some(surface) = surface else {
+            for (s, (hit, evaluation)) in plain.iter().zip(evaluations.iter()).enumerate() {
+                let Some(hit) = hit else {
                     if let Some(a) = abundance.as_deref_mut() {
                         *a.last_mut().expect("a `none` value") += 1.0;
                     }
                     continue;
                 };
                 if b == 0 && s == 0 {
-                    first = Some(*surface);
+                    first = Some(SurfaceHit {
+                        hit: *hit,
+                        evaluation: *evaluation,
+                    });
                 }
                 hits += 1;
                 if let Some(a) = abundance.as_deref_mut() {
-                    for c in surface.evaluation.contributions() {
+                    for c in evaluation.contributions() {
                         a[c.material.index()] += c.weight;
                     }
                 }
                 if let Some([t]) = temperature.as_deref_mut() {
                     // NaN (a material without temperature) makes the pixel nodata below.
-                    for c in surface.evaluation.contributions() {
-                        *t += c.weight * self.surfaces.shading.temperature(c, &surface.hit);
+                    for c in evaluation.contributions() {
+                        *t += c.weight * self.surfaces.shading.temperature(c, hit);
                     }
                 }
                 let (mut direct, mut factor) = (0.0, sky);
                 if let Some(to_sun) = to_sun {
-                    let visible = faces(&surface.hit, to_sun).then(|| {
+                    let visible = faces(hit, to_sun).then(|| {
                         shadow_rays += 1;
                         !*blocked
                             .next()
                             .expect("a shadow ray for each hit facing the sun")
                     });
-                    direct = self.sun_factor(surface, to_sun, visible);
+                    direct = self.sun_factor(hit, evaluation, to_sun, visible);
                     in_shadow += u32::from(direct == 0.0);
                     factor = direct + sky;
                 }
                 bypass += self.surfaces.shading.accumulate(
-                    &surface.evaluation,
-                    &surface.hit,
+                    evaluation,
+                    hit,
                     factor,
                     direct,
                     reflectance,
@@ -451,15 +460,17 @@ impl<'a> PixelShader<'a> {
     /// the sun is behind the face the camera sees ([`faces`]). cos θᵢ is taken with the shading
     /// normal, which a bump or normal map tilts (docs/theory.md eq. 34–35).
     #[inline]
-    fn sun_factor(&self, surface: &SurfaceHit, to_sun: DVec3, visible: Option<bool>) -> f32 {
+    fn sun_factor(
+        &self,
+        hit: &Hit,
+        evaluation: &Evaluation,
+        to_sun: DVec3,
+        visible: Option<bool>,
+    ) -> f32 {
         if visible != Some(true) {
             return 0.0;
         }
-        let normal = self
-            .surfaces
-            .shading
-            .maps
-            .shading_normal(&surface.hit, &surface.evaluation);
+        let normal = self.surfaces.shading.maps.shading_normal(hit, evaluation);
         normal.dot(to_sun).max(0.0) as f32
     }
 }

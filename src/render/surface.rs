@@ -38,22 +38,37 @@ impl Surfaces<'_> {
         self.surface_of(ray, hit)
     }
 
-    /// [`Surfaces::closest`] of every ray of `rays`, into `surfaces` (cleared first); the
-    /// plain closest hits are traced in packets ([`Tracer::closest_hits`], the same hits),
-    /// into `hits`.
+    /// [`Surfaces::closest`] of every ray of `rays`, split in two: the hits into `hits` and
+    /// what the maps make of them into `evaluations` (both cleared first; an empty evaluation
+    /// where a ray hits nothing). The plain closest hits are traced in packets
+    /// ([`Tracer::closest_hits`], the same hits); a hit that is a hole is replaced in place by
+    /// the closest surface behind it, so no hit record is copied.
     pub fn closest_each(
         &self,
         rays: &[Ray],
         hits: &mut Vec<Option<Hit>>,
-        surfaces: &mut Vec<Option<SurfaceHit>>,
+        evaluations: &mut Vec<Evaluation>,
     ) {
         self.tracer.closest_hits(rays, hits);
-        surfaces.clear();
-        surfaces.extend(
-            rays.iter()
-                .zip(hits.iter())
-                .map(|(ray, hit)| self.surface_of(ray, (*hit)?)),
-        );
+        evaluations.clear();
+        for (ray, slot) in rays.iter().zip(hits.iter_mut()) {
+            let Some(hit) = slot else {
+                evaluations.push(Evaluation::start());
+                continue;
+            };
+            let evaluation = self.evaluate(hit);
+            if !evaluation.is_hole() {
+                evaluations.push(evaluation);
+                continue;
+            }
+            *slot = self
+                .tracer
+                .closest_hit_where(ray, |h| !self.evaluate(h).is_hole());
+            evaluations.push(
+                slot.as_ref()
+                    .map_or_else(Evaluation::start, |h| self.evaluate(h)),
+            );
+        }
     }
 
     /// The surface of `ray`'s plain closest hit `hit`, or — when that is a hole — the closest
