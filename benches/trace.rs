@@ -235,25 +235,22 @@ fn summary_of(pools: &[rayon::ThreadPool], geometry: &Geometry, mode: Heightfiel
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
     let n = rays.len() as f64 / 1e6;
-    for (k, pool) in pools.iter().enumerate() {
-        let (hits, sum_t) = trace_rays(pool, &tracer, &rays);
-        let (wall, cpu) = time(runs(), || trace_rays(pool, &tracer, &rays));
-        println!(
-            "closest_hit of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
-            k + 1,
-            n / wall,
-            n / cpu
-        );
-    }
-    for (k, pool) in pools.iter().enumerate() {
-        let (hits, sum_t) = trace_rays_packets(pool, &tracer, &rays);
-        let (wall, cpu) = time(runs(), || trace_rays_packets(pool, &tracer, &rays));
-        println!(
-            "closest_hits (packets of 8) of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
-            k + 1,
-            n / wall,
-            n / cpu
-        );
+    type Trace = fn(&rayon::ThreadPool, &Tracer, &[Ray]) -> (usize, f64);
+    let precomputed: [(&str, Trace); 2] = [
+        ("closest_hit", trace_rays),
+        ("closest_hits (packets of 8)", trace_rays_packets),
+    ];
+    for (name, trace) in precomputed {
+        for (k, pool) in pools.iter().enumerate() {
+            let (hits, sum_t) = trace(pool, &tracer, &rays);
+            let (wall, cpu) = time(runs(), || trace(pool, &tracer, &rays));
+            println!(
+                "{name} of the precomputed rays, {} thread(s): wall {wall:.3} s = {:.2} Mrays/s; cpu {cpu:.3} s = {:.2} Mrays per cpu-s; {hits} hits, sum t = {sum_t:.3}",
+                k + 1,
+                n / wall,
+                n / cpu
+            );
+        }
     }
     for (k, pool) in pools.iter().enumerate() {
         let (wall, cpu) = time(runs(), || trace_image(pool, &tracer, &cam));

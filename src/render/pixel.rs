@@ -222,11 +222,11 @@ fn optional_part_mut(
     }
 }
 
-/// Per-worker scratch space.
 /// Rays of a pixel traced together before their hits are shaded: four packets, whose hits
-/// (about 330 bytes each) stay in the L1 cache until they are summed.
+/// and evaluations (about 330 bytes a ray) stay in the L1 cache until they are summed.
 const BATCH: usize = 32;
 
+/// Per-worker scratch space.
 #[derive(Default)]
 pub struct PixelScratch {
     rays: Vec<Ray>,

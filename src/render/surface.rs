@@ -1,8 +1,6 @@
 //! What a ray sees: the closest surface that is really there (holes cut by `null` materials are
 //! passed through, docs/theory.md §5) with its map evaluation, and whether the sun reaches a point.
 
-use glam::DVec3;
-
 use super::materials::ShadingMaterials;
 use crate::maps::Evaluation;
 use crate::trace::{Hit, Ray, Tracer};
@@ -27,22 +25,14 @@ impl Surfaces<'_> {
         self.shading.maps.evaluate(hit)
     }
 
-    /// The closest surface along `ray` that is not a hole.
+    /// The closest surface that is not a hole along every ray of `rays`: the hits into `hits`
+    /// and what the maps make of them into `evaluations` (both cleared first; an empty
+    /// evaluation where a ray hits nothing).
     ///
-    /// The plain closest hit is tried first; only when it is a hole is the ray traced again
-    /// with the hole test applied to every candidate. Both are pure functions of the ray, so
-    /// the result does not depend on threads or tiles.
-    #[inline]
-    pub fn closest(&self, ray: &Ray) -> Option<SurfaceHit> {
-        let hit = self.tracer.closest_hit(ray)?;
-        self.surface_of(ray, hit)
-    }
-
-    /// [`Surfaces::closest`] of every ray of `rays`, split in two: the hits into `hits` and
-    /// what the maps make of them into `evaluations` (both cleared first; an empty evaluation
-    /// where a ray hits nothing). The plain closest hits are traced in packets
-    /// ([`Tracer::closest_hits`], the same hits); a hit that is a hole is replaced in place by
-    /// the closest surface behind it, so no hit record is copied.
+    /// The plain closest hits are traced first, in packets ([`Tracer::closest_hits`], the same
+    /// hits as one by one); only a ray whose hit is a hole is traced again, with the hole test
+    /// applied to every candidate, and its hit replaced in place (so no hit record is copied).
+    /// Both are pure functions of the ray, so the result does not depend on threads or tiles.
     pub fn closest_each(
         &self,
         rays: &[Ray],
@@ -71,40 +61,9 @@ impl Surfaces<'_> {
         }
     }
 
-    /// The surface of `ray`'s plain closest hit `hit`, or — when that is a hole — the closest
-    /// one behind it that is not.
-    #[inline]
-    fn surface_of(&self, ray: &Ray, hit: Hit) -> Option<SurfaceHit> {
-        let evaluation = self.evaluate(&hit);
-        if !evaluation.is_hole() {
-            return Some(SurfaceHit { hit, evaluation });
-        }
-        let hit = self
-            .tracer
-            .closest_hit_where(ray, |h| !self.evaluate(h).is_hole())?;
-        Some(SurfaceHit {
-            evaluation: self.evaluate(&hit),
-            hit,
-        })
-    }
-
-    /// Whether the sun (unit vector `to_sun`) reaches `hit`: no surface that is really there
-    /// lies between (light passes through holes).
-    #[inline]
-    pub fn sunlit(&self, hit: &Hit, to_sun: DVec3) -> bool {
-        let ray = self.tracer.shadow_ray(hit, to_sun);
-        if self.shading.has_holes {
-            !self
-                .tracer
-                .occluded_where(&ray, |h| !self.evaluate(h).is_hole())
-        } else {
-            !self.tracer.occluded(&ray)
-        }
-    }
-
-    /// For shadow rays `rays` (from [`Tracer::shadow_ray`]), whether a surface that is really
-    /// there blocks each, into `blocked` (cleared first): [`Surfaces::sunlit`]'s test, negated,
-    /// traced in packets.
+    /// For shadow rays `rays` (from [`Tracer::shadow_ray`] towards the sun), whether a surface
+    /// that is really there blocks each, into `blocked` (cleared first): light passes through
+    /// holes. Traced in packets ([`Tracer::occluded_each`]).
     pub fn shadowed_each(&self, rays: &[Ray], blocked: &mut Vec<bool>) {
         if self.shading.has_holes {
             self.tracer

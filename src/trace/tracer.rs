@@ -366,17 +366,11 @@ impl Tracer {
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         // As closest_hit_where with every hit accepted, but refined once, at the end.
         let prepared = self.prepare(ray)?;
-        let mut best_t = prepared.t_max;
-        let mut best_id = u32::MAX;
+        let mut best = Closest::within(prepared.t_max);
         self.closest_candidates(&prepared, |id, tri, _| {
-            let t = intersect(&prepared.sheared, tri, best_t);
-            if t != f32::INFINITY && (t < best_t || id < best_id) {
-                best_t = t;
-                best_id = id;
-            }
-            t
+            best.offer(&prepared.sheared, id, tri)
         });
-        (best_id != u32::MAX).then(|| Hit::refine(&self.geometry, ray, best_id, best_t))
+        best.hit(&self.geometry, ray)
     }
 
     /// The closest surface along `ray` that `accept` keeps: a rejected hit (a hole cut by a
@@ -468,25 +462,20 @@ impl Tracer {
             let n = packet.len;
             // As closest_hit, lane by lane: the traversal's bounds, and the best hits.
             let mut bound = packet.t_max;
-            let mut best_t = packet.t_max;
-            let mut best_id = [u32::MAX; PACKET];
+            let mut best = packet.t_max.map(Closest::within);
             self.bvh
                 .closest_packet(&packet.prepared[..n], &mut bound[..n], |i, slot, t_max| {
                     let ray = &packet.prepared[i];
                     self.closest_in_slot(slot, ray, t_max, &mut |id, tri, _| {
-                        let t = intersect(&ray.sheared, tri, best_t[i]);
-                        if t != f32::INFINITY && (t < best_t[i] || id < best_id[i]) {
-                            best_t[i] = t;
-                            best_id[i] = id;
-                        }
-                        t
+                        best[i].offer(&ray.sheared, id, tri)
                     })
                 });
-            hits.extend(chunk.iter().zip(packet.lane).map(|(ray, lane)| {
-                let i = lane?;
-                (best_id[i] != u32::MAX)
-                    .then(|| Hit::refine(&self.geometry, ray, best_id[i], best_t[i]))
-            }));
+            hits.extend(
+                chunk
+                    .iter()
+                    .zip(packet.lane)
+                    .map(|(ray, lane)| best[lane?].hit(&self.geometry, ray)),
+            );
         }
     }
 
@@ -569,6 +558,42 @@ struct Prepared {
     t_max: f32,
 }
 
+/// The closest candidate of one ray's closest-hit query so far. Ties at the same `f32`
+/// distance go to the lowest triangle index, whatever order the candidates come in (so the
+/// result does not depend on the BVH's shape, nor on rays being traced alone or in packets).
+#[derive(Clone, Copy)]
+struct Closest {
+    t: f32,
+    id: u32,
+}
+
+impl Closest {
+    /// Nothing found yet within `t_max`.
+    fn within(t_max: f32) -> Closest {
+        Closest {
+            t: t_max,
+            id: u32::MAX,
+        }
+    }
+
+    /// Test `tri` (triangle `id`) against `ray` and keep it if it is the closest so far;
+    /// returns its distance (≤ the best so far) or infinity, as the traversals' tests do.
+    #[inline(always)]
+    fn offer(&mut self, ray: &ShearedRay, id: u32, tri: &LocalTriangle) -> f32 {
+        let t = intersect(ray, tri, self.t);
+        if t != f32::INFINITY && (t < self.t || id < self.id) {
+            self.t = t;
+            self.id = id;
+        }
+        t
+    }
+
+    /// The hit record of the closest candidate, refined in `f64`, if there is one.
+    fn hit(&self, geometry: &Geometry, ray: &Ray) -> Option<Hit> {
+        (self.id != u32::MAX).then(|| Hit::refine(geometry, ray, self.id, self.t))
+    }
+}
+
 /// Up to [`PACKET`] rays prepared for a packet query. Rays that see nothing (an origin beyond
 /// `f32`, see [`Tracer::prepare`]) get no lane; the others fill lanes `0..len` in order.
 struct Packet {
@@ -597,28 +622,27 @@ impl Packet {
     /// move around for each group of eight rays).
     fn fill(&mut self, tracer: &Tracer, rays: &[Ray]) {
         debug_assert!(rays.len() <= PACKET);
-        let packet = self;
-        packet.len = 0;
-        packet.lane = [None; PACKET];
+        self.len = 0;
+        self.lane = [None; PACKET];
         // Parallel rays (an orthographic camera's, shadow rays to the sun) share the direction's
         // part of the preparation: `like` is the last lane prepared in full, and its direction.
         let mut like: Option<(DVec3, usize)> = None;
         for (k, ray) in rays.iter().enumerate() {
             let shared = like.filter(|&(d, _)| d == ray.direction);
             let prepared = match shared {
-                Some((_, i)) => tracer.prepare_like(ray, &packet.prepared[i]),
+                Some((_, i)) => tracer.prepare_like(ray, &self.prepared[i]),
                 None => tracer.prepare(ray),
             };
             let Some(p) = prepared else { continue };
-            let i = packet.len;
+            let i = self.len;
             if shared.is_none() {
                 like = Some((ray.direction, i));
             }
-            packet.t_max[i] = p.t_max;
-            packet.prepared[i] = p;
-            packet.index[i] = k;
-            packet.lane[k] = Some(i);
-            packet.len += 1;
+            self.t_max[i] = p.t_max;
+            self.prepared[i] = p;
+            self.index[i] = k;
+            self.lane[k] = Some(i);
+            self.len += 1;
         }
     }
 }
