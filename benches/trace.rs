@@ -11,7 +11,9 @@
 //!   rays for `bench/embree/` (`make run` there does it) and exits;
 //! - `MOTTLE_TRACE_VIEW=oblique` puts the camera 30° off nadir (a pinhole at 1.5 km),
 //!   `MOTTLE_TRACE_RUNS=N` takes medians of N runs, `MOTTLE_TRACE_THREADS=1` one thread only,
-//!   `MOTTLE_TRACE_MODE=grid` (or `triangles`) one of the two heightfield intersectors only.
+//!   `MOTTLE_TRACE_MODE=grid` (or `triangles`) one of the two heightfield intersectors only,
+//!   `MOTTLE_TRACE_MODE=parallel` the grid with the camera's direction on a parallel-ray grid
+//!   (`Tracer::add_parallel_rays`, an orthographic view only).
 //!
 //! The summary measures the heightfield both on its grid and as triangles in the BVH.
 
@@ -206,22 +208,45 @@ fn summary() {
         "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of {} runs",
         runs()
     );
-    // MOTTLE_TRACE_MODE=grid or =triangles measures one of the two only.
+    // MOTTLE_TRACE_MODE=grid, =triangles or =parallel measures one of the three only.
+    let grid = (HeightfieldTracing::Grid, false);
+    let triangles = (HeightfieldTracing::Triangles, false);
+    let parallel = (HeightfieldTracing::Grid, true);
     let modes = match std::env::var("MOTTLE_TRACE_MODE").as_deref() {
-        Ok("grid") => vec![HeightfieldTracing::Grid],
-        Ok("triangles") => vec![HeightfieldTracing::Triangles],
-        _ => vec![HeightfieldTracing::Grid, HeightfieldTracing::Triangles],
+        Ok("grid") => vec![grid],
+        Ok("triangles") => vec![triangles],
+        Ok("parallel") => vec![parallel],
+        _ => vec![parallel, grid, triangles],
     };
-    for mode in modes {
-        println!("--- heightfield as {mode:?}");
-        summary_of(&pools, &geometry, mode);
+    for (mode, parallel) in modes {
+        if parallel {
+            println!("--- heightfield as {mode:?}, the camera's parallel rays on their own grid");
+        } else {
+            println!("--- heightfield as {mode:?}");
+        }
+        summary_of(&pools, &geometry, mode, parallel);
     }
 }
 
-fn summary_of(pools: &[rayon::ThreadPool], geometry: &Geometry, mode: HeightfieldTracing) {
+/// The benchmark's tracer: heightfields traced as `mode`, and with `parallel` the orthographic
+/// camera's direction on a parallel-ray grid (`Tracer::add_parallel_rays`; a pinhole has none).
+fn tracer_of(geometry: &Geometry, mode: HeightfieldTracing, parallel: bool) -> Tracer {
+    let mut tracer = Tracer::with_heightfields(geometry.clone(), mode).unwrap();
+    if parallel && let Some(d) = camera(&tracer).parallel_direction() {
+        tracer.add_parallel_rays(d);
+    }
+    tracer
+}
+
+fn summary_of(
+    pools: &[rayon::ThreadPool],
+    geometry: &Geometry,
+    mode: HeightfieldTracing,
+    parallel: bool,
+) {
     for (k, pool) in pools.iter().enumerate() {
         let (wall, cpu) = time(runs(), || {
-            pool.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap())
+            pool.install(|| tracer_of(geometry, mode, parallel))
         });
         println!(
             "build, {} thread(s): wall {wall:.3} s, cpu {cpu:.3} s (includes copying the geometry)",
@@ -229,9 +254,13 @@ fn summary_of(pools: &[rayon::ThreadPool], geometry: &Geometry, mode: Heightfiel
         );
     }
     let last = pools.last().expect("a pool");
-    let tracer = last.install(|| Tracer::with_heightfields(geometry.clone(), mode).unwrap());
+    let tracer = last.install(|| tracer_of(geometry, mode, parallel));
     let (bvh_bytes, grid_bytes) = tracer.memory_bytes();
-    println!("memory: BVH and its triangles {bvh_bytes} bytes, grid pyramid {grid_bytes} bytes");
+    let parallel_bytes = tracer.parallel_memory_bytes();
+    println!(
+        "memory: BVH and its triangles {bvh_bytes} bytes, grid pyramid {grid_bytes} bytes, \
+         parallel-ray grid {parallel_bytes} bytes"
+    );
     let cam = camera(&tracer);
     let rays = all_rays(&cam);
     let n = rays.len() as f64 / 1e6;

@@ -176,6 +176,15 @@ impl Camera {
         self.sampler.rays_per_pixel()
     }
 
+    /// The direction every ray of the camera shares, exactly as its rays carry it, when they
+    /// are parallel (an orthographic camera's); `None` for a pinhole.
+    pub fn parallel_direction(&self) -> Option<DVec3> {
+        match self.projection {
+            Projection::Orthographic { .. } => Some(self.ray_through(0.0, 0.0).direction),
+            Projection::Pinhole { .. } => None,
+        }
+    }
+
     /// The ray through image-plane position (x, y) in pixels: pixel (col, row) covers
     /// `[col, col+1) × [row, row+1)`, row 0 at the top, (W/2, H/2) the image centre.
     pub fn ray_through(&self, x: f64, y: f64) -> Ray {

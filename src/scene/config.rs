@@ -196,6 +196,10 @@ pub struct RenderConfig {
     /// How heightfields are intersected; a speed choice only (the same bytes either way).
     #[serde(default)]
     pub heightfields: HeightfieldMode,
+    /// Whether an orthographic camera's rays and the shadow rays are traced on parallel-ray
+    /// grids (`Tracer::add_parallel_rays`); a speed choice only (the same bytes either way).
+    #[serde(default = "default_true")]
+    pub parallel_rays: bool,
 }
 
 /// `[render] heightfields`: triangles in the BVH like a mesh's (the default), or a walk of the
@@ -218,8 +222,13 @@ impl Default for RenderConfig {
             threads: 0,
             nodata: default_nodata(),
             heightfields: HeightfieldMode::default(),
+            parallel_rays: true,
         }
     }
+}
+
+fn default_true() -> bool {
+    true
 }
 
 fn default_rays_per_pixel() -> u32 {

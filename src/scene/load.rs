@@ -22,6 +22,7 @@ mod view_check;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+use glam::DVec3;
 use toml::Spanned;
 
 use super::camera::Camera;
@@ -37,7 +38,7 @@ use super::shading::SceneShading;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
 use crate::io::georef::{Crs, GeoTransform, Georef};
-use crate::trace::{Tracer, thread_pool};
+use crate::trace::{Ray, Tracer, thread_pool};
 
 pub use output::{OutputSettings, REFLECTANCE_SCALE_FACTOR};
 pub use render_settings::RenderSettings;
@@ -186,7 +187,7 @@ impl Loader<'_> {
         )?;
         let scene_file = self.src.path.display();
         let pool = thread_pool(render.threads).map_err(|e| e.context(&scene_file))?;
-        let tracer = pool
+        let mut tracer = pool
             .install(|| Tracer::with_heightfields(geometry, render.heightfields))
             .map_err(|e| e.context(&scene_file))?;
         let mut per_object: Vec<(u32, usize)> = Vec::new();
@@ -221,6 +222,17 @@ impl Loader<'_> {
             None => None,
             Some(s) => Some(self.illumination(s)?),
         };
+        // The two families of parallel rays, traced on their own grids: an orthographic
+        // camera's, and the shadow rays (`Tracer::shadow_ray` makes their direction a unit
+        // vector as `Ray::new` does).
+        if render.parallel_grids {
+            if let Some(d) = camera.parallel_direction() {
+                tracer.add_parallel_rays(d);
+            }
+            if let Some(i) = &illumination {
+                tracer.add_parallel_rays(Ray::new(DVec3::ZERO, i.sun_direction()).direction);
+            }
+        }
         Ok(Scene {
             path: self.src.path.to_path_buf(),
             base_dir: self.base_dir,

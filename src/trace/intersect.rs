@@ -70,6 +70,12 @@ impl ShearedRay {
         }
     }
 
+    /// The test's axes (kx, ky, kz: kz the direction's largest) and shear (sx, sy, sz) of this
+    /// ray's direction: the frame [`ParallelGrid`](super::parallel::ParallelGrid) bins in.
+    pub fn shear_frame(&self) -> ([usize; 3], [f32; 3]) {
+        ([self.kx, self.ky, self.kz], [self.sx, self.sy, self.sz])
+    }
+
     /// The same direction from another origin: equal to [`ShearedRay::new`] with this ray's
     /// direction, without its divisions (a packet's parallel rays share them).
     #[inline]

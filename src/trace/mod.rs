@@ -6,6 +6,7 @@ mod heightfield;
 mod hit;
 mod intersect;
 mod packet;
+mod parallel;
 mod ray;
 mod tiles;
 mod tracer;

@@ -6,6 +6,7 @@ use std::time::Duration;
 use super::heightfield::{GridRay, HeightfieldIntersector};
 use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 use super::packet::PACKET;
+use super::parallel::ParallelGrid;
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray};
 use crate::error::{Error, Result};
@@ -58,6 +59,9 @@ pub struct Tracer {
     grids: Vec<HeightfieldIntersector>,
     /// Zero-area triangles (left out of the BVH).
     degenerate: Vec<u32>,
+    /// Grids for the ray directions shared by whole families of rays
+    /// ([`Tracer::add_parallel_rays`]).
+    parallel: Vec<ParallelGrid>,
     epsilon: f64,
     build_time: Duration,
 }
@@ -209,6 +213,7 @@ impl Tracer {
             ids,
             grids,
             degenerate,
+            parallel: Vec::new(),
             epsilon,
             build_time: start.elapsed(),
         })
@@ -247,16 +252,7 @@ impl Tracer {
         if !origin.is_finite() {
             return None;
         }
-        // A direction component below f32::EPSILON is set to ±EPSILON, for both the box and
-        // the triangle test, so the box test's inverse is finite and both tests agree on where
-        // the ray is. (A nadir ray then drifts 1.2e-7 per unit distance: 0.1 mm over 1 km.)
-        let direction = Vec3A::from(ray.direction.as_vec3().to_array().map(|c| {
-            if c.abs() <= f32::EPSILON {
-                f32::EPSILON.copysign(c)
-            } else {
-                c
-            }
-        }));
+        let direction = prepared_direction(ray.direction);
         let t_min = ray.t_min as f32;
         let t_max = ray.t_max as f32;
         Some(Prepared {
@@ -268,15 +264,81 @@ impl Tracer {
         })
     }
 
+    /// Trace rays of exactly `direction` (as the rays carry it: an orthographic camera's view,
+    /// or `Ray::new`'s unit vector towards the sun for shadow rays) on a [`ParallelGrid`]
+    /// instead of the BVH: the same hits bit for bit, in a fraction of the time for the rays a
+    /// render has most of. Builds the grid once per direction (its time is added to
+    /// [`Tracer::build_time`]); a direction that is zero or not finite is ignored.
+    pub fn add_parallel_rays(&mut self, direction: DVec3) {
+        if !direction.is_finite() || direction == DVec3::ZERO {
+            return;
+        }
+        let d = prepared_direction(direction);
+        if self.parallel_for(d).is_some() {
+            return;
+        }
+        let start = std::time::Instant::now();
+        let (axes, shear) = ShearedRay::new(Vec3A::ZERO, d, 0.0).shear_frame();
+        // Every triangle the BVH or a grid walk can hit: those of non-zero area in the f32
+        // frame (grid heightfields have none of zero area, see HeightfieldIntersector::build).
+        let triangles = (0..self.geometry.n_triangles() as u32)
+            .map(|id| (id, self.local_vertices(id)))
+            .filter(|(_, v)| (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0)
+            .map(|(id, v)| (id, local_triangle(v)));
+        let all = self.geometry.triangles();
+        let pairs = |id: u32| {
+            let (a, b) = (&all[id as usize], &all[id as usize + 1]);
+            a.object == b.object && a.v.iter().filter(|v| b.v.contains(v)).count() >= 2
+        };
+        if let Some(grid) = ParallelGrid::build(d, axes, shear, triangles, pairs) {
+            self.parallel.push(grid);
+        }
+        self.build_time += start.elapsed();
+    }
+
+    /// The parallel-ray grid serving prepared direction `d`, if any.
+    #[inline]
+    fn parallel_for(&self, d: Vec3A) -> Option<&ParallelGrid> {
+        let bits = |v: Vec3A| v.to_array().map(f32::to_bits);
+        self.parallel.iter().find(|g| bits(g.direction) == bits(d))
+    }
+
+    /// Triangle `id`'s vertices in the local `f32` frame, as the BVH and the grid walks hold
+    /// them.
+    #[inline]
+    fn local_vertices(&self, id: u32) -> [Vec3A; 3] {
+        self.geometry
+            .vertices(id)
+            .map(|p| Vec3A::from((p - self.frame).as_vec3()))
+    }
+
+    /// The candidates of `ray` on the parallel-ray grid `grid` (see [`ParallelGrid::walk`]).
+    #[inline]
+    fn parallel_candidates(
+        &self,
+        grid: &ParallelGrid,
+        ray: &Prepared,
+        t_max: f32,
+        test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        let triangle = |id| local_triangle(self.local_vertices(id));
+        grid.walk(ray.origin, ray.sheared.t_min, t_max, triangle, test)
+    }
+
     /// Visit candidate triangles along the ray, nearest first: `test(id, triangle, t_max)`
     /// returns the distance of an accepted hit (≤ `t_max`, shrinking it) or infinity, as in
-    /// [`WideBvh::closest`]. Triangles of grid heightfields come from their grid walk.
+    /// [`WideBvh::closest`]. Triangles of grid heightfields come from their grid walk; rays of
+    /// a parallel-ray grid's direction take their candidates from it.
     #[inline]
     fn closest_candidates(
         &self,
         ray: &Prepared,
         mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) {
+        if let Some(grid) = self.parallel_for(ray.direction) {
+            self.parallel_candidates(grid, ray, ray.t_max, test);
+            return;
+        }
         self.bvh.closest(&ray.bvh, ray.t_max, |slot, t_max| {
             self.closest_in_slot(slot, ray, t_max, &mut test)
         });
@@ -311,6 +373,16 @@ impl Tracer {
         ray: &Prepared,
         mut test: impl FnMut(u32, &LocalTriangle) -> bool,
     ) -> bool {
+        if let Some(grid) = self.parallel_for(ray.direction) {
+            let stop = |id, tri: &LocalTriangle, _| {
+                if test(id, tri) {
+                    f32::NEG_INFINITY
+                } else {
+                    f32::INFINITY
+                }
+            };
+            return self.parallel_candidates(grid, ray, ray.t_max, stop) == f32::NEG_INFINITY;
+        }
         self.bvh.any(&ray.bvh, ray.t_max, |slot| {
             self.any_in_slot(slot, ray, &mut test)
         })
@@ -360,6 +432,11 @@ impl Tracer {
             + self.triangles.len() * std::mem::size_of::<LocalTriangle>()
             + self.ids.len() * 4;
         (bvh, grids)
+    }
+
+    /// Bytes of the parallel-ray grids ([`Tracer::add_parallel_rays`]).
+    pub fn parallel_memory_bytes(&self) -> usize {
+        self.parallel.iter().map(ParallelGrid::memory_bytes).sum()
     }
 
     /// The closest surface along `ray`, or `None`.
@@ -463,13 +540,24 @@ impl Tracer {
             // As closest_hit, lane by lane: the traversal's bounds, and the best hits.
             let mut bound = packet.t_max;
             let mut best = packet.t_max.map(Closest::within);
-            self.bvh
-                .closest_packet(&packet.prepared[..n], &mut bound[..n], |i, slot, t_max| {
-                    let ray = &packet.prepared[i];
-                    self.closest_in_slot(slot, ray, t_max, &mut |id, tri, _| {
-                        best[i].offer(&ray.sheared, id, tri)
-                    })
-                });
+            if let Some(grid) = packet.parallel(self) {
+                for (ray, best) in packet.prepared[..n].iter().zip(&mut best) {
+                    self.parallel_candidates(grid, ray, ray.t_max, |id, tri, _| {
+                        best.offer(&ray.sheared, id, tri)
+                    });
+                }
+            } else {
+                self.bvh.closest_packet(
+                    &packet.prepared[..n],
+                    &mut bound[..n],
+                    |i, slot, t_max| {
+                        let ray = &packet.prepared[i];
+                        self.closest_in_slot(slot, ray, t_max, &mut |id, tri, _| {
+                            best[i].offer(&ray.sheared, id, tri)
+                        })
+                    },
+                );
+            }
             hits.extend(
                 chunk
                     .iter()
@@ -515,16 +603,32 @@ impl Tracer {
         for (c, chunk) in rays.chunks(PACKET).enumerate() {
             packet.fill(self, chunk);
             let n = packet.len;
-            let mask = self
-                .bvh
-                .any_packet(&packet.prepared[..n], &packet.t_max[..n], |i, slot| {
-                    let ray = &packet.prepared[i];
-                    let k = c * PACKET + packet.index[i];
-                    self.any_in_slot(slot, ray, &mut |id, tri| {
-                        let t = intersect(&ray.sheared, tri, ray.t_max);
-                        t != f32::INFINITY && accept(k, id, t)
+            let mut blocks = |i: usize, id: u32, tri: &LocalTriangle| {
+                let ray = &packet.prepared[i];
+                let t = intersect(&ray.sheared, tri, ray.t_max);
+                t != f32::INFINITY && accept(c * PACKET + packet.index[i], id, t)
+            };
+            let mask = if let Some(grid) = packet.parallel(self) {
+                let mut mask = 0u32;
+                for (i, ray) in packet.prepared[..n].iter().enumerate() {
+                    let stop = |id, tri: &LocalTriangle, _| {
+                        if blocks(i, id, tri) {
+                            f32::NEG_INFINITY
+                        } else {
+                            f32::INFINITY
+                        }
+                    };
+                    let t = self.parallel_candidates(grid, ray, ray.t_max, stop);
+                    mask |= u32::from(t == f32::NEG_INFINITY) << i;
+                }
+                mask
+            } else {
+                self.bvh
+                    .any_packet(&packet.prepared[..n], &packet.t_max[..n], |i, slot| {
+                        let ray = &packet.prepared[i];
+                        self.any_in_slot(slot, ray, &mut |id, tri| blocks(i, id, tri))
                     })
-                });
+            };
             blocked.extend(
                 packet
                     .lane
@@ -605,6 +709,8 @@ struct Packet {
     index: [usize; PACKET],
     /// The lane of each ray of the chunk, `None` for one that sees nothing.
     lane: [Option<usize>; PACKET],
+    /// Whether every lane shares lane 0's direction.
+    one_direction: bool,
 }
 
 impl Packet {
@@ -615,7 +721,17 @@ impl Packet {
             t_max: [0.0; PACKET],
             index: [0; PACKET],
             lane: [None; PACKET],
+            one_direction: true,
         }
+    }
+
+    /// The parallel-ray grid every lane's direction has, if there is one.
+    #[inline]
+    fn parallel<'t>(&self, tracer: &'t Tracer) -> Option<&'t ParallelGrid> {
+        if self.len == 0 || !self.one_direction || tracer.parallel.is_empty() {
+            return None;
+        }
+        tracer.parallel_for(self.prepared[0].direction)
     }
 
     /// Prepare `rays` (at most [`PACKET`]) in place (a packet is reused: it is too large to
@@ -624,6 +740,7 @@ impl Packet {
         debug_assert!(rays.len() <= PACKET);
         self.len = 0;
         self.lane = [None; PACKET];
+        self.one_direction = true;
         // Parallel rays (an orthographic camera's, shadow rays to the sun) share the direction's
         // part of the preparation: `like` is the last lane prepared in full, and its direction.
         let mut like: Option<(DVec3, usize)> = None;
@@ -636,6 +753,7 @@ impl Packet {
             let Some(p) = prepared else { continue };
             let i = self.len;
             if shared.is_none() {
+                self.one_direction &= i == 0;
                 like = Some((ray.direction, i));
             }
             self.t_max[i] = p.t_max;
@@ -645,6 +763,20 @@ impl Packet {
             self.len += 1;
         }
     }
+}
+
+/// A ray direction as the queries use it, in `f32`: a component below `f32::EPSILON` is set to
+/// ±EPSILON, for both the box and the triangle test, so the box test's inverse is finite and
+/// both tests agree on where the ray is. (A nadir ray then drifts 1.2e-7 per unit distance:
+/// 0.1 mm over 1 km.)
+fn prepared_direction(direction: DVec3) -> Vec3A {
+    Vec3A::from(direction.as_vec3().to_array().map(|c| {
+        if c.abs() <= f32::EPSILON {
+            f32::EPSILON.copysign(c)
+        } else {
+            c
+        }
+    }))
 }
 
 impl AsRef<TraversalRay> for Prepared {

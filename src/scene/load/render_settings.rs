@@ -35,6 +35,7 @@ impl Loader<'_> {
                 HeightfieldMode::Triangles => HeightfieldTracing::Triangles,
                 HeightfieldMode::Grid => HeightfieldTracing::Grid,
             },
+            parallel_grids: c.parallel_rays,
         })
     }
 }
@@ -49,4 +50,6 @@ pub struct RenderSettings {
     pub nodata: f64,
     /// How the tracer intersects heightfields (`[render] heightfields`).
     pub heightfields: HeightfieldTracing,
+    /// Whether parallel ray families get their own grids (`[render] parallel_rays`).
+    pub parallel_grids: bool,
 }

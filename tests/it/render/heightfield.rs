@@ -20,8 +20,13 @@ fn render(heightfields: HeightfieldTracing, out: &Path) {
     let scene = Scene::from_text(&text, &path).unwrap();
     let on_grid = scene.tracer.memory_bytes().1 > 0;
     assert_eq!(on_grid, heightfields == HeightfieldTracing::Grid);
+    render_to(&scene, out);
+}
+
+/// Render `scene` into `out` on two threads.
+fn render_to(scene: &Scene, out: &Path) {
     render_scene(
-        &scene,
+        scene,
         &RenderOptions {
             out_dir: out.to_path_buf(),
             threads: Some(2),
@@ -58,4 +63,55 @@ fn grid_and_bvh_heightfields_give_identical_bytes() {
     let (ra, rb) = (report(&a), report(&b));
     assert_eq!(ra["rays"], rb["rays"]);
     assert_eq!(ra["legend"], rb["legend"]);
+}
+
+/// The demo (its pinhole view, whose shadow rays share the sun's direction) and the demo seen by
+/// a nadir orthographic camera (whose every ray shares one direction too) render to the same
+/// bytes with their parallel rays on parallel-ray grids (the default) and all in the BVH
+/// (`[render] parallel_rays = false`).
+#[test]
+fn parallel_ray_grids_give_identical_bytes() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("demo/demo.toml");
+    let demo = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("width = 512\nheight = 512", "width = 96\nheight = 80");
+    let pinhole = "kind = \"pinhole\"\nposition = [256.0, -200.0, 600.0]\nlook_at = [256.0, \
+                   205.0, 0.0]\nfov = 34.0\n";
+    assert!(demo.contains(pinhole));
+    let nadir = demo.replace(
+        pinhole,
+        "kind = \"orthographic\"\ncentre = [256.0, 250.0]\ngsd = 5.0\n",
+    );
+    let d = tempfile::tempdir().unwrap();
+    for (view, text) in [("pinhole", &demo), ("orthographic", &nadir)] {
+        let mut grid_bytes = Vec::new();
+        let dirs = [false, true].map(|parallel| {
+            let out = d.path().join(format!("{view}-{parallel}"));
+            let text = text.replacen(
+                "[render]\n",
+                &format!("[render]\nparallel_rays = {parallel}\n"),
+                1,
+            );
+            let scene = Scene::from_text(&text, &path).unwrap();
+            grid_bytes.push(scene.tracer.parallel_memory_bytes());
+            render_to(&scene, &out);
+            out
+        });
+        // No grid when turned off; the sun's (and the orthographic camera's) when on.
+        assert_eq!(grid_bytes[0], 0, "{view}");
+        assert!(grid_bytes[1] > 0, "{view}");
+        let mut names: Vec<String> = std::fs::read_dir(&dirs[0])
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert!(names.len() > 20, "{names:?}");
+        for name in names.iter().filter(|n| *n != "report.json") {
+            let (x, y) = (
+                std::fs::read(dirs[0].join(name)).unwrap(),
+                std::fs::read(dirs[1].join(name)).unwrap(),
+            );
+            assert!(x == y, "{view}: {name} differs with parallel-ray grids");
+        }
+    }
 }

@@ -1,4 +1,5 @@
 mod heightfield;
 mod packets;
+mod parallel;
 mod queries;
 mod tiles;

@@ -109,8 +109,8 @@ fn packets_equal_single_rays_on_random_triangles() {
     assert!(hits > 500 && blocked > 50, "{hits} hits, {blocked} blocked");
 }
 
-#[test]
-fn packets_equal_single_rays_on_terrain_with_holes_grid_and_bvh() {
+/// A 120 × 90-cell terrain (relief 0–60 m) with nodata holes, and a tilted 6 m panel above it.
+pub(super) fn terrain_with_holes_and_panel() -> Geometry {
     let mut g = Geometry::new();
     terrain::add_terrain(&mut g, 120, 90, &Transform::IDENTITY, |c, r| {
         (c * 7 + r * 13).is_multiple_of(29)
@@ -119,6 +119,12 @@ fn packets_equal_single_rays_on_terrain_with_holes_grid_and_bvh() {
     let t = Transform::new([50.0, 40.0, 70.0], [15.0, 0.0, 0.0], [1.0; 3]).unwrap();
     g.add_object("panel", ObjectKind::Plane, &panel, &t, &[], Some(1))
         .unwrap();
+    g
+}
+
+#[test]
+fn packets_equal_single_rays_on_terrain_with_holes_grid_and_bvh() {
+    let g = terrain_with_holes_and_panel();
     let sun = DVec3::new(0.5, -0.3, 0.6).normalize();
     for mode in [HeightfieldTracing::Triangles, HeightfieldTracing::Grid] {
         let tracer = Tracer::with_heightfields(g.clone(), mode).unwrap();

@@ -1,0 +1,362 @@
+//! The parallel-ray grid: a 2-D grid over the plane across one ray direction, each cell listing
+//! the triangles whose projection along that direction may cover it, nearest first. It serves
+//! the ray families of a render that share one direction exactly — an orthographic camera's rays
+//! and the shadow rays towards the sun — in place of the BVH: a ray's whole line projects to a
+//! single point of the plane, so its candidates are the few triangles of one cell, where a BVH
+//! walk visits every node whose box the ray passes through (a shadow ray that reaches the sun
+//! crosses the whole scene's boxes above it).
+//!
+//! The plane and its coordinates are those of the watertight triangle test
+//! ([`intersect`](super::intersect::intersect), Woop, Benthin & Wald 2013): with `kz` the
+//! direction's largest axis and the shear `sx = d_kx / d_kz`, `sy = d_ky / d_kz`, a point `p`
+//! projects to `P(p) = (p_kx − sx·p_kz, p_ky − sy·p_kz)`, and the test decides whether `P(origin)`
+//! lies in the triangle `P(v₀) P(v₁) P(v₂)` from the vertices' own `f32` coordinates. Its
+//! distance is the barycentric mean of the vertices' `(v_kz − o_kz) / d_kz`, so it lies between
+//! the smallest and largest of those: each triangle keeps that range (`near`, `far`, less the
+//! origin's share) for the cell walk to stop at the first triangle beyond the closest hit.
+//!
+//! The footprints and depths are computed in `f64` from the triangles' `f32` vertices and
+//! rounded outward; a query widens the ray's point by a margin of more than a hundred times the
+//! `f32` round-off of the test's coordinates, so every triangle the test could accept is a
+//! candidate. The hits are then exactly the BVH's (the same triangles under the same test, and
+//! the closest-hit tie rule of the caller), which `tests/it/trace/parallel.rs` checks on every
+//! kind of ray.
+
+use glam::Vec3A;
+
+use super::intersect::LocalTriangle;
+
+/// Relative size of the margins (against the coordinates' magnitude): the test's `f32`
+/// coordinates carry a few units of 2⁻²⁴ of it.
+const MARGIN: f64 = 4e-6;
+
+/// The most cells a grid may have, and entries per triangle beyond which its cells are made
+/// coarser (a few huge triangles over a fine grid would otherwise list themselves everywhere).
+const MAX_CELLS: usize = 1 << 23;
+const MAX_ENTRIES_PER_TRIANGLE: usize = 24;
+
+/// Marks a footprint that covers two triangles, `id` and `id + 1` (the two of a heightfield
+/// cell, or an OBJ quad: consecutive triangles of one object sharing an edge), whose footprints
+/// nearly coincide; one entry a cell then stands for both.
+const PAIR: u32 = 1 << 31;
+
+/// A triangle's projection: its footprint on the plane (`a`, `b` ranges) and the range of its
+/// vertices' depth `v_kz / d_kz`, all rounded outward to `f32`.
+#[derive(Clone, Copy)]
+struct Footprint {
+    a: [f32; 2],
+    b: [f32; 2],
+    near: f32,
+    far: f32,
+}
+
+/// The triangles of a scene binned across one ray direction (see the module documentation).
+pub struct ParallelGrid {
+    /// The prepared (`f32`, see `Tracer::prepare`) direction it serves, bit for bit.
+    pub direction: Vec3A,
+    /// The test's axes (kx, ky, kz) and shear (sx, sy, sz) for that direction.
+    axes: [usize; 3],
+    shear: [f64; 3],
+    /// Plane coordinates of the grid's first corner, cell size, cells along a and b.
+    corner: [f64; 2],
+    inv_cell: f64,
+    cells: [usize; 2],
+    /// `entries[first[c]..first[c + 1]]` are cell `c`'s triangles (indices into `footprints`
+    /// and `ids`), by increasing `near`.
+    first: Vec<u32>,
+    entries: Vec<u32>,
+    footprints: Vec<Footprint>,
+    /// Geometry triangle index of each footprint, with [`PAIR`] when it covers that triangle
+    /// and the next.
+    ids: Vec<u32>,
+    /// Largest magnitude of a vertex coordinate, and of a vertex depth.
+    reach: f64,
+    depth_reach: f64,
+}
+
+impl ParallelGrid {
+    /// Bin `triangles` (geometry index and `f32` local vertices) for rays of the prepared
+    /// direction `direction`, whose test axes and shear are `axes` and `shear` (from
+    /// `ShearedRay::new` of that direction); `pairs` says whether triangle `id` and `id + 1`
+    /// (both listed) share an edge in one object, so one footprint may stand for both. `None`
+    /// when the scene projects to nothing usable (no triangles, or non-finite coordinates).
+    pub fn build(
+        direction: Vec3A,
+        axes: [usize; 3],
+        shear: [f32; 3],
+        triangles: impl Iterator<Item = (u32, LocalTriangle)>,
+        pairs: impl Fn(u32) -> bool,
+    ) -> Option<ParallelGrid> {
+        let shear = shear.map(f64::from);
+        let [kx, ky, kz] = axes;
+        let mut footprints: Vec<Footprint> = Vec::new();
+        let mut ids = Vec::new();
+        let (mut reach, mut depth_reach) = (0f64, 0f64);
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for (id, tri) in triangles {
+            let mut a = [f64::INFINITY, f64::NEG_INFINITY];
+            let mut b = a;
+            let mut z = a;
+            for v in &tri {
+                let v = v.map(f64::from);
+                reach = reach.max(v[kx].abs()).max(v[ky].abs()).max(v[kz].abs());
+                let (pa, pb, pz) = (
+                    v[kx] - shear[0] * v[kz],
+                    v[ky] - shear[1] * v[kz],
+                    v[kz] * shear[2],
+                );
+                a = [a[0].min(pa), a[1].max(pa)];
+                b = [b[0].min(pb), b[1].max(pb)];
+                z = [z[0].min(pz), z[1].max(pz)];
+            }
+            depth_reach = depth_reach.max(z[0].abs()).max(z[1].abs());
+            lo = [lo[0].min(a[0]), lo[1].min(b[0])];
+            hi = [hi[0].max(a[1]), hi[1].max(b[1])];
+            let outward = |r: [f64; 2]| [(r[0] as f32).next_down(), (r[1] as f32).next_up()];
+            let (a, b, z) = (outward(a), outward(b), outward(z));
+            let f = Footprint {
+                a,
+                b,
+                near: z[0],
+                far: z[1],
+            };
+            // The second of a pair joins the first's footprint.
+            if let (Some(last), Some(prev)) = (ids.last_mut(), footprints.last_mut())
+                && *last & PAIR == 0
+                && *last + 1 == id
+                && pairs(*last)
+            {
+                *last |= PAIR;
+                *prev = prev.union(&f);
+                continue;
+            }
+            footprints.push(f);
+            ids.push(id);
+        }
+        let n = footprints.len();
+        if n == 0 || !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite()) {
+            return None;
+        }
+        // About two triangles a cell, square cells; coarser while the footprints would list
+        // themselves too often (huge triangles) or the grid would be too large.
+        let span = [(hi[0] - lo[0]).max(0.0), (hi[1] - lo[1]).max(0.0)];
+        let target = (n / 2).clamp(1, MAX_CELLS) as f64;
+        // A footprint of no area (every triangle seen edge-on along one line) takes cells along
+        // its length; one of no extent at all, a single cell.
+        let usable = |c: f64| c.is_finite() && c > 0.0;
+        let cell = [
+            (span[0] * span[1] / target).sqrt(),
+            span[0].max(span[1]) / target,
+            1.0,
+        ];
+        let mut cell = cell.into_iter().find(|&c| usable(c)).unwrap_or(1.0);
+        let corner = lo;
+        loop {
+            let cells = span.map(|s| ((s / cell).floor() as usize + 1).max(1));
+            let grid = Binning {
+                corner,
+                inv_cell: 1.0 / cell,
+                cells,
+            };
+            let too_many = cells[0].saturating_mul(cells[1]) > MAX_CELLS;
+            let entries: usize = if too_many {
+                usize::MAX
+            } else {
+                footprints.iter().map(|f| grid.count(f)).sum()
+            };
+            if entries <= MAX_ENTRIES_PER_TRIANGLE * n + (1 << 20) && entries < u32::MAX as usize {
+                let (first, entries) = grid.fill(&footprints, entries);
+                return Some(ParallelGrid {
+                    direction,
+                    axes,
+                    shear,
+                    corner,
+                    inv_cell: grid.inv_cell,
+                    cells,
+                    first,
+                    entries,
+                    footprints,
+                    ids,
+                    reach,
+                    depth_reach,
+                });
+            }
+            cell *= 2.0;
+        }
+    }
+
+    /// Bytes held by the grid.
+    pub fn memory_bytes(&self) -> usize {
+        self.first.len() * 4
+            + self.entries.len() * 4
+            + self.footprints.len() * std::mem::size_of::<Footprint>()
+            + self.ids.len() * 4
+    }
+
+    /// Visit the candidate triangles of the ray from the local `origin` along this grid's
+    /// direction, within `t_min ..= t_max`, nearest first per cell: `test(id, triangle,
+    /// bound)` returns the distance of an accepted hit (≤ `bound`, which it shrinks) or
+    /// infinity, `f32::NEG_INFINITY` to stop (an any-hit query's occluder); `triangle(id)` gives
+    /// a triangle's local vertices. Returns the final bound, as the BVH's traversals do.
+    #[inline]
+    pub fn walk(
+        &self,
+        origin: Vec3A,
+        t_min: f32,
+        t_max: f32,
+        triangle: impl Fn(u32) -> LocalTriangle,
+        mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        let [kx, ky, kz] = self.axes;
+        let o = origin.to_array().map(f64::from);
+        let pa = o[kx] - self.shear[0] * o[kz];
+        let pb = o[ky] - self.shear[1] * o[kz];
+        let s = o[kz] * self.shear[2];
+        // The margins: the test's coordinates are vertex minus origin, sheared (|sx|, |sy| ≤ 1).
+        let extent = self.reach + o[kx].abs().max(o[ky].abs()).max(o[kz].abs());
+        let pad = MARGIN * 3.0 * extent;
+        let pad_t = MARGIN * (self.depth_reach + s.abs());
+        let qa = [pa - pad, pa + pad];
+        let qb = [pb - pad, pb + pad];
+        let Some((ia, ib)) = self.cell_range(0, qa).zip(self.cell_range(1, qb)) else {
+            return t_max;
+        };
+        // The query box in f32, rounded outward, for the footprint tests.
+        let (qa, qb) = (
+            [(qa[0] as f32).next_down(), (qa[1] as f32).next_up()],
+            [(qb[0] as f32).next_down(), (qb[1] as f32).next_up()],
+        );
+        // A footprint with `near` beyond `beyond` lies wholly past the bound, one with `far`
+        // before `behind` wholly before the ray's start (both in f32, rounded outward).
+        let beyond = |bound: f32| ((bound as f64 + s + pad_t) as f32).next_up();
+        let behind = ((t_min as f64 + s - pad_t) as f32).next_down();
+        let mut bound = t_max;
+        let mut limit = beyond(bound);
+        for j in ib.0..=ib.1 {
+            for i in ia.0..=ia.1 {
+                let c = j * self.cells[0] + i;
+                let list = &self.entries[self.first[c] as usize..self.first[c + 1] as usize];
+                for &k in list {
+                    let f = &self.footprints[k as usize];
+                    // Sorted by `near`: every later triangle lies beyond the closest hit too.
+                    if f.near > limit {
+                        break;
+                    }
+                    let outside = (qa[1] < f.a[0])
+                        | (qa[0] > f.a[1])
+                        | (qb[1] < f.b[0])
+                        | (qb[0] > f.b[1])
+                        | (f.far < behind);
+                    if outside {
+                        continue;
+                    }
+                    let id = self.ids[k as usize];
+                    let first = id & !PAIR;
+                    bound = bound.min(test(first, &triangle(first), bound));
+                    if id & PAIR != 0 && bound != f32::NEG_INFINITY {
+                        bound = bound.min(test(first + 1, &triangle(first + 1), bound));
+                    }
+                    if bound == f32::NEG_INFINITY {
+                        return bound;
+                    }
+                    limit = beyond(bound);
+                }
+            }
+        }
+        bound
+    }
+
+    /// The cells along plane axis `axis` that the range `q` overlaps, or `None` when it lies
+    /// outside the grid.
+    #[inline]
+    fn cell_range(&self, axis: usize, q: [f64; 2]) -> Option<(usize, usize)> {
+        let n = self.cells[axis];
+        let lo = (q[0] - self.corner[axis]) * self.inv_cell;
+        let hi = (q[1] - self.corner[axis]) * self.inv_cell;
+        // NaN (a non-finite origin) fails both comparisons' negations below: no cells.
+        if !(hi >= 0.0 && lo < n as f64) {
+            return None;
+        }
+        // In range of i64 here (lo < n, hi ≥ 0; beyond that the min clamps).
+        let first = (lo.max(0.0).min(n as f64) as i64 as usize).min(n - 1);
+        let last = (hi.min(n as f64) as i64 as usize).min(n - 1);
+        Some((first, last))
+    }
+}
+
+impl Footprint {
+    fn union(&self, o: &Footprint) -> Footprint {
+        Footprint {
+            a: [self.a[0].min(o.a[0]), self.a[1].max(o.a[1])],
+            b: [self.b[0].min(o.b[0]), self.b[1].max(o.b[1])],
+            near: self.near.min(o.near),
+            far: self.far.max(o.far),
+        }
+    }
+}
+
+/// A grid's cells while it is being sized and filled.
+struct Binning {
+    corner: [f64; 2],
+    inv_cell: f64,
+    cells: [usize; 2],
+}
+
+impl Binning {
+    /// The cells a footprint overlaps along each axis (inclusive).
+    fn span(&self, f: &Footprint) -> [(usize, usize); 2] {
+        let along = |axis: usize, r: [f32; 2]| {
+            let n = self.cells[axis];
+            let at = |x: f32| {
+                let c = ((x as f64 - self.corner[axis]) * self.inv_cell).max(0.0);
+                (c as usize).min(n - 1)
+            };
+            (at(r[0]), at(r[1]))
+        };
+        [along(0, f.a), along(1, f.b)]
+    }
+
+    fn count(&self, f: &Footprint) -> usize {
+        let [(a0, a1), (b0, b1)] = self.span(f);
+        (a1 - a0 + 1) * (b1 - b0 + 1)
+    }
+
+    /// The cell lists (offsets and entries, `total` of them), each by increasing `near` (ties
+    /// by index, so the layout is one for any build).
+    fn fill(&self, footprints: &[Footprint], total: usize) -> (Vec<u32>, Vec<u32>) {
+        let n_cells = self.cells[0] * self.cells[1];
+        let mut first = vec![0u32; n_cells + 1];
+        for f in footprints {
+            let [(a0, a1), (b0, b1)] = self.span(f);
+            for j in b0..=b1 {
+                for i in a0..=a1 {
+                    first[j * self.cells[0] + i + 1] += 1;
+                }
+            }
+        }
+        for c in 0..n_cells {
+            first[c + 1] += first[c];
+        }
+        let mut next = first.clone();
+        let mut entries = vec![0u32; total];
+        for (k, f) in footprints.iter().enumerate() {
+            let [(a0, a1), (b0, b1)] = self.span(f);
+            for j in b0..=b1 {
+                for i in a0..=a1 {
+                    let slot = &mut next[j * self.cells[0] + i];
+                    entries[*slot as usize] = k as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        for c in 0..n_cells {
+            let list = &mut entries[first[c] as usize..first[c + 1] as usize];
+            list.sort_unstable_by(|&x, &y| {
+                let (fx, fy) = (&footprints[x as usize], &footprints[y as usize]);
+                fx.near.total_cmp(&fy.near).then(x.cmp(&y))
+            });
+        }
+        (first, entries)
+    }
+}

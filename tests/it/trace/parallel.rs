@@ -1,0 +1,173 @@
+//! Parallel-ray grids (`Tracer::add_parallel_rays`) give every ray of their direction exactly
+//! what the BVH gives it — the same hit record bit for bit, the same occlusion, with and
+//! without hole filters, alone and in packets — on random triangles, on a terrain with holes
+//! and a panel (its heightfield in the BVH and on its DEM grid), for rays through vertices and
+//! along edges, grazing directions, directions whose small components the tracer rounds, far
+//! origins, bounded ranges, and origins outside the grid; rays of other directions are not
+//! affected.
+
+use glam::DVec3;
+use mottle::trace::{HeightfieldTracing, Hit, Ray, Tracer};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+
+use super::packets::terrain_with_holes_and_panel;
+use super::queries::{random_direction, random_soup};
+
+/// Every query of `with` (which has a grid for the rays' direction) equals that of `without`
+/// on `rays`; returns (hits, occluded).
+fn same_answers(with: &Tracer, without: &Tracer, rays: &[Ray]) -> (usize, usize) {
+    let keep = |h: &Hit| h.triangle % 5 != 2;
+    let (mut hits, mut occluded) = (0, 0);
+    for ray in rays {
+        let hit = with.closest_hit(ray);
+        assert_eq!(hit, without.closest_hit(ray), "closest hit of {ray:?}");
+        assert_eq!(
+            with.closest_hit_where(ray, keep),
+            without.closest_hit_where(ray, keep),
+            "filtered closest hit of {ray:?}"
+        );
+        let o = with.occluded(ray);
+        assert_eq!(o, without.occluded(ray), "occlusion of {ray:?}");
+        assert_eq!(
+            with.occluded_where(ray, keep),
+            without.occluded_where(ray, keep),
+            "filtered occlusion of {ray:?}"
+        );
+        hits += usize::from(hit.is_some());
+        occluded += usize::from(o);
+    }
+    // In packets too (the renderer's calls).
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    with.closest_hits(rays, &mut a);
+    without.closest_hits(rays, &mut b);
+    assert!(a == b, "closest_hits differ");
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    with.occluded_each_where(rays, |_, h| keep(h), &mut a);
+    without.occluded_each_where(rays, |_, h| keep(h), &mut b);
+    assert!(a == b, "occluded_each_where differs");
+    with.occluded_each(rays, &mut a);
+    without.occluded_each(rays, &mut b);
+    assert!(a == b, "occluded_each differs");
+    (hits, occluded)
+}
+
+/// Parallel rays of `dir` whose origins project all over the scene's footprint (and beyond it):
+/// from random points of the box `lo..hi` moved back along `dir` by `back`, some with bounded
+/// ranges.
+fn parallel_rays(
+    rng: &mut ChaCha8Rng,
+    lo: DVec3,
+    hi: DVec3,
+    dir: DVec3,
+    back: f64,
+    n: usize,
+) -> Vec<Ray> {
+    (0..n)
+        .map(|k| {
+            let p = DVec3::new(
+                rng.random_range(lo.x..hi.x),
+                rng.random_range(lo.y..hi.y),
+                rng.random_range(lo.z..hi.z),
+            );
+            let ray = Ray::new(p - dir * back, dir);
+            if k % 5 == 1 {
+                let t0 = rng.random_range(0.0..back + 1.0);
+                ray.with_range(t0, t0 + rng.random_range(0.0..2.0 * back + 10.0))
+            } else {
+                ray
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn parallel_grids_equal_the_bvh_on_random_triangles() {
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let soup = random_soup(&mut rng, 500);
+    let without = Tracer::new(soup.clone()).unwrap();
+    let mut directions = vec![
+        -DVec3::Z,
+        DVec3::X,
+        // Components the tracer rounds to ±f32::EPSILON.
+        DVec3::new(1e-9, -3e-8, -1.0).normalize(),
+        DVec3::new(0.3, 0.2, 0.9).normalize(),
+        // Nearly along the soup's planes' spread: long footprints.
+        DVec3::new(1.0, 1.0, 0.01).normalize(),
+    ];
+    directions.extend((0..5).map(|_| random_direction(&mut rng)));
+    let (mut hits, mut occluded) = (0, 0);
+    for dir in directions {
+        let mut with = Tracer::new(soup.clone()).unwrap();
+        with.add_parallel_rays(dir);
+        assert!(with.parallel_memory_bytes() > 0, "{dir}: no grid");
+        let lo = DVec3::splat(-20.0);
+        let mut rays = parallel_rays(&mut rng, lo, -lo, dir, 40.0, 600);
+        // Rays through the triangles' vertices and edge midpoints, exactly.
+        for t in (0..soup.n_triangles() as u32).step_by(7) {
+            let [a, b, _] = soup.vertices(t);
+            rays.push(Ray::new(a - dir * 30.0, dir));
+            rays.push(Ray::new((a + b) / 2.0 - dir * 30.0, dir));
+        }
+        // Far origins (beyond f32: seen as nothing) and far outside the grid.
+        rays.push(Ray::new(DVec3::new(1e300, 0.0, 0.0), dir));
+        rays.push(Ray::new(DVec3::new(1e6, -1e6, 3e5), dir));
+        let (h, o) = same_answers(&with, &without, &rays);
+        hits += h;
+        occluded += o;
+        // Rays of other directions still take the BVH (and agree with it trivially).
+        let elsewhere = random_direction(&mut rng);
+        let other = parallel_rays(&mut rng, lo, -lo, elsewhere, 40.0, 50);
+        same_answers(&with, &without, &other);
+    }
+    assert!(
+        hits > 1500 && occluded > 1500,
+        "{hits} hits, {occluded} occluded"
+    );
+}
+
+#[test]
+fn parallel_grids_equal_the_bvh_on_terrain_with_holes_grid_and_bvh() {
+    let g = terrain_with_holes_and_panel();
+    let nadir = -DVec3::Z;
+    let sun = Ray::new(DVec3::ZERO, DVec3::new(0.5, -0.3, 0.6)).direction;
+    let low_sun = Ray::new(DVec3::ZERO, DVec3::new(-0.9, 0.2, 0.08)).direction;
+    for mode in [HeightfieldTracing::Triangles, HeightfieldTracing::Grid] {
+        let without = Tracer::with_heightfields(g.clone(), mode).unwrap();
+        let mut with = Tracer::with_heightfields(g.clone(), mode).unwrap();
+        for d in [nadir, sun, low_sun] {
+            with.add_parallel_rays(d);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        // Nadir rays: random, and exactly through the DEM's vertices and along its grid lines.
+        let (lo, hi) = (DVec3::new(-5.0, -5.0, 0.0), DVec3::new(125.0, 95.0, 60.0));
+        let mut rays = parallel_rays(&mut rng, lo, hi, nadir, 150.0, 3000);
+        for k in 0..2000 {
+            let (mut x, mut y) = (rng.random_range(0.0..120.0), rng.random_range(0.0..90.0));
+            match k % 3 {
+                0 => (x, y) = (f64::round(x), f64::round(y)),
+                1 => x = f64::round(x),
+                _ => y = f64::round(y),
+            }
+            rays.push(Ray::new(DVec3::new(x, y, 150.0), nadir));
+        }
+        let (hits, _) = same_answers(&with, &without, &rays);
+        assert!(hits > 3500, "{mode:?}: {hits} nadir hits");
+        // Shadow rays from those hits towards a high and a grazing sun, as the renderer makes
+        // them; and sun-parallel rays from anywhere.
+        for to_sun in [sun, low_sun] {
+            let mut shadow: Vec<Ray> = rays
+                .iter()
+                .filter_map(|r| without.closest_hit(r))
+                .map(|h| without.shadow_ray(&h, to_sun))
+                .collect();
+            shadow.extend(parallel_rays(&mut rng, lo, hi, to_sun, 0.0, 1000));
+            let (_, occluded) = same_answers(&with, &without, &shadow);
+            assert!(
+                occluded > 200 && occluded < shadow.len() - 200,
+                "{mode:?}, sun {to_sun}: {occluded} of {} occluded",
+                shadow.len()
+            );
+        }
+    }
+}
