@@ -6,7 +6,9 @@
 # shadow rays are traced), and prints the whole run's instructions and mispredicted branches and
 # those of the tracer's closest-hit and shadow-ray (any-hit) functions, one by one or in packets
 # (with the packets' set-up, shared by both, apart), their inlined traversal
-# included. Needs valgrind; about 10 s a binary.
+# included. Rays traced on parallel-ray grids (an orthographic camera's, shadow rays) are walked
+# inside the loops that collect their results, so they count in the whole run only. Needs
+# valgrind; about 10 s a binary.
 #
 # usage: bench/traversal_counts.sh MOTTLE [MOTTLE ...]   (default target/release/mottle)
 set -euo pipefail

@@ -57,9 +57,20 @@ impl Hit {
     /// may accept a ray that passes within round-off of an edge). A ray parallel to the
     /// triangle's plane (det = 0 in `f64`) keeps the `f32` distance.
     pub fn refine(geometry: &Geometry, ray: &Ray, triangle: u32, t32: f32) -> Hit {
-        let tri = geometry.triangles()[triangle as usize];
-        let [p0, p1, p2] = geometry.vertices(triangle);
-        let (e1, e2) = (p1 - p0, p2 - p0);
+        Hit::refine_on(&TriangleFrame::of(geometry, triangle), ray, t32)
+    }
+
+    /// [`Hit::refine`] on a triangle whose frame is already known: the same hit, bit for bit
+    /// (many rays of a pixel hit the same triangle, and its frame costs a square root, a
+    /// division and the tangents).
+    pub fn refine_on(frame: &TriangleFrame, ray: &Ray, t32: f32) -> Hit {
+        let TriangleFrame {
+            p0,
+            e1,
+            e2,
+            geometric,
+            ..
+        } = *frame;
         let d = ray.direction;
         let pvec = d.cross(e2);
         let det = e1.dot(pvec);
@@ -81,18 +92,15 @@ impl Hit {
             (b1, b2) = onto_edge(b1, b2);
         }
         let b0 = (1.0 - b1 - b2).max(0.0);
-        let geometric = e1.cross(e2).normalize_or_zero();
         let normal = if geometric.dot(d) > 0.0 {
             -geometric
         } else {
             geometric
         };
-        let vertex_uvs = geometry.vertex_uvs(triangle);
-        let (uv_or_zero, has_uvs) = match vertex_uvs {
+        let (uv_or_zero, has_uvs) = match frame.uvs {
             Some([u0, u1, u2]) => (u0 * b0 + u1 * b1 + u2 * b2, true),
             None => (DVec2::ZERO, false),
         };
-        let (dpdu, dpdv) = uv_tangents([p0, p1, p2], vertex_uvs, geometric);
         Hit {
             t,
             point: ray.at(t),
@@ -101,11 +109,11 @@ impl Hit {
             has_uvs,
             normal,
             shading_normal: normal,
-            dpdu,
-            dpdv,
-            triangle,
-            object: tri.object,
-            material: MaterialId(tri.material as u16),
+            dpdu: frame.dpdu,
+            dpdv: frame.dpdv,
+            triangle: frame.triangle,
+            object: frame.object,
+            material: frame.material,
         }
     }
 
@@ -144,6 +152,49 @@ impl Hit {
     #[inline]
     pub fn uv(&self) -> Option<DVec2> {
         self.has_uvs.then_some(self.uv_or_zero)
+    }
+}
+
+/// What [`Hit::refine`] needs of a triangle, the same for every hit on it: its first vertex and
+/// edges, unit geometric normal, vertex UVs, tangents (docs/theory.md eq. 32), object and
+/// material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TriangleFrame {
+    /// Triangle index in the scene geometry.
+    pub triangle: u32,
+    p0: DVec3,
+    e1: DVec3,
+    e2: DVec3,
+    /// Unit normal of the triangle's plane, (p₁ − p₀) × (p₂ − p₀) normalised, not turned.
+    geometric: DVec3,
+    uvs: Option<[DVec2; 3]>,
+    dpdu: DVec3,
+    dpdv: DVec3,
+    object: u32,
+    material: MaterialId,
+}
+
+impl TriangleFrame {
+    /// The frame of `triangle` of `geometry`.
+    pub fn of(geometry: &Geometry, triangle: u32) -> TriangleFrame {
+        let tri = geometry.triangles()[triangle as usize];
+        let [p0, p1, p2] = geometry.vertices(triangle);
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let geometric = e1.cross(e2).normalize_or_zero();
+        let uvs = geometry.vertex_uvs(triangle);
+        let (dpdu, dpdv) = uv_tangents([p0, p1, p2], uvs, geometric);
+        TriangleFrame {
+            triangle,
+            p0,
+            e1,
+            e2,
+            geometric,
+            uvs,
+            dpdu,
+            dpdv,
+            object: tri.object,
+            material: MaterialId(tri.material as u16),
+        }
     }
 }
 

@@ -13,7 +13,7 @@ mod tracer;
 mod wide_bvh;
 
 pub use cpu_clock::thread_cpu_seconds;
-pub use hit::Hit;
+pub use hit::{Hit, TriangleFrame};
 pub use intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 pub use ray::Ray;
 pub use tiles::{StripTimes, TileOrder, render_strips, thread_pool};

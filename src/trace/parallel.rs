@@ -24,7 +24,7 @@
 
 use glam::Vec3A;
 
-use super::intersect::LocalTriangle;
+use super::intersect::{LocalTriangle, ShearedRay};
 
 /// Relative size of the margins (against the coordinates' magnitude): the test's `f32`
 /// coordinates carry a few units of 2⁻²⁴ of it.
@@ -54,6 +54,9 @@ struct Footprint {
 pub struct ParallelGrid {
     /// The prepared (`f32`, see `Tracer::prepare`) direction it serves, bit for bit.
     pub direction: Vec3A,
+    /// The triangle test's ray of that direction (from the origin; `ShearedRay::moved` gives
+    /// any other's).
+    pub sheared: ShearedRay,
     /// The test's axes (kx, ky, kz) and shear (sx, sy, sz) for that direction.
     axes: [usize; 3],
     shear: [f64; 3],
@@ -76,17 +79,16 @@ pub struct ParallelGrid {
 
 impl ParallelGrid {
     /// Bin `triangles` (geometry index and `f32` local vertices) for rays of the prepared
-    /// direction `direction`, whose test axes and shear are `axes` and `shear` (from
-    /// `ShearedRay::new` of that direction); `pairs` says whether triangle `id` and `id + 1`
+    /// direction `direction`, whose triangle test's ray is `sheared`; `pairs` says whether triangle `id` and `id + 1`
     /// (both listed) share an edge in one object, so one footprint may stand for both. `None`
     /// when the scene projects to nothing usable (no triangles, or non-finite coordinates).
     pub fn build(
         direction: Vec3A,
-        axes: [usize; 3],
-        shear: [f32; 3],
+        sheared: ShearedRay,
         triangles: impl Iterator<Item = (u32, LocalTriangle)>,
         pairs: impl Fn(u32) -> bool,
     ) -> Option<ParallelGrid> {
+        let (axes, shear) = sheared.shear_frame();
         let shear = shear.map(f64::from);
         let [kx, ky, kz] = axes;
         let mut footprints: Vec<Footprint> = Vec::new();
@@ -138,8 +140,11 @@ impl ParallelGrid {
         if n == 0 || !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite()) {
             return None;
         }
-        // About two triangles a cell, square cells; coarser while the footprints would list
-        // themselves too often (huge triangles) or the grid would be too large.
+        // A cell for two footprints, square cells; coarser while the footprints would list
+        // themselves too often (huge triangles) or the grid would be too large. (A cell a
+        // footprint measured 1.5 % fewer instructions on the detection scene, but 12 % slower
+        // rays on a terrain whose cells it matched, where every footprint's outward rounding
+        // spills into its neighbours.)
         let span = [(hi[0] - lo[0]).max(0.0), (hi[1] - lo[1]).max(0.0)];
         let target = (n / 2).clamp(1, MAX_CELLS) as f64;
         // A footprint of no area (every triangle seen edge-on along one line) takes cells along
@@ -169,6 +174,7 @@ impl ParallelGrid {
                 let (first, entries) = grid.fill(&footprints, entries);
                 return Some(ParallelGrid {
                     direction,
+                    sheared,
                     axes,
                     shear,
                     corner,
@@ -222,45 +228,50 @@ impl ParallelGrid {
         let Some((ia, ib)) = self.cell_range(0, qa).zip(self.cell_range(1, qb)) else {
             return t_max;
         };
-        // The query box in f32, rounded outward, for the footprint tests.
-        let (qa, qb) = (
-            [(qa[0] as f32).next_down(), (qa[1] as f32).next_up()],
-            [(qb[0] as f32).next_down(), (qb[1] as f32).next_up()],
-        );
-        // A footprint with `near` beyond `beyond` lies wholly past the bound, one with `far`
-        // before `behind` wholly before the ray's start (both in f32, rounded outward).
-        let beyond = |bound: f32| ((bound as f64 + s + pad_t) as f32).next_up();
-        let behind = ((t_min as f64 + s - pad_t) as f32).next_down();
+        // The query box, and the depths beyond which a footprint lies wholly past the bound or
+        // wholly before the ray's start, in f32: the conversions' round-off (2⁻²⁴ relative) is
+        // far inside the margins.
+        let (qa, qb) = (qa.map(|q| q as f32), qb.map(|q| q as f32));
+        let beyond = |bound: f32| (bound as f64 + s + pad_t) as f32;
+        let behind = (t_min as f64 + s - pad_t) as f32;
         let mut bound = t_max;
         let mut limit = beyond(bound);
         for j in ib.0..=ib.1 {
             for i in ia.0..=ia.1 {
                 let c = j * self.cells[0] + i;
                 let list = &self.entries[self.first[c] as usize..self.first[c + 1] as usize];
-                for &k in list {
-                    let f = &self.footprints[k as usize];
-                    // Sorted by `near`: every later triangle lies beyond the closest hit too.
-                    if f.near > limit {
-                        break;
+                'cell: for chunk in list.chunks(64) {
+                    // Which footprints cover the ray's point and reach past its start: a bit
+                    // each, found without branching on them (which do is data, not a pattern a
+                    // branch predictor learns).
+                    let mut cover = 0u64;
+                    for (b, &k) in chunk.iter().enumerate() {
+                        let f = &self.footprints[k as usize];
+                        let inside = (qa[1] >= f.a[0])
+                            & (qa[0] <= f.a[1])
+                            & (qb[1] >= f.b[0])
+                            & (qb[0] <= f.b[1])
+                            & (f.far >= behind);
+                        cover |= u64::from(inside) << b;
                     }
-                    let outside = (qa[1] < f.a[0])
-                        | (qa[0] > f.a[1])
-                        | (qb[1] < f.b[0])
-                        | (qb[0] > f.b[1])
-                        | (f.far < behind);
-                    if outside {
-                        continue;
+                    while cover != 0 {
+                        let k = chunk[cover.trailing_zeros() as usize] as usize;
+                        cover &= cover - 1;
+                        // Sorted by `near`: every later triangle lies beyond the closest hit too.
+                        if self.footprints[k].near > limit {
+                            break 'cell;
+                        }
+                        let id = self.ids[k];
+                        let first = id & !PAIR;
+                        bound = bound.min(test(first, &triangle(first), bound));
+                        if id & PAIR != 0 && bound != f32::NEG_INFINITY {
+                            bound = bound.min(test(first + 1, &triangle(first + 1), bound));
+                        }
+                        if bound == f32::NEG_INFINITY {
+                            return bound;
+                        }
+                        limit = beyond(bound);
                     }
-                    let id = self.ids[k as usize];
-                    let first = id & !PAIR;
-                    bound = bound.min(test(first, &triangle(first), bound));
-                    if id & PAIR != 0 && bound != f32::NEG_INFINITY {
-                        bound = bound.min(test(first + 1, &triangle(first + 1), bound));
-                    }
-                    if bound == f32::NEG_INFINITY {
-                        return bound;
-                    }
-                    limit = beyond(bound);
                 }
             }
         }
@@ -278,10 +289,8 @@ impl ParallelGrid {
         if !(hi >= 0.0 && lo < n as f64) {
             return None;
         }
-        // In range of i64 here (lo < n, hi ≥ 0; beyond that the min clamps).
-        let first = (lo.max(0.0).min(n as f64) as i64 as usize).min(n - 1);
-        let last = (hi.min(n as f64) as i64 as usize).min(n - 1);
-        Some((first, last))
+        // The casts saturate (a negative `lo` gives cell 0).
+        Some(((lo as usize).min(n - 1), (hi as usize).min(n - 1)))
     }
 }
 

@@ -8,7 +8,7 @@ use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 use super::packet::PACKET;
 use super::parallel::ParallelGrid;
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
-use super::{Hit, Ray};
+use super::{Hit, Ray, TriangleFrame};
 use crate::error::{Error, Result};
 use crate::geometry::{Bounds, Geometry};
 use glam::{DVec3, Vec3A};
@@ -278,7 +278,7 @@ impl Tracer {
             return;
         }
         let start = std::time::Instant::now();
-        let (axes, shear) = ShearedRay::new(Vec3A::ZERO, d, 0.0).shear_frame();
+        let sheared = ShearedRay::new(Vec3A::ZERO, d, 0.0);
         // Every triangle the BVH or a grid walk can hit: those of non-zero area in the f32
         // frame (grid heightfields have none of zero area, see HeightfieldIntersector::build).
         let triangles = (0..self.geometry.n_triangles() as u32)
@@ -290,7 +290,7 @@ impl Tracer {
             let (a, b) = (&all[id as usize], &all[id as usize + 1]);
             a.object == b.object && a.v.iter().filter(|v| b.v.contains(v)).count() >= 2
         };
-        if let Some(grid) = ParallelGrid::build(d, axes, shear, triangles, pairs) {
+        if let Some(grid) = ParallelGrid::build(d, sheared, triangles, pairs) {
             self.parallel.push(grid);
         }
         self.build_time += start.elapsed();
@@ -307,9 +307,10 @@ impl Tracer {
     /// them.
     #[inline]
     fn local_vertices(&self, id: u32) -> [Vec3A; 3] {
-        self.geometry
-            .vertices(id)
-            .map(|p| Vec3A::from((p - self.frame).as_vec3()))
+        let v = self.geometry.triangles()[id as usize].v;
+        let p = self.geometry.positions();
+        let local = |k: u32| Vec3A::from((p[k as usize] - self.frame).as_vec3());
+        [local(v[0]), local(v[1]), local(v[2])]
     }
 
     /// The candidates of `ray` on the parallel-ray grid `grid` (see [`ParallelGrid::walk`]).
@@ -323,6 +324,28 @@ impl Tracer {
     ) -> f32 {
         let triangle = |id| local_triangle(self.local_vertices(id));
         grid.walk(ray.origin, ray.sheared.t_min, t_max, triangle, test)
+    }
+
+    /// The parallel-ray grid that serves every ray of `rays`, when they all share one direction
+    /// that has one.
+    #[inline]
+    fn parallel_family(&self, rays: &[Ray]) -> Option<&ParallelGrid> {
+        let first = rays.first()?;
+        if self.parallel.is_empty() || rays.iter().any(|r| r.direction != first.direction) {
+            return None;
+        }
+        self.parallel_for(prepared_direction(first.direction))
+    }
+
+    /// `ray` (of `grid`'s direction) prepared for the grid's walk: the origin in the local
+    /// frame and the triangle test's ray, as [`Tracer::prepare`] makes them (the shear depends
+    /// on the direction only); `None` for a ray that sees nothing.
+    #[inline]
+    fn on_grid(&self, grid: &ParallelGrid, ray: &Ray) -> Option<(Vec3A, ShearedRay)> {
+        let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
+        origin
+            .is_finite()
+            .then(|| (origin, grid.sheared.moved(origin, ray.t_min as f32)))
     }
 
     /// Visit candidate triangles along the ray, nearest first: `test(id, triangle, t_max)`
@@ -533,6 +556,20 @@ impl Tracer {
     /// same hits bit for bit whatever the rays.
     pub fn closest_hits(&self, rays: &[Ray], hits: &mut Vec<Option<Hit>>) {
         hits.clear();
+        let mut frames = RecentFrames::default();
+        // A family of parallel rays with a grid: one by one on it, no packets needed.
+        if let Some(grid) = self.parallel_family(rays) {
+            hits.extend(rays.iter().map(|ray| {
+                let (origin, sheared) = self.on_grid(grid, ray)?;
+                let mut best = Closest::within(ray.t_max as f32);
+                let triangle = |id| local_triangle(self.local_vertices(id));
+                grid.walk(origin, sheared.t_min, best.t, triangle, |id, tri, _| {
+                    best.offer(&sheared, id, tri)
+                });
+                best.hit_on(&mut frames, &self.geometry, ray)
+            }));
+            return;
+        }
         let mut packet = Packet::new();
         for chunk in rays.chunks(PACKET) {
             packet.fill(self, chunk);
@@ -540,29 +577,18 @@ impl Tracer {
             // As closest_hit, lane by lane: the traversal's bounds, and the best hits.
             let mut bound = packet.t_max;
             let mut best = packet.t_max.map(Closest::within);
-            if let Some(grid) = packet.parallel(self) {
-                for (ray, best) in packet.prepared[..n].iter().zip(&mut best) {
-                    self.parallel_candidates(grid, ray, ray.t_max, |id, tri, _| {
-                        best.offer(&ray.sheared, id, tri)
-                    });
-                }
-            } else {
-                self.bvh.closest_packet(
-                    &packet.prepared[..n],
-                    &mut bound[..n],
-                    |i, slot, t_max| {
-                        let ray = &packet.prepared[i];
-                        self.closest_in_slot(slot, ray, t_max, &mut |id, tri, _| {
-                            best[i].offer(&ray.sheared, id, tri)
-                        })
-                    },
-                );
-            }
+            self.bvh
+                .closest_packet(&packet.prepared[..n], &mut bound[..n], |i, slot, t_max| {
+                    let ray = &packet.prepared[i];
+                    self.closest_in_slot(slot, ray, t_max, &mut |id, tri, _| {
+                        best[i].offer(&ray.sheared, id, tri)
+                    })
+                });
             hits.extend(
                 chunk
                     .iter()
                     .zip(packet.lane)
-                    .map(|(ray, lane)| best[lane?].hit(&self.geometry, ray)),
+                    .map(|(ray, lane)| best[lane?].hit_on(&mut frames, &self.geometry, ray)),
             );
         }
     }
@@ -599,36 +625,39 @@ impl Tracer {
         blocked: &mut Vec<bool>,
     ) {
         blocked.clear();
+        if let Some(grid) = self.parallel_family(rays) {
+            blocked.extend(rays.iter().enumerate().map(|(k, ray)| {
+                let Some((origin, sheared)) = self.on_grid(grid, ray) else {
+                    return false;
+                };
+                let t_max = ray.t_max as f32;
+                let triangle = |id| local_triangle(self.local_vertices(id));
+                let stop = |id, tri: &LocalTriangle, _| {
+                    let t = intersect(&sheared, tri, t_max);
+                    if t != f32::INFINITY && accept(k, id, t) {
+                        f32::NEG_INFINITY
+                    } else {
+                        f32::INFINITY
+                    }
+                };
+                grid.walk(origin, sheared.t_min, t_max, triangle, stop) == f32::NEG_INFINITY
+            }));
+            return;
+        }
         let mut packet = Packet::new();
         for (c, chunk) in rays.chunks(PACKET).enumerate() {
             packet.fill(self, chunk);
             let n = packet.len;
-            let mut blocks = |i: usize, id: u32, tri: &LocalTriangle| {
-                let ray = &packet.prepared[i];
-                let t = intersect(&ray.sheared, tri, ray.t_max);
-                t != f32::INFINITY && accept(c * PACKET + packet.index[i], id, t)
-            };
-            let mask = if let Some(grid) = packet.parallel(self) {
-                let mut mask = 0u32;
-                for (i, ray) in packet.prepared[..n].iter().enumerate() {
-                    let stop = |id, tri: &LocalTriangle, _| {
-                        if blocks(i, id, tri) {
-                            f32::NEG_INFINITY
-                        } else {
-                            f32::INFINITY
-                        }
-                    };
-                    let t = self.parallel_candidates(grid, ray, ray.t_max, stop);
-                    mask |= u32::from(t == f32::NEG_INFINITY) << i;
-                }
-                mask
-            } else {
-                self.bvh
-                    .any_packet(&packet.prepared[..n], &packet.t_max[..n], |i, slot| {
-                        let ray = &packet.prepared[i];
-                        self.any_in_slot(slot, ray, &mut |id, tri| blocks(i, id, tri))
+            let mask = self
+                .bvh
+                .any_packet(&packet.prepared[..n], &packet.t_max[..n], |i, slot| {
+                    let ray = &packet.prepared[i];
+                    let k = c * PACKET + packet.index[i];
+                    self.any_in_slot(slot, ray, &mut |id, tri| {
+                        let t = intersect(&ray.sheared, tri, ray.t_max);
+                        t != f32::INFINITY && accept(k, id, t)
                     })
-            };
+                });
             blocked.extend(
                 packet
                     .lane
@@ -696,6 +725,41 @@ impl Closest {
     fn hit(&self, geometry: &Geometry, ray: &Ray) -> Option<Hit> {
         (self.id != u32::MAX).then(|| Hit::refine(geometry, ray, self.id, self.t))
     }
+
+    /// [`Closest::hit`] with the triangle's frame taken from (or added to) `frames`.
+    #[inline]
+    fn hit_on(&self, frames: &mut RecentFrames, geometry: &Geometry, ray: &Ray) -> Option<Hit> {
+        (self.id != u32::MAX).then(|| Hit::refine_on(frames.of(geometry, self.id), ray, self.t))
+    }
+}
+
+/// The frames of the last two triangles hit: a pixel's rays mostly hit the same triangle or the
+/// two of one terrain cell, whose frames are then computed once ([`Hit::refine_on`]).
+#[derive(Default)]
+struct RecentFrames {
+    frames: [Option<TriangleFrame>; 2],
+    /// The slot the next new frame replaces.
+    next: usize,
+}
+
+impl RecentFrames {
+    #[inline]
+    fn of(&mut self, geometry: &Geometry, triangle: u32) -> &TriangleFrame {
+        let k = match self
+            .frames
+            .iter()
+            .position(|f| f.is_some_and(|f| f.triangle == triangle))
+        {
+            Some(k) => k,
+            None => {
+                let k = self.next;
+                self.frames[k] = Some(TriangleFrame::of(geometry, triangle));
+                self.next = 1 - k;
+                k
+            }
+        };
+        self.frames[k].as_ref().expect("a frame in the slot")
+    }
 }
 
 /// Up to [`PACKET`] rays prepared for a packet query. Rays that see nothing (an origin beyond
@@ -709,8 +773,6 @@ struct Packet {
     index: [usize; PACKET],
     /// The lane of each ray of the chunk, `None` for one that sees nothing.
     lane: [Option<usize>; PACKET],
-    /// Whether every lane shares lane 0's direction.
-    one_direction: bool,
 }
 
 impl Packet {
@@ -721,17 +783,7 @@ impl Packet {
             t_max: [0.0; PACKET],
             index: [0; PACKET],
             lane: [None; PACKET],
-            one_direction: true,
         }
-    }
-
-    /// The parallel-ray grid every lane's direction has, if there is one.
-    #[inline]
-    fn parallel<'t>(&self, tracer: &'t Tracer) -> Option<&'t ParallelGrid> {
-        if self.len == 0 || !self.one_direction || tracer.parallel.is_empty() {
-            return None;
-        }
-        tracer.parallel_for(self.prepared[0].direction)
     }
 
     /// Prepare `rays` (at most [`PACKET`]) in place (a packet is reused: it is too large to
@@ -740,7 +792,6 @@ impl Packet {
         debug_assert!(rays.len() <= PACKET);
         self.len = 0;
         self.lane = [None; PACKET];
-        self.one_direction = true;
         // Parallel rays (an orthographic camera's, shadow rays to the sun) share the direction's
         // part of the preparation: `like` is the last lane prepared in full, and its direction.
         let mut like: Option<(DVec3, usize)> = None;
@@ -753,7 +804,6 @@ impl Packet {
             let Some(p) = prepared else { continue };
             let i = self.len;
             if shared.is_none() {
-                self.one_direction &= i == 0;
                 like = Some((ray.direction, i));
             }
             self.t_max[i] = p.t_max;
