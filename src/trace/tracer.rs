@@ -268,9 +268,16 @@ impl Tracer {
     /// or `Ray::new`'s unit vector towards the sun for shadow rays) on a [`ParallelGrid`]
     /// instead of the BVH: the same hits bit for bit, in a fraction of the time for the rays a
     /// render has most of. Builds the grid once per direction (its time is added to
-    /// [`Tracer::build_time`]); a direction that is zero or not finite is ignored.
+    /// [`Tracer::build_time`]); a direction that is zero or not finite is ignored, and so is
+    /// every direction for scenes of more than 2²⁵ triangles (the grid takes about 20 bytes a
+    /// triangle and as much again while it is built).
     pub fn add_parallel_rays(&mut self, direction: DVec3) {
-        if !direction.is_finite() || direction == DVec3::ZERO {
+        // About 40 bytes a triangle: beyond this, the BVH alone rather than gigabytes more.
+        const MAX_TRIANGLES: usize = 1 << 25;
+        if !direction.is_finite()
+            || direction == DVec3::ZERO
+            || self.geometry.n_triangles() > MAX_TRIANGLES
+        {
             return;
         }
         let d = prepared_direction(direction);
@@ -331,7 +338,11 @@ impl Tracer {
     #[inline]
     fn parallel_family(&self, rays: &[Ray]) -> Option<&ParallelGrid> {
         let first = rays.first()?;
-        if self.parallel.is_empty() || rays.iter().any(|r| r.direction != first.direction) {
+        if self.parallel.is_empty()
+            || rays
+                .iter()
+                .any(|r| !same_bits(r.direction, first.direction))
+        {
             return None;
         }
         self.parallel_for(prepared_direction(first.direction))
@@ -796,7 +807,7 @@ impl Packet {
         // part of the preparation: `like` is the last lane prepared in full, and its direction.
         let mut like: Option<(DVec3, usize)> = None;
         for (k, ray) in rays.iter().enumerate() {
-            let shared = like.filter(|&(d, _)| d == ray.direction);
+            let shared = like.filter(|&(d, _)| same_bits(d, ray.direction));
             let prepared = match shared {
                 Some((_, i)) => tracer.prepare_like(ray, &self.prepared[i]),
                 None => tracer.prepare(ray),
@@ -813,6 +824,13 @@ impl Packet {
             self.len += 1;
         }
     }
+}
+
+/// Whether two directions are the same bit for bit: `==` would take −0 for +0, whose prepared
+/// directions differ (see [`prepared_direction`]).
+#[inline]
+fn same_bits(a: DVec3, b: DVec3) -> bool {
+    a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)
 }
 
 /// A ray direction as the queries use it, in `f32`: a component below `f32::EPSILON` is set to

@@ -171,3 +171,35 @@ fn parallel_grids_equal_the_bvh_on_terrain_with_holes_grid_and_bvh() {
         }
     }
 }
+
+/// A batch mixing −0 and +0 direction components is not one family: the two prepare to
+/// different `f32` directions (a zero component becomes ±`f32::EPSILON` by its sign), so the
+/// −0 rays keep the BVH and every ray gets what it gets alone.
+#[test]
+fn signed_zero_directions_are_told_apart() {
+    let g = terrain_with_holes_and_panel();
+    let mut tracer = Tracer::new(g).unwrap();
+    tracer.add_parallel_rays(DVec3::new(0.0, 0.0, -1.0));
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let rays: Vec<Ray> = (0..4000)
+        .map(|k| {
+            // On vertices and grid lines, where the drift's sign picks the triangle.
+            let (x, y) = (
+                rng.random_range(0..120) as f64,
+                rng.random_range(0..90) as f64 + if k % 2 == 0 { 0.0 } else { 0.5 },
+            );
+            let dx = if k % 3 == 0 { -0.0 } else { 0.0 };
+            Ray::new(DVec3::new(x, y, 150.0), DVec3::new(dx, -0.0 * dx, -1.0))
+        })
+        .collect();
+    let mut hits = Vec::new();
+    tracer.closest_hits(&rays, &mut hits);
+    for (ray, hit) in rays.iter().zip(&hits) {
+        assert_eq!(*hit, tracer.closest_hit(ray), "{ray:?}");
+    }
+    let mut blocked = Vec::new();
+    tracer.occluded_each(&rays, &mut blocked);
+    for (ray, &b) in rays.iter().zip(&blocked) {
+        assert_eq!(b, tracer.occluded(ray), "{ray:?}");
+    }
+}
