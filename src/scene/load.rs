@@ -22,7 +22,6 @@ mod view_check;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
 use toml::Spanned;
 
 use super::camera::Camera;
@@ -38,7 +37,7 @@ use super::shading::SceneShading;
 use crate::error::{Error, Result};
 use crate::geometry::Geometry;
 use crate::io::georef::{Crs, GeoTransform, Georef};
-use crate::trace::{Ray, Tracer, thread_pool};
+use crate::trace::{Tracer, thread_pool};
 
 pub use output::{OutputSettings, REFLECTANCE_SCALE_FACTOR};
 pub use render_settings::RenderSettings;
@@ -223,14 +222,13 @@ impl Loader<'_> {
             Some(s) => Some(self.illumination(s)?),
         };
         // The two families of parallel rays, traced on their own grids: an orthographic
-        // camera's, and the shadow rays (`Tracer::shadow_ray` makes their direction a unit
-        // vector as `Ray::new` does).
+        // camera's, and the shadow rays.
         if render.parallel_grids {
             if let Some(d) = camera.parallel_direction() {
                 tracer.add_parallel_rays(d);
             }
             if let Some(i) = &illumination {
-                tracer.add_parallel_rays(Ray::new(DVec3::ZERO, i.sun_direction()).direction);
+                tracer.add_shadow_rays(i.sun_direction());
             }
         }
         Ok(Scene {

@@ -152,18 +152,11 @@ impl Tracer {
         let mut boxes = Vec::with_capacity(tris.len());
         let mut sizes = Vec::with_capacity(tris.len());
         let mut firsts = Vec::with_capacity(tris.len());
-        let shares_edge = |a: u32, b: u32| {
-            let (ta, tb) = (
-                &geometry.triangles()[a as usize],
-                &geometry.triangles()[b as usize],
-            );
-            ta.object == tb.object && ta.v.iter().filter(|v| tb.v.contains(v)).count() >= 2
-        };
         let mut k = 0;
         while k < tris.len() {
             let pair = k + 1 < tris.len()
                 && kept[k + 1] == kept[k] + 1
-                && shares_edge(kept[k], kept[k + 1]);
+                && share_an_edge(&geometry, kept[k], kept[k + 1]);
             let n = if pair { 2 } else { 1 };
             let b = tris[k..k + n]
                 .iter()
@@ -248,10 +241,7 @@ impl Tracer {
     /// ray whose origin is too far for f32 (its slab tests would be NaN, which no box test
     /// refuses): such a ray sees nothing.
     fn prepare(&self, ray: &Ray) -> Option<Prepared> {
-        let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
-        if !origin.is_finite() {
-            return None;
-        }
+        let origin = self.local_origin(ray)?;
         let direction = prepared_direction(ray.direction);
         let t_min = ray.t_min as f32;
         let t_max = ray.t_max as f32;
@@ -292,11 +282,7 @@ impl Tracer {
             .map(|id| (id, self.local_vertices(id)))
             .filter(|(_, v)| (v[1] - v[0]).cross(v[2] - v[0]).length_squared() > 0.0)
             .map(|(id, v)| (id, local_triangle(v)));
-        let all = self.geometry.triangles();
-        let pairs = |id: u32| {
-            let (a, b) = (&all[id as usize], &all[id as usize + 1]);
-            a.object == b.object && a.v.iter().filter(|v| b.v.contains(v)).count() >= 2
-        };
+        let pairs = |id: u32| share_an_edge(&self.geometry, id, id + 1);
         if let Some(grid) = ParallelGrid::build(d, sheared, triangles, pairs) {
             self.parallel.push(grid);
         }
@@ -320,17 +306,19 @@ impl Tracer {
         [local(v[0]), local(v[1]), local(v[2])]
     }
 
-    /// The candidates of `ray` on the parallel-ray grid `grid` (see [`ParallelGrid::walk`]).
+    /// The candidates on the parallel-ray grid `grid` of the ray from the local `origin` whose
+    /// triangle-test ray is `sheared` (see [`ParallelGrid::walk`]).
     #[inline]
     fn parallel_candidates(
         &self,
         grid: &ParallelGrid,
-        ray: &Prepared,
+        origin: Vec3A,
+        sheared: &ShearedRay,
         t_max: f32,
         test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) -> f32 {
         let triangle = |id| local_triangle(self.local_vertices(id));
-        grid.walk(ray.origin, ray.sheared.t_min, t_max, triangle, test)
+        grid.walk(origin, sheared.t_min, t_max, triangle, test)
     }
 
     /// The parallel-ray grid that serves every ray of `rays`, when they all share one direction
@@ -353,10 +341,16 @@ impl Tracer {
     /// on the direction only); `None` for a ray that sees nothing.
     #[inline]
     fn on_grid(&self, grid: &ParallelGrid, ray: &Ray) -> Option<(Vec3A, ShearedRay)> {
+        let origin = self.local_origin(ray)?;
+        Some((origin, grid.sheared.moved(origin, ray.t_min as f32)))
+    }
+
+    /// The ray's origin in the local `f32` frame; `None` when it is too far for `f32` (its slab
+    /// tests would be NaN, which no box test refuses): such a ray sees nothing.
+    #[inline]
+    fn local_origin(&self, ray: &Ray) -> Option<Vec3A> {
         let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
-        origin
-            .is_finite()
-            .then(|| (origin, grid.sheared.moved(origin, ray.t_min as f32)))
+        origin.is_finite().then_some(origin)
     }
 
     /// Visit candidate triangles along the ray, nearest first: `test(id, triangle, t_max)`
@@ -370,7 +364,7 @@ impl Tracer {
         mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) {
         if let Some(grid) = self.parallel_for(ray.direction) {
-            self.parallel_candidates(grid, ray, ray.t_max, test);
+            self.parallel_candidates(grid, ray.origin, &ray.sheared, ray.t_max, test);
             return;
         }
         self.bvh.closest(&ray.bvh, ray.t_max, |slot, t_max| {
@@ -408,14 +402,9 @@ impl Tracer {
         mut test: impl FnMut(u32, &LocalTriangle) -> bool,
     ) -> bool {
         if let Some(grid) = self.parallel_for(ray.direction) {
-            let stop = |id, tri: &LocalTriangle, _| {
-                if test(id, tri) {
-                    f32::NEG_INFINITY
-                } else {
-                    f32::INFINITY
-                }
-            };
-            return self.parallel_candidates(grid, ray, ray.t_max, stop) == f32::NEG_INFINITY;
+            let stop = |id, tri: &LocalTriangle, _| stop_if(test(id, tri));
+            let t = self.parallel_candidates(grid, ray.origin, &ray.sheared, ray.t_max, stop);
+            return t == f32::NEG_INFINITY;
         }
         self.bvh.any(&ray.bvh, ray.t_max, |slot| {
             self.any_in_slot(slot, ray, &mut test)
@@ -438,13 +427,7 @@ impl Tracer {
         let grid = &self.grids[(id & !GRID) as usize];
         let grid_ray = GridRay::new(grid, ray.origin, ray.direction);
         let positions = self.geometry.positions();
-        let stop = |id, tri: &LocalTriangle, _| {
-            if test(id, tri) {
-                f32::NEG_INFINITY
-            } else {
-                f32::INFINITY
-            }
-        };
+        let stop = |id, tri: &LocalTriangle, _| stop_if(test(id, tri));
         grid.walk(
             positions,
             self.frame,
@@ -547,10 +530,7 @@ impl Tracer {
     /// from: the direction's part (inverse, shear, whose divisions dominate) is `like`'s.
     #[inline]
     fn prepare_like(&self, ray: &Ray, like: &Prepared) -> Option<Prepared> {
-        let origin = Vec3A::from((ray.origin - self.frame).as_vec3());
-        if !origin.is_finite() {
-            return None;
-        }
+        let origin = self.local_origin(ray)?;
         let t_min = ray.t_min as f32;
         Some(Prepared {
             bvh: like.bvh.moved(origin.to_array(), t_min),
@@ -573,8 +553,7 @@ impl Tracer {
             hits.extend(rays.iter().map(|ray| {
                 let (origin, sheared) = self.on_grid(grid, ray)?;
                 let mut best = Closest::within(ray.t_max as f32);
-                let triangle = |id| local_triangle(self.local_vertices(id));
-                grid.walk(origin, sheared.t_min, best.t, triangle, |id, tri, _| {
+                self.parallel_candidates(grid, origin, &sheared, best.t, |id, tri, _| {
                     best.offer(&sheared, id, tri)
                 });
                 best.hit_on(&mut frames, &self.geometry, ray)
@@ -642,16 +621,11 @@ impl Tracer {
                     return false;
                 };
                 let t_max = ray.t_max as f32;
-                let triangle = |id| local_triangle(self.local_vertices(id));
                 let stop = |id, tri: &LocalTriangle, _| {
                     let t = intersect(&sheared, tri, t_max);
-                    if t != f32::INFINITY && accept(k, id, t) {
-                        f32::NEG_INFINITY
-                    } else {
-                        f32::INFINITY
-                    }
+                    stop_if(t != f32::INFINITY && accept(k, id, t))
                 };
-                grid.walk(origin, sheared.t_min, t_max, triangle, stop) == f32::NEG_INFINITY
+                self.parallel_candidates(grid, origin, &sheared, t_max, stop) == f32::NEG_INFINITY
             }));
             return;
         }
@@ -676,6 +650,14 @@ impl Tracer {
                     .take(chunk.len())
                     .map(|lane| lane.is_some_and(|i| mask & (1 << i) != 0)),
             );
+        }
+    }
+
+    /// Trace the shadow rays towards `to_sun` ([`Tracer::shadow_ray`]) on a parallel-ray grid
+    /// ([`Tracer::add_parallel_rays`] of the unit direction those rays carry).
+    pub fn add_shadow_rays(&mut self, to_sun: DVec3) {
+        if to_sun.is_finite() && to_sun != DVec3::ZERO {
+            self.add_parallel_rays(Ray::new(DVec3::ZERO, to_sun).direction);
         }
     }
 
@@ -824,6 +806,28 @@ impl Packet {
             self.len += 1;
         }
     }
+}
+
+/// The return of an any-hit walk's test: `f32::NEG_INFINITY` (stop, an occluder) when `found`,
+/// infinity (go on) otherwise.
+#[inline(always)]
+fn stop_if(found: bool) -> f32 {
+    if found {
+        f32::NEG_INFINITY
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Whether triangles `a` and `b` of `geometry` belong to one object and share an edge (a
+/// heightfield cell's two, an OBJ quad's): the pairs the BVH and the parallel-ray grids bin as
+/// one primitive.
+fn share_an_edge(geometry: &Geometry, a: u32, b: u32) -> bool {
+    let (ta, tb) = (
+        &geometry.triangles()[a as usize],
+        &geometry.triangles()[b as usize],
+    );
+    ta.object == tb.object && ta.v.iter().filter(|v| tb.v.contains(v)).count() >= 2
 }
 
 /// Whether two directions are the same bit for bit: `==` would take −0 for +0, whose prepared

@@ -130,14 +130,21 @@ fn parallel_grids_equal_the_bvh_on_random_triangles() {
 fn parallel_grids_equal_the_bvh_on_terrain_with_holes_grid_and_bvh() {
     let g = terrain_with_holes_and_panel();
     let nadir = -DVec3::Z;
-    let sun = Ray::new(DVec3::ZERO, DVec3::new(0.5, -0.3, 0.6)).direction;
-    let low_sun = Ray::new(DVec3::ZERO, DVec3::new(-0.9, 0.2, 0.08)).direction;
+    // Not unit vectors: the shadow rays' own direction (`Ray::new` normalises it) is the one
+    // `add_shadow_rays` gives a grid.
+    let sun = DVec3::new(0.5, -0.3, 0.6);
+    let low_sun = DVec3::new(-0.9, 0.2, 0.08);
     for mode in [HeightfieldTracing::Triangles, HeightfieldTracing::Grid] {
         let without = Tracer::with_heightfields(g.clone(), mode).unwrap();
         let mut with = Tracer::with_heightfields(g.clone(), mode).unwrap();
-        for d in [nadir, sun, low_sun] {
-            with.add_parallel_rays(d);
-        }
+        with.add_parallel_rays(nadir);
+        let nadir_only = with.parallel_memory_bytes();
+        with.add_shadow_rays(sun);
+        with.add_shadow_rays(low_sun);
+        assert!(
+            with.parallel_memory_bytes() > 2 * nadir_only,
+            "{mode:?}: three grids"
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         // Nadir rays: random, and exactly through the DEM's vertices and along its grid lines.
         let (lo, hi) = (DVec3::new(-5.0, -5.0, 0.0), DVec3::new(125.0, 95.0, 60.0));
