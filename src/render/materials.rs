@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use super::curve_sums::CurveSums;
 use super::normals::Lanes;
 use crate::maps::{Contribution, Evaluation, MapSet, SpectrumLevel, SpectrumQuantity};
 use crate::scene::{EmissionTable, Scene};
@@ -143,7 +144,8 @@ impl ShadingMaterials {
     }
 
     /// Add the contributions of `evaluation` at `hit` to the pixel's sums, one value per
-    /// band: to `reflectance` Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to
+    /// band (or, for a curve at its material's own temperature, its weights to `sums`, whose
+    /// spectra [`ShadingMaterials::sum_curves`] adds at the pixel's end): to `reflectance` Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to
     /// `radiance` (with `[radiometry]`) Σₖ wₖ·(`direct`·Dₖ + Kₖ), `direct` = cos θ·visible,
     /// without the path radiance (docs/theory.md eq. 43).
     ///
@@ -167,6 +169,7 @@ impl ShadingMaterials {
         hit: &Hit,
         factor: f32,
         direct: f32,
+        sums: &mut CurveSums,
         reflectance: &mut [f32],
         shaded: Option<&mut [f32]>,
         radiance: Option<&mut [f32]>,
@@ -180,6 +183,7 @@ impl ShadingMaterials {
                     hit,
                     factor,
                     direct,
+                    sums,
                     reflectance,
                     shaded,
                     radiance,
@@ -191,6 +195,7 @@ impl ShadingMaterials {
             hit,
             factor,
             direct,
+            sums,
             reflectance,
             shaded,
             radiance,
@@ -207,6 +212,7 @@ impl ShadingMaterials {
         hit: &Hit,
         factor: f32,
         direct: f32,
+        sums: &mut CurveSums,
         reflectance: &mut [f32],
         shaded: Option<&mut [f32]>,
         radiance: Option<&mut [f32]>,
@@ -216,6 +222,7 @@ impl ShadingMaterials {
             hit,
             factor,
             direct,
+            sums,
             reflectance,
             shaded,
             radiance,
@@ -231,6 +238,7 @@ impl ShadingMaterials {
         hit: &Hit,
         factor: f32,
         direct: f32,
+        sums: &mut CurveSums,
         reflectance: &mut [f32],
         mut shaded: Option<&mut [f32]>,
         mut radiance: Option<&mut [f32]>,
@@ -240,15 +248,48 @@ impl ShadingMaterials {
         let mut bypass = 0.0;
         for c in evaluation.contributions() {
             let material = &self.materials[c.material.index()];
-            let rho = match c.image_map() {
-                None => material.curve(c.curve, n),
-                Some(image) => self.maps.spectrum(image, c.curve),
-            };
-            let rho = &rho[..n];
             let w = c.weight;
-            if c.image_map()
-                .is_some_and(|image| self.radiance_images[image])
-            {
+            // E_b(T) at the temperature the map gives, if one applies here (eq. 45).
+            let mapped = radiance.as_ref().and_then(|_| {
+                let table = self.emission.as_ref()?;
+                let t = self.maps.temperature(c.material, hit)?;
+                Some(table.rows_at(t))
+            });
+            let Some(image) = c.image_map() else {
+                let Some((e0, e1, f)) = mapped else {
+                    // A curve at its material's own temperature: its weights join the curve's
+                    // (summed over its bands at the pixel's end, `sum_curves`).
+                    let (wf, wd) = (factor * w, w * direct);
+                    if !sums.add(c.material, c.curve, w, wf, wd) {
+                        self.sum_curves_bands(
+                            sums,
+                            reflectance,
+                            shaded.as_deref_mut(),
+                            radiance.as_deref_mut(),
+                        );
+                        sums.add(c.material, c.curve, w, wf, wd);
+                    }
+                    continue;
+                };
+                let rho = &material.curve(c.curve, n)[..n];
+                add_reflectance(rho, w, factor, reflectance, shaded.as_deref_mut());
+                let Some(l) = radiance.as_deref_mut() else {
+                    continue;
+                };
+                // K at the map's temperature (docs/theory.md eq. 45, a band-level
+                // approximation): the curve's K corrected by (1 − ρ_b)·(E_b(T) −
+                // E_b(T_material)), on band means.
+                let (l, wd) = (&mut l[..n], w * direct);
+                let (d, k) = material.radiance_terms(c.curve, n);
+                let (d, k, own) = (&d[..n], &k[..n], &material.band_emission[..n]);
+                for i in 0..n {
+                    let e = e0[i] + f * (e1[i] - e0[i]);
+                    l[i] += wd * d[i] + w * (k[i] + (1.0 - rho[i]) * (e - own[i]));
+                }
+                continue;
+            };
+            let rho = &self.maps.spectrum(image, c.curve)[..n];
+            if self.radiance_images[image] {
                 // At-sensor radiance: the radiance product takes it as it is.
                 if let Some(l) = radiance.as_deref_mut() {
                     for (a, &r) in l[..n].iter_mut().zip(rho) {
@@ -258,57 +299,105 @@ impl ShadingMaterials {
                 bypass += w;
                 continue;
             }
-            for (a, &r) in reflectance.iter_mut().zip(rho) {
-                *a += w * r;
-            }
-            if let Some(s) = shaded.as_deref_mut() {
-                let wf = factor * w;
-                for (a, &r) in s[..n].iter_mut().zip(rho) {
-                    *a += wf * r;
-                }
-            }
+            add_reflectance(rho, w, factor, reflectance, shaded.as_deref_mut());
             let Some(l) = radiance.as_deref_mut() else {
                 continue;
             };
             let (l, wd) = (&mut l[..n], w * direct);
-            // E_b(T) at the temperature the map gives, if one applies here (eq. 45).
-            let mapped = self.emission.as_ref().and_then(|table| {
-                let t = self.maps.temperature(c.material, hit)?;
-                Some(table.rows_at(t))
-            });
-            let own = &material.band_emission[..];
-            match (c.image_map(), mapped) {
-                (None, None) => {
-                    let (d, k) = material.radiance_terms(c.curve, n);
-                    let (d, k) = (&d[..n], &k[..n]);
-                    for i in 0..n {
-                        l[i] += wd * d[i] + w * k[i];
-                    }
-                }
-                (None, Some((e0, e1, f))) => {
-                    // K at the map's temperature (docs/theory.md eq. 45, a band-level
-                    // approximation): the curve's K corrected by (1 − ρ_b)·(E_b(T) −
-                    // E_b(T_material)), on band means.
-                    let (d, k) = material.radiance_terms(c.curve, n);
-                    let (d, k, own) = (&d[..n], &k[..n], &own[..n]);
-                    for i in 0..n {
-                        let e = e0[i] + f * (e1[i] - e0[i]);
-                        l[i] += wd * d[i] + w * (k[i] + (1.0 - rho[i]) * (e - own[i]));
-                    }
-                }
-                (Some(_), mapped) => {
-                    let a = &material.band_direct[..n];
-                    let cr = &material.band_reflected[..n];
-                    for i in 0..n {
-                        let e = match mapped {
-                            Some((e0, e1, f)) => e0[i] + f * (e1[i] - e0[i]),
-                            None => own[i],
-                        };
-                        l[i] += wd * (rho[i] * a[i]) + w * (rho[i] * cr[i] + (1.0 - rho[i]) * e);
-                    }
-                }
+            let own = &material.band_emission[..n];
+            let a = &material.band_direct[..n];
+            let cr = &material.band_reflected[..n];
+            for i in 0..n {
+                let e = match mapped {
+                    Some((e0, e1, f)) => e0[i] + f * (e1[i] - e0[i]),
+                    None => own[i],
+                };
+                l[i] += wd * (rho[i] * a[i]) + w * (rho[i] * cr[i] + (1.0 - rho[i]) * e);
             }
         }
         bypass
+    }
+
+    /// Add the spectra of the curves `sums` holds, weighted by their summed weights, to the
+    /// pixel's sums (reflectance, sunlit reflectance, radiance `D·w_direct + K·w`), and clear
+    /// it: the band passes [`ShadingMaterials::accumulate`] left for the pixel's end.
+    pub fn sum_curves(
+        &self,
+        sums: &mut CurveSums,
+        reflectance: &mut [f32],
+        shaded: Option<&mut [f32]>,
+        radiance: Option<&mut [f32]>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.lanes == Lanes::Avx2 {
+            // SAFETY: `Lanes::Avx2` is only set when the CPU has AVX2 (`detect`, `with_lanes`).
+            return unsafe { self.sum_curves_avx2(sums, reflectance, shaded, radiance) };
+        }
+        self.sum_curves_bands(sums, reflectance, shaded, radiance)
+    }
+
+    /// [`ShadingMaterials::sum_curves`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sum_curves_avx2(
+        &self,
+        sums: &mut CurveSums,
+        reflectance: &mut [f32],
+        shaded: Option<&mut [f32]>,
+        radiance: Option<&mut [f32]>,
+    ) {
+        self.sum_curves_bands(sums, reflectance, shaded, radiance)
+    }
+
+    /// The body of [`ShadingMaterials::sum_curves`], inlined into each build of it.
+    #[inline(always)]
+    fn sum_curves_bands(
+        &self,
+        sums: &mut CurveSums,
+        reflectance: &mut [f32],
+        mut shaded: Option<&mut [f32]>,
+        mut radiance: Option<&mut [f32]>,
+    ) {
+        let n = self.n_bands;
+        for s in sums.held() {
+            let material = &self.materials[s.material.index()];
+            let rho = &material.curve(s.curve, n)[..n];
+            for (a, &r) in reflectance[..n].iter_mut().zip(rho) {
+                *a += s.weight * r;
+            }
+            if let Some(sh) = shaded.as_deref_mut() {
+                for (a, &r) in sh[..n].iter_mut().zip(rho) {
+                    *a += s.shaded * r;
+                }
+            }
+            if let Some(l) = radiance.as_deref_mut() {
+                let (d, k) = material.radiance_terms(s.curve, n);
+                let (l, d, k) = (&mut l[..n], &d[..n], &k[..n]);
+                for i in 0..n {
+                    l[i] += s.direct * d[i] + s.weight * k[i];
+                }
+            }
+        }
+        sums.clear();
+    }
+}
+
+/// Add `w·ρ` to the reflectance sums and `factor·w·ρ` to the sunlit ones.
+#[inline(always)]
+fn add_reflectance(
+    rho: &[f32],
+    w: f32,
+    factor: f32,
+    reflectance: &mut [f32],
+    shaded: Option<&mut [f32]>,
+) {
+    for (a, &r) in reflectance.iter_mut().zip(rho) {
+        *a += w * r;
+    }
+    if let Some(s) = shaded {
+        let wf = factor * w;
+        for (a, &r) in s[..rho.len()].iter_mut().zip(rho) {
+            *a += wf * r;
+        }
     }
 }

@@ -19,6 +19,7 @@
 //!
 //! User documentation: `docs/render.md`.
 
+mod curve_sums;
 pub mod material_png;
 mod materials;
 mod mosaic;

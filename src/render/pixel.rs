@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 
+use super::curve_sums::CurveSums;
 use super::materials::ShadingMaterials;
 use super::surface::{SurfaceHit, Surfaces};
 use crate::maps::Evaluation;
@@ -237,6 +238,8 @@ pub struct PixelScratch {
     /// The shadow rays of the hits that face the sun, and whether each is blocked.
     shadow_rays: Vec<Ray>,
     blocked: Vec<bool>,
+    /// The weights of the curves the pixel's rays have seen, summed before their spectra.
+    curve_sums: CurveSums,
 }
 
 /// Shades pixels.
@@ -302,6 +305,7 @@ impl<'a> PixelShader<'a> {
             evaluations,
             shadow_rays: sun_rays,
             blocked,
+            curve_sums,
         } = scratch;
         let sky = self.illumination.map_or(0.0, |i| i.sky_fraction as f32);
         let mut hits = 0u32;
@@ -388,12 +392,19 @@ impl<'a> PixelShader<'a> {
                     hit,
                     factor,
                     direct,
+                    curve_sums,
                     reflectance,
                     shaded.as_deref_mut(),
                     radiance.as_deref_mut(),
                 );
             }
         }
+        self.surfaces.shading.sum_curves(
+            curve_sums,
+            reflectance,
+            shaded.as_deref_mut(),
+            radiance.as_deref_mut(),
+        );
         // Where a radiance image gave part of the pixel, its reflectance is unknown: nodata.
         let reflectances = std::iter::once(reflectance).chain(shaded);
         let spectra = reflectances

@@ -200,6 +200,49 @@ impl ParallelGrid {
             + self.ids.len() * 4
     }
 
+    /// Where the ray from the local `origin` along this grid's direction, starting at `t_min`,
+    /// meets the plane: its query box and depth limits.
+    #[inline]
+    pub fn locate(&self, origin: Vec3A, t_min: f32) -> PlanePoint {
+        let [kx, ky, kz] = self.axes;
+        let o = origin.to_array().map(f64::from);
+        let pa = o[kx] - self.shear[0] * o[kz];
+        let pb = o[ky] - self.shear[1] * o[kz];
+        let s = o[kz] * self.shear[2];
+        // The margins: the test's coordinates are vertex minus origin, sheared (|sx|, |sy| ≤ 1).
+        let extent = self.reach + o[kx].abs().max(o[ky].abs()).max(o[kz].abs());
+        let pad = MARGIN * 3.0 * extent;
+        let pad_t = MARGIN * (self.depth_reach + s.abs());
+        // The query box and the depth before which a footprint lies wholly before the ray's
+        // start, in f32: the conversions' round-off (2⁻²⁴ relative) is far inside the margins.
+        PlanePoint {
+            qa: [(pa - pad) as f32, (pa + pad) as f32],
+            qb: [(pb - pad) as f32, (pb + pad) as f32],
+            s,
+            pad_t,
+            behind: (t_min as f64 + s - pad_t) as f32,
+        }
+    }
+
+    /// The cells a query box overlaps along each plane axis (inclusive), found as the binning
+    /// found a footprint's (so a footprint that overlaps the box shares one of them with it);
+    /// `None` when the box lies outside the grid.
+    #[inline]
+    fn cells_of(&self, point: &PlanePoint) -> Option<[(usize, usize); 2]> {
+        let range = |axis: usize, q: [f32; 2]| {
+            let n = self.cells[axis];
+            let lo = (q[0] as f64 - self.corner[axis]) * self.inv_cell;
+            let hi = (q[1] as f64 - self.corner[axis]) * self.inv_cell;
+            // NaN fails both comparisons' negations: no cells.
+            if !(hi >= 0.0 && lo < n as f64) {
+                return None;
+            }
+            // The casts saturate (a negative `lo` gives cell 0).
+            Some(((lo as usize).min(n - 1), (hi as usize).min(n - 1)))
+        };
+        Some([range(0, point.qa)?, range(1, point.qb)?])
+    }
+
     /// Visit the candidate triangles of the ray from the local `origin` along this grid's
     /// direction, within `t_min ..= t_max`, nearest first per cell: `test(id, triangle,
     /// bound)` returns the distance of an accepted hit (≤ `bound`, which it shrinks) or
@@ -212,48 +255,32 @@ impl ParallelGrid {
         t_min: f32,
         t_max: f32,
         triangle: impl Fn(u32) -> LocalTriangle,
+        test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        self.walk_cells(&self.locate(origin, t_min), t_max, triangle, test)
+    }
+
+    /// [`ParallelGrid::walk`] from the ray's plane point, through its cells' lists.
+    #[inline]
+    pub fn walk_cells(
+        &self,
+        point: &PlanePoint,
+        t_max: f32,
+        triangle: impl Fn(u32) -> LocalTriangle,
         mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) -> f32 {
-        let [kx, ky, kz] = self.axes;
-        let o = origin.to_array().map(f64::from);
-        let pa = o[kx] - self.shear[0] * o[kz];
-        let pb = o[ky] - self.shear[1] * o[kz];
-        let s = o[kz] * self.shear[2];
-        // The margins: the test's coordinates are vertex minus origin, sheared (|sx|, |sy| ≤ 1).
-        let extent = self.reach + o[kx].abs().max(o[ky].abs()).max(o[kz].abs());
-        let pad = MARGIN * 3.0 * extent;
-        let pad_t = MARGIN * (self.depth_reach + s.abs());
-        let qa = [pa - pad, pa + pad];
-        let qb = [pb - pad, pb + pad];
-        let Some((ia, ib)) = self.cell_range(0, qa).zip(self.cell_range(1, qb)) else {
+        let Some([ia, ib]) = self.cells_of(point) else {
             return t_max;
         };
-        // The query box, and the depths beyond which a footprint lies wholly past the bound or
-        // wholly before the ray's start, in f32: the conversions' round-off (2⁻²⁴ relative) is
-        // far inside the margins.
-        let (qa, qb) = (qa.map(|q| q as f32), qb.map(|q| q as f32));
-        let beyond = |bound: f32| (bound as f64 + s + pad_t) as f32;
-        let behind = (t_min as f64 + s - pad_t) as f32;
         let mut bound = t_max;
-        let mut limit = beyond(bound);
+        let mut limit = point.beyond(bound);
         for j in ib.0..=ib.1 {
             for i in ia.0..=ia.1 {
                 let c = j * self.cells[0] + i;
                 let list = &self.entries[self.first[c] as usize..self.first[c + 1] as usize];
                 'cell: for chunk in list.chunks(64) {
-                    // Which footprints cover the ray's point and reach past its start: a bit
-                    // each, found without branching on them (which do is data, not a pattern a
-                    // branch predictor learns).
-                    let mut cover = 0u64;
-                    for (b, &k) in chunk.iter().enumerate() {
-                        let f = &self.footprints[k as usize];
-                        let inside = (qa[1] >= f.a[0])
-                            & (qa[0] <= f.a[1])
-                            & (qb[1] >= f.b[0])
-                            & (qb[0] <= f.b[1])
-                            & (f.far >= behind);
-                        cover |= u64::from(inside) << b;
-                    }
+                    let mut cover =
+                        point.covered(chunk.iter().map(|&k| &self.footprints[k as usize]));
                     while cover != 0 {
                         let k = chunk[cover.trailing_zeros() as usize] as usize;
                         cover &= cover - 1;
@@ -270,7 +297,7 @@ impl ParallelGrid {
                         if bound == f32::NEG_INFINITY {
                             return bound;
                         }
-                        limit = beyond(bound);
+                        limit = point.beyond(bound);
                     }
                 }
             }
@@ -278,19 +305,111 @@ impl ParallelGrid {
         bound
     }
 
-    /// The cells along plane axis `axis` that the range `q` overlaps, or `None` when it lies
-    /// outside the grid.
-    #[inline]
-    fn cell_range(&self, axis: usize, q: [f64; 2]) -> Option<(usize, usize)> {
-        let n = self.cells[axis];
-        let lo = (q[0] - self.corner[axis]) * self.inv_cell;
-        let hi = (q[1] - self.corner[axis]) * self.inv_cell;
-        // NaN (a non-finite origin) fails both comparisons' negations below: no cells.
-        if !(hi >= 0.0 && lo < n as f64) {
-            return None;
+    /// Gather into `bundle` the candidates of rays whose plane points are `points` — nearby
+    /// rays, such as a pixel's — from their cells once: every footprint that covers the points'
+    /// bounding box and reaches past the earliest start, nearest first, with its triangles'
+    /// vertices (`triangle(id)`). Each ray then walks that short list
+    /// ([`ParallelGrid::walk_bundle`]) instead of its cells. `false` (and an empty bundle) when
+    /// the rays spread over more than [`BUNDLE_CELLS`] cells or have more than [`BUNDLE`]
+    /// candidates together: they walk their cells.
+    pub fn gather<'p>(
+        &self,
+        points: impl Iterator<Item = &'p PlanePoint>,
+        triangle: impl Fn(u32) -> LocalTriangle,
+        bundle: &mut Bundle,
+    ) -> bool {
+        bundle.len = 0;
+        let mut union: Option<PlanePoint> = None;
+        for p in points {
+            union = Some(union.map_or(*p, |u| u.union(p)));
         }
-        // The casts saturate (a negative `lo` gives cell 0).
-        Some(((lo as usize).min(n - 1), (hi as usize).min(n - 1)))
+        let Some((u, [ia, ib])) = union.and_then(|u| Some((u, self.cells_of(&u)?))) else {
+            return false;
+        };
+        if (ia.1 - ia.0 + 1) * (ib.1 - ib.0 + 1) > BUNDLE_CELLS {
+            return false;
+        }
+        // The covering footprints of every cell (a footprint over several cells comes once
+        // per cell), then by increasing `near` (ties by index) without the repeats.
+        let mut found = [0u32; 4 * BUNDLE];
+        let mut n = 0;
+        for j in ib.0..=ib.1 {
+            for i in ia.0..=ia.1 {
+                let c = j * self.cells[0] + i;
+                let list = &self.entries[self.first[c] as usize..self.first[c + 1] as usize];
+                for &k in list {
+                    if u.covers(&self.footprints[k as usize]) {
+                        if n == found.len() {
+                            return false;
+                        }
+                        found[n] = k;
+                        n += 1;
+                    }
+                }
+            }
+        }
+        let found = &mut found[..n];
+        found.sort_unstable_by(|&x, &y| {
+            let (fx, fy) = (&self.footprints[x as usize], &self.footprints[y as usize]);
+            fx.near.total_cmp(&fy.near).then(x.cmp(&y))
+        });
+        let mut last = None;
+        for &k in found.iter() {
+            if last == Some(k) {
+                continue;
+            }
+            last = Some(k);
+            if bundle.len == BUNDLE {
+                bundle.len = 0;
+                return false;
+            }
+            let id = self.ids[k as usize];
+            let first = id & !PAIR;
+            let slot = bundle.len;
+            bundle.footprints[slot] = self.footprints[k as usize];
+            bundle.ids[slot] = id;
+            bundle.triangles[slot][0] = triangle(first);
+            if id & PAIR != 0 {
+                bundle.triangles[slot][1] = triangle(first + 1);
+            }
+            bundle.len += 1;
+        }
+        true
+    }
+
+    /// [`ParallelGrid::walk_cells`] on the candidates a [`ParallelGrid::gather`] of the
+    /// ray's bundle collected (with the ray's point among its points): the same triangles
+    /// under the same test, so the same hits.
+    #[inline]
+    pub fn walk_bundle(
+        &self,
+        bundle: &Bundle,
+        point: &PlanePoint,
+        t_max: f32,
+        mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        let n = bundle.len;
+        let mut cover = point.covered(bundle.footprints[..n].iter());
+        let mut bound = t_max;
+        let mut limit = point.beyond(bound);
+        while cover != 0 {
+            let k = cover.trailing_zeros() as usize;
+            cover &= cover - 1;
+            if bundle.footprints[k].near > limit {
+                break;
+            }
+            let (id, tri) = (bundle.ids[k], &bundle.triangles[k]);
+            let first = id & !PAIR;
+            bound = bound.min(test(first, &tri[0], bound));
+            if id & PAIR != 0 && bound != f32::NEG_INFINITY {
+                bound = bound.min(test(first + 1, &tri[1], bound));
+            }
+            if bound == f32::NEG_INFINITY {
+                return bound;
+            }
+            limit = point.beyond(bound);
+        }
+        bound
     }
 }
 
@@ -301,6 +420,90 @@ impl Footprint {
             b: [self.b[0].min(o.b[0]), self.b[1].max(o.b[1])],
             near: self.near.min(o.near),
             far: self.far.max(o.far),
+        }
+    }
+}
+
+/// Where one ray of a grid's direction meets the plane ([`ParallelGrid::locate`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PlanePoint {
+    /// The ray's point widened by the margin: the query box.
+    qa: [f32; 2],
+    qb: [f32; 2],
+    /// The origin's share of the depths (`o_kz · sz`) and the depth margin.
+    s: f64,
+    pad_t: f64,
+    /// The depth before which a footprint lies wholly before the ray's start.
+    behind: f32,
+}
+
+impl PlanePoint {
+    /// The depth beyond which a footprint lies wholly past `bound`.
+    #[inline]
+    fn beyond(&self, bound: f32) -> f32 {
+        (bound as f64 + self.s + self.pad_t) as f32
+    }
+
+    /// Whether footprint `f` covers the query box and reaches past the ray's start.
+    #[inline(always)]
+    fn covers(&self, f: &Footprint) -> bool {
+        (self.qa[1] >= f.a[0])
+            & (self.qa[0] <= f.a[1])
+            & (self.qb[1] >= f.b[0])
+            & (self.qb[0] <= f.b[1])
+            & (f.far >= self.behind)
+    }
+
+    /// A bit for each of up to 64 `footprints` that covers the point, found without branching
+    /// on them (which do is data, not a pattern a branch predictor learns).
+    #[inline(always)]
+    fn covered<'f>(&self, footprints: impl Iterator<Item = &'f Footprint>) -> u64 {
+        let mut cover = 0u64;
+        for (b, f) in footprints.enumerate() {
+            cover |= u64::from(self.covers(f)) << b;
+        }
+        cover
+    }
+
+    /// The point standing for both `self` and `o` in a gather: the union of the query boxes,
+    /// the earlier start.
+    fn union(&self, o: &PlanePoint) -> PlanePoint {
+        PlanePoint {
+            qa: [self.qa[0].min(o.qa[0]), self.qa[1].max(o.qa[1])],
+            qb: [self.qb[0].min(o.qb[0]), self.qb[1].max(o.qb[1])],
+            s: self.s,
+            pad_t: self.pad_t,
+            behind: self.behind.min(o.behind),
+        }
+    }
+}
+
+/// The most candidates a bundle holds, and the most cells its rays may spread over.
+pub const BUNDLE: usize = 64;
+pub const BUNDLE_CELLS: usize = 16;
+
+/// The candidates of a bundle of nearby rays ([`ParallelGrid::gather`]), nearest first, with
+/// the vertices of their triangles (both of a pair).
+pub struct Bundle {
+    len: usize,
+    footprints: [Footprint; BUNDLE],
+    ids: [u32; BUNDLE],
+    triangles: [[LocalTriangle; 2]; BUNDLE],
+}
+
+impl Default for Bundle {
+    fn default() -> Bundle {
+        let none = Footprint {
+            a: [0.0; 2],
+            b: [0.0; 2],
+            near: 0.0,
+            far: 0.0,
+        };
+        Bundle {
+            len: 0,
+            footprints: [none; BUNDLE],
+            ids: [0; BUNDLE],
+            triangles: [[[[0.0; 4]; 3]; 2]; BUNDLE],
         }
     }
 }

@@ -6,7 +6,7 @@ use std::time::Duration;
 use super::heightfield::{GridRay, HeightfieldIntersector};
 use super::intersect::{LocalTriangle, ShearedRay, intersect, local_triangle};
 use super::packet::PACKET;
-use super::parallel::ParallelGrid;
+use super::parallel::{Bundle, ParallelGrid, PlanePoint};
 use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray, TriangleFrame};
 use crate::error::{Error, Result};
@@ -19,6 +19,11 @@ const MAX_HALF_EXTENT: f64 = 1e15;
 
 /// Marks a BVH slot that stands for a whole heightfield (the rest is its index in `grids`).
 const GRID: u32 = 1 << 31;
+
+/// Rays of a parallel-ray family prepared together, and the fewest whose candidates are
+/// gathered once for all ([`ParallelGrid::gather`]: a pixel's rays share a few triangles).
+const BUNDLE_RAYS: usize = 64;
+const MIN_BUNDLE: usize = 2;
 
 /// How the tracer intersects `heightfield` objects. Both give the same hits, bit for bit (the
 /// same triangles under the same test); the grid is faster and stores no triangles.
@@ -345,6 +350,47 @@ impl Tracer {
         Some((origin, grid.sheared.moved(origin, ray.t_min as f32)))
     }
 
+    /// The rays of `chunk` (of `grid`'s direction) prepared for the grid into `points`: each
+    /// one's triangle-test ray and plane point (`None` for a ray that sees nothing); returns
+    /// whether their candidates were gathered into `bundle` ([`ParallelGrid::gather`]).
+    #[inline]
+    fn on_grid_bundle(
+        &self,
+        grid: &ParallelGrid,
+        chunk: &[Ray],
+        points: &mut [Option<(ShearedRay, PlanePoint)>; BUNDLE_RAYS],
+        bundle: &mut Bundle,
+    ) -> bool {
+        for (slot, ray) in points.iter_mut().zip(chunk) {
+            *slot = self
+                .on_grid(grid, ray)
+                .map(|(origin, sheared)| (sheared, grid.locate(origin, sheared.t_min)));
+        }
+        let triangle = |id| local_triangle(self.local_vertices(id));
+        let points = points[..chunk.len()].iter().flatten().map(|(_, p)| p);
+        chunk.len() >= MIN_BUNDLE && grid.gather(points, triangle, bundle)
+    }
+
+    /// The walk of the ray at `point` on `grid`: through `bundle`'s candidates when its rays
+    /// were gathered, else through the ray's cells.
+    #[inline(always)]
+    fn walk_point(
+        &self,
+        grid: &ParallelGrid,
+        bundle: Option<&Bundle>,
+        point: &PlanePoint,
+        t_max: f32,
+        test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
+    ) -> f32 {
+        match bundle {
+            Some(bundle) => grid.walk_bundle(bundle, point, t_max, test),
+            None => {
+                let triangle = |id| local_triangle(self.local_vertices(id));
+                grid.walk_cells(point, t_max, triangle, test)
+            }
+        }
+    }
+
     /// The ray's origin in the local `f32` frame; `None` when it is too far for `f32` (its slab
     /// tests would be NaN, which no box test refuses): such a ray sees nothing.
     #[inline]
@@ -550,14 +596,18 @@ impl Tracer {
         let mut frames = RecentFrames::default();
         // A family of parallel rays with a grid: one by one on it, no packets needed.
         if let Some(grid) = self.parallel_family(rays) {
-            hits.extend(rays.iter().map(|ray| {
-                let (origin, sheared) = self.on_grid(grid, ray)?;
-                let mut best = Closest::within(ray.t_max as f32);
-                self.parallel_candidates(grid, origin, &sheared, best.t, |id, tri, _| {
-                    best.offer(&sheared, id, tri)
-                });
-                best.hit_on(&mut frames, &self.geometry, ray)
-            }));
+            let (mut points, mut bundle) = ([None; BUNDLE_RAYS], Bundle::default());
+            for chunk in rays.chunks(BUNDLE_RAYS) {
+                let gathered = self.on_grid_bundle(grid, chunk, &mut points, &mut bundle);
+                hits.extend(chunk.iter().zip(&points).map(|(ray, point)| {
+                    let (sheared, point) = point.as_ref()?;
+                    let t_max = ray.t_max as f32;
+                    let mut best = Closest::within(t_max);
+                    let test = |id, tri: &LocalTriangle, _| best.offer(sheared, id, tri);
+                    self.walk_point(grid, gathered.then_some(&bundle), point, t_max, test);
+                    best.hit_on(&mut frames, &self.geometry, ray)
+                }));
+            }
             return;
         }
         let mut packet = Packet::new();
@@ -616,17 +666,28 @@ impl Tracer {
     ) {
         blocked.clear();
         if let Some(grid) = self.parallel_family(rays) {
-            blocked.extend(rays.iter().enumerate().map(|(k, ray)| {
-                let Some((origin, sheared)) = self.on_grid(grid, ray) else {
-                    return false;
-                };
-                let t_max = ray.t_max as f32;
-                let stop = |id, tri: &LocalTriangle, _| {
-                    let t = intersect(&sheared, tri, t_max);
-                    stop_if(t != f32::INFINITY && accept(k, id, t))
-                };
-                self.parallel_candidates(grid, origin, &sheared, t_max, stop) == f32::NEG_INFINITY
-            }));
+            let (mut points, mut bundle) = ([None; BUNDLE_RAYS], Bundle::default());
+            for (c, chunk) in rays.chunks(BUNDLE_RAYS).enumerate() {
+                let gathered = self.on_grid_bundle(grid, chunk, &mut points, &mut bundle);
+                blocked.extend(
+                    chunk
+                        .iter()
+                        .zip(&points)
+                        .enumerate()
+                        .map(|(i, (ray, point))| {
+                            let Some((sheared, point)) = point else {
+                                return false;
+                            };
+                            let (k, t_max) = (c * BUNDLE_RAYS + i, ray.t_max as f32);
+                            let stop = |id, tri: &LocalTriangle, _| {
+                                let t = intersect(sheared, tri, t_max);
+                                stop_if(t != f32::INFINITY && accept(k, id, t))
+                            };
+                            let bundle = gathered.then_some(&bundle);
+                            self.walk_point(grid, bundle, point, t_max, stop) == f32::NEG_INFINITY
+                        }),
+                );
+            }
             return;
         }
         let mut packet = Packet::new();

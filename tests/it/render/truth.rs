@@ -378,3 +378,66 @@ fn a_pinhole_camera_gives_the_share_of_its_rays() {
     }
     assert!(ground > 10.0 && none > 10.0, "ground {ground}, sky {none}");
 }
+
+/// A pixel's reflectance is the abundance-weighted mean of its materials' curves (the linear
+/// mixing its truth stands for): each pixel of the first two columns is 24 stripes of 24
+/// materials (more distinct curves than the renderer sums at once, so its table of curve
+/// weights fills and starts again), each later column one material whole, whose reflectance
+/// is that material's curve; every mixed pixel equals Σₘ aₘ·ρₘ to the f32 rounding of its sum.
+#[test]
+fn mixed_pixels_are_the_abundance_weighted_mean_of_their_curves() {
+    const M: usize = 24;
+    let d = Dir::new();
+    let mut scene = format!("{SENSOR}{}", camera(2 + M as u32, 2, 256));
+    for m in 0..M {
+        d.write(
+            &format!("m{m}.csv"),
+            &family_csv(1, |_, w| 0.1 + 0.03 * m as f64 + 0.2 * (w - 0.4)),
+        );
+        scene += &format!("[[material]]\nname = \"m{m}\"\ncurves = \"m{m}.csv\"\n\n");
+        let width = 1.0 / M as f64;
+        for c in 0..2 {
+            let x = c as f64 + (m as f64 + 0.5) * width;
+            scene += &plane(
+                &format!("s{c}_{m}"),
+                &format!("m{m}"),
+                [width, 2.0],
+                [x, 1.0, 0.0],
+            );
+        }
+        let x = 2.0 + m as f64 + 0.5;
+        scene += &plane(
+            &format!("p{m}"),
+            &format!("m{m}"),
+            [1.0, 2.0],
+            [x, 1.0, 0.0],
+        );
+    }
+    d.render(&scene, "out", 2).unwrap();
+    let refl = envi(&d.path("out/reflectance.hdr"));
+    let ab = envi(&d.path("out/abundance.hdr"));
+    let bands = refl.header.bands;
+    for r in 0..2 {
+        let a = ab.pixel(r, 0);
+        assert!(
+            a[..M].iter().filter(|&&x| x > 0.0).count() > 16,
+            "row {r}: the pixel sees more curves than the table holds: {a:?}"
+        );
+        assert_eq!(a[M..].iter().sum::<f32>(), 0.0, "every ray hits a stripe");
+        for c in 0..2 {
+            let a = ab.pixel(r, c);
+            for b in 0..bands {
+                let expect: f64 = (0..M)
+                    .map(|m| a[m] as f64 * refl.pixel(r, 2 + m)[b] as f64)
+                    .sum();
+                let got = refl.pixel(r, c)[b] as f64;
+                // 24 products summed in f32 and scaled: a few dozen units of 2⁻²⁴ of the sum.
+                let bound = 48.0 * f32::EPSILON as f64 / 2.0 * expect;
+                assert!(
+                    (got - expect).abs() <= bound,
+                    "pixel ({c}, {r}) band {b}: {got} vs Σ aₘ·ρₘ = {expect} (bound {bound:.2e})"
+                );
+            }
+        }
+    }
+}

@@ -210,3 +210,78 @@ fn signed_zero_directions_are_told_apart() {
         assert_eq!(b, tracer.occluded(ray), "{ray:?}");
     }
 }
+
+/// The batch queries of `with` equal those of `without` on `rays` (one batch).
+fn same_batch_answers(with: &Tracer, without: &Tracer, rays: &[Ray]) -> (usize, usize) {
+    let keep = |h: &Hit| h.triangle % 5 != 2;
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    with.closest_hits(rays, &mut a);
+    without.closest_hits(rays, &mut b);
+    assert!(a == b, "closest_hits differ on {rays:?}");
+    let hits = a.iter().flatten().count();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    with.occluded_each_where(rays, |_, h| keep(h), &mut a);
+    without.occluded_each_where(rays, |_, h| keep(h), &mut b);
+    assert!(a == b, "occluded_each_where differs on {rays:?}");
+    with.occluded_each(rays, &mut a);
+    without.occluded_each(rays, &mut b);
+    assert!(a == b, "occluded_each differs on {rays:?}");
+    (hits, a.iter().filter(|&&o| o).count())
+}
+
+/// Batches of nearby parallel rays, as a pixel's: their candidates are gathered once for the
+/// batch (when they are few) and each ray walks that list; the answers are still the BVH's.
+/// Clusters of 1 to 70 rays spread from nothing (all on one point, a vertex or a grid line)
+/// to tens of metres (too many cells: each ray walks its own), and the shadow rays of their
+/// hits, as the renderer makes them.
+#[test]
+fn batches_of_nearby_rays_equal_the_bvh() {
+    let g = terrain_with_holes_and_panel();
+    let nadir = -DVec3::Z;
+    let sun = DVec3::new(0.5, -0.3, 0.6);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (mut hits, mut occluded, mut rays_seen) = (0, 0, 0);
+    for mode in [HeightfieldTracing::Triangles, HeightfieldTracing::Grid] {
+        let without = Tracer::with_heightfields(g.clone(), mode).unwrap();
+        let mut with = Tracer::with_heightfields(g.clone(), mode).unwrap();
+        with.add_parallel_rays(nadir);
+        with.add_shadow_rays(sun);
+        for k in 0..600 {
+            let (mut x, mut y) = (rng.random_range(-2.0..122.0), rng.random_range(-2.0..92.0));
+            if k % 4 == 0 {
+                (x, y) = (f64::round(x), f64::round(y));
+            } else if k % 4 == 1 {
+                x = f64::round(x);
+            }
+            let spread = [0.0, 1e-5, 0.02, 0.3, 1.0, 4.0, 40.0][k % 7];
+            let n = [1, 2, 5, 16, 33, 64, 70][k / 7 % 7];
+            let rays: Vec<Ray> = (0..n)
+                .map(|_| {
+                    let jitter = |r: &mut ChaCha8Rng| {
+                        if spread == 0.0 {
+                            0.0
+                        } else {
+                            r.random_range(-spread..spread)
+                        }
+                    };
+                    let p = DVec3::new(x + jitter(&mut rng), y + jitter(&mut rng), 150.0);
+                    Ray::new(p, nadir)
+                })
+                .collect();
+            let (h, _) = same_batch_answers(&with, &without, &rays);
+            hits += h;
+            let shadow: Vec<Ray> = rays
+                .iter()
+                .filter_map(|r| without.closest_hit(r))
+                .map(|h| without.shadow_ray(&h, sun))
+                .collect();
+            let (_, o) = same_batch_answers(&with, &without, &shadow);
+            occluded += o;
+            rays_seen += shadow.len();
+        }
+    }
+    assert!(
+        hits > 10_000 && occluded > 1000 && occluded + 1000 < rays_seen,
+        "{hits} hits, {occluded} of {rays_seen} shadow rays occluded"
+    );
+}
