@@ -1,7 +1,7 @@
 //! A pixel's curve contributions summed as weights before they are summed as spectra.
 //!
-//! A pixel's mean (docs/theory.md eq. 43) is a sum over its rays of weighted curves,
-//! `Σᵢ wᵢ·ρ_c(i)`. Many rays of a pixel see the same curve — every ray of a panel's pixel sees
+//! A pixel's mean is a sum over its rays of weighted curves, `Σᵢ wᵢ·ρ_c(i)` (docs/theory.md
+//! eq. 54). Many rays of a pixel see the same curve — every ray of a panel's pixel sees
 //! its one curve, a terrain pixel's rays a few texels' — so the sum is taken as
 //! `Σ_c (Σ_{i: c(i)=c} wᵢ)·ρ_c`: the weights of each curve first, then one pass over the bands
 //! a curve instead of one a ray. The same sum, rounded differently (the weights add in `f32`

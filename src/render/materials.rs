@@ -320,7 +320,8 @@ impl ShadingMaterials {
 
     /// Add the spectra of the curves `sums` holds, weighted by their summed weights, to the
     /// pixel's sums (reflectance, sunlit reflectance, radiance `D·w_direct + K·w`), and clear
-    /// it: the band passes [`ShadingMaterials::accumulate`] left for the pixel's end.
+    /// it: the band passes [`ShadingMaterials::accumulate`] left for the pixel's end (docs/theory.md
+    /// eq. 54).
     pub fn sum_curves(
         &self,
         sums: &mut CurveSums,

@@ -16,8 +16,14 @@ use glam::Vec3A;
 pub type LocalTriangle = [[f32; 4]; 3];
 
 /// Pack three vertices into a [`LocalTriangle`].
+#[inline(always)]
 pub fn local_triangle(v: [Vec3A; 3]) -> LocalTriangle {
-    v.map(|p| [p.x, p.y, p.z, 0.0])
+    let [a, b, c] = v;
+    [
+        [a.x, a.y, a.z, 0.0],
+        [b.x, b.y, b.z, 0.0],
+        [c.x, c.y, c.z, 0.0],
+    ]
 }
 
 /// A ray prepared for [`intersect`]: origin in the tracer's local frame and the shear constants.

@@ -22,6 +22,7 @@
 //! the closest-hit tie rule of the caller), which `tests/it/trace/parallel.rs` checks on every
 //! kind of ray.
 
+use arrayvec::ArrayVec;
 use glam::Vec3A;
 
 use super::intersect::{LocalTriangle, ShearedRay};
@@ -202,10 +203,10 @@ impl ParallelGrid {
 
     /// Where the ray from the local `origin` along this grid's direction, starting at `t_min`,
     /// meets the plane: its query box and depth limits.
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, origin: Vec3A, t_min: f32) -> PlanePoint {
         let [kx, ky, kz] = self.axes;
-        let o = origin.to_array().map(f64::from);
+        let o = [origin.x as f64, origin.y as f64, origin.z as f64];
         let pa = o[kx] - self.shear[0] * o[kz];
         let pb = o[ky] - self.shear[1] * o[kz];
         let s = o[kz] * self.shear[2];
@@ -305,32 +306,73 @@ impl ParallelGrid {
         bound
     }
 
-    /// Gather into `bundle` the candidates of rays whose plane points are `points` — nearby
-    /// rays, such as a pixel's — from their cells once: every footprint that covers the points'
-    /// bounding box and reaches past the earliest start, nearest first, with its triangles'
+    /// How the leading rays of `rays` are walked: `(n, Some(union))` when the first `n` of them
+    /// — at least `min`, and on while the union of their query boxes spans at most
+    /// [`BUNDLE_CELLS`] cells: consecutive nearby rays, such as a pixel's — go into one bundle
+    /// whose boxes' union is `union`; `(n, None)` when the first `n` walk their cells one by
+    /// one (fewer than `min` rays, or the first `min` already too spread out). `point(ray)` is
+    /// a ray's plane point, `None` for one that sees nothing.
+    pub fn bundle_of<T>(
+        &self,
+        rays: &[T],
+        min: usize,
+        point: impl Fn(&T) -> Option<&PlanePoint>,
+    ) -> (usize, Option<PlanePoint>) {
+        let spans = |u: &PlanePoint| {
+            self.cells_of(u)
+                .map_or(0, |[a, b]| (a.1 - a.0 + 1) * (b.1 - b.0 + 1))
+        };
+        let join = |u: Option<PlanePoint>, r: &T| match (u, point(r)) {
+            (Some(u), Some(p)) => Some(u.union(p)),
+            (u, p) => u.or(p.copied()),
+        };
+        if rays.len() < min {
+            return (rays.len(), None);
+        }
+        // The first `min` rays, tried together once (so rays too spread out to bundle cost one
+        // cell count per `min` of them).
+        let union = rays[..min].iter().fold(None, join);
+        let Some(mut union) = union.filter(|u| spans(u) <= BUNDLE_CELLS) else {
+            return (min, None);
+        };
+        let mut n = min;
+        for r in &rays[min..] {
+            if let Some(p) = point(r) {
+                let wider = union.union(p);
+                if spans(&wider) > BUNDLE_CELLS {
+                    break;
+                }
+                union = wider;
+            }
+            n += 1;
+        }
+        (n, Some(union))
+    }
+
+    /// Gather into `bundle` the candidates of the rays of a bundle whose query boxes' union is
+    /// `union` ([`ParallelGrid::bundle_of`]) from their cells once: every footprint that covers
+    /// the union and reaches past the earliest start, nearest first, with its triangles'
     /// vertices (`triangle(id)`). Each ray then walks that short list
     /// ([`ParallelGrid::walk_bundle`]) instead of its cells. `false` (and an empty bundle) when
-    /// the rays spread over more than [`BUNDLE_CELLS`] cells or have more than [`BUNDLE`]
-    /// candidates together: they walk their cells.
-    pub fn gather<'p>(
+    /// the union spans more than [`BUNDLE_CELLS`] cells or covers more than [`BUNDLE`]
+    /// footprints: the rays walk their cells.
+    pub fn gather(
         &self,
-        points: impl Iterator<Item = &'p PlanePoint>,
+        union: &PlanePoint,
         triangle: impl Fn(u32) -> LocalTriangle,
         bundle: &mut Bundle,
     ) -> bool {
-        bundle.len = 0;
-        let mut union: Option<PlanePoint> = None;
-        for p in points {
-            union = Some(union.map_or(*p, |u| u.union(p)));
-        }
-        let Some((u, [ia, ib])) = union.and_then(|u| Some((u, self.cells_of(&u)?))) else {
+        bundle.candidates.clear();
+        let u = union;
+        let Some([ia, ib]) = self.cells_of(u) else {
             return false;
         };
         if (ia.1 - ia.0 + 1) * (ib.1 - ib.0 + 1) > BUNDLE_CELLS {
             return false;
         }
         // The covering footprints of every cell (a footprint over several cells comes once
-        // per cell), then by increasing `near` (ties by index) without the repeats.
+        // per cell), kept without branching on which do; then by increasing `near` (ties by
+        // index), without the repeats.
         let mut found = [0u32; 4 * BUNDLE];
         let mut n = 0;
         for j in ib.0..=ib.1 {
@@ -338,13 +380,11 @@ impl ParallelGrid {
                 let c = j * self.cells[0] + i;
                 let list = &self.entries[self.first[c] as usize..self.first[c + 1] as usize];
                 for &k in list {
-                    if u.covers(&self.footprints[k as usize]) {
-                        if n == found.len() {
-                            return false;
-                        }
-                        found[n] = k;
-                        n += 1;
+                    if n == found.len() {
+                        return false;
                     }
+                    found[n] = k;
+                    n += usize::from(u.covers(&self.footprints[k as usize]));
                 }
             }
         }
@@ -353,27 +393,28 @@ impl ParallelGrid {
             let (fx, fy) = (&self.footprints[x as usize], &self.footprints[y as usize]);
             fx.near.total_cmp(&fy.near).then(x.cmp(&y))
         });
-        let mut last = None;
-        for &k in found.iter() {
-            if last == Some(k) {
-                continue;
-            }
-            last = Some(k);
-            if bundle.len == BUNDLE {
-                bundle.len = 0;
-                return false;
-            }
+        let mut m = usize::from(n > 0);
+        for i in 1..n {
+            found[m] = found[i];
+            m += usize::from(found[i] != found[m - 1]);
+        }
+        if m > BUNDLE {
+            return false;
+        }
+        bundle.candidates.extend(found[..m].iter().map(|&k| {
             let id = self.ids[k as usize];
             let first = id & !PAIR;
-            let slot = bundle.len;
-            bundle.footprints[slot] = self.footprints[k as usize];
-            bundle.ids[slot] = id;
-            bundle.triangles[slot][0] = triangle(first);
-            if id & PAIR != 0 {
-                bundle.triangles[slot][1] = triangle(first + 1);
+            let second = if id & PAIR != 0 {
+                triangle(first + 1)
+            } else {
+                [[0.0; 4]; 3]
+            };
+            Candidate {
+                footprint: self.footprints[k as usize],
+                id,
+                triangles: [triangle(first), second],
             }
-            bundle.len += 1;
-        }
+        }));
         true
     }
 
@@ -388,21 +429,20 @@ impl ParallelGrid {
         t_max: f32,
         mut test: impl FnMut(u32, &LocalTriangle, f32) -> f32,
     ) -> f32 {
-        let n = bundle.len;
-        let mut cover = point.covered(bundle.footprints[..n].iter());
+        let candidates = &bundle.candidates;
+        let mut cover = point.covered(candidates.iter().map(|c| &c.footprint));
         let mut bound = t_max;
         let mut limit = point.beyond(bound);
         while cover != 0 {
-            let k = cover.trailing_zeros() as usize;
+            let c = &candidates[cover.trailing_zeros() as usize];
             cover &= cover - 1;
-            if bundle.footprints[k].near > limit {
+            if c.footprint.near > limit {
                 break;
             }
-            let (id, tri) = (bundle.ids[k], &bundle.triangles[k]);
-            let first = id & !PAIR;
-            bound = bound.min(test(first, &tri[0], bound));
-            if id & PAIR != 0 && bound != f32::NEG_INFINITY {
-                bound = bound.min(test(first + 1, &tri[1], bound));
+            let first = c.id & !PAIR;
+            bound = bound.min(test(first, &c.triangles[0], bound));
+            if c.id & PAIR != 0 && bound != f32::NEG_INFINITY {
+                bound = bound.min(test(first + 1, &c.triangles[1], bound));
             }
             if bound == f32::NEG_INFINITY {
                 return bound;
@@ -479,33 +519,21 @@ impl PlanePoint {
 }
 
 /// The most candidates a bundle holds, and the most cells its rays may spread over.
-pub const BUNDLE: usize = 64;
-pub const BUNDLE_CELLS: usize = 16;
+pub const BUNDLE: usize = 32;
+pub const BUNDLE_CELLS: usize = 4;
 
-/// The candidates of a bundle of nearby rays ([`ParallelGrid::gather`]), nearest first, with
-/// the vertices of their triangles (both of a pair).
+/// The candidates of a bundle of nearby rays ([`ParallelGrid::gather`]), nearest first.
+#[derive(Default)]
 pub struct Bundle {
-    len: usize,
-    footprints: [Footprint; BUNDLE],
-    ids: [u32; BUNDLE],
-    triangles: [[LocalTriangle; 2]; BUNDLE],
+    candidates: ArrayVec<Candidate, BUNDLE>,
 }
 
-impl Default for Bundle {
-    fn default() -> Bundle {
-        let none = Footprint {
-            a: [0.0; 2],
-            b: [0.0; 2],
-            near: 0.0,
-            far: 0.0,
-        };
-        Bundle {
-            len: 0,
-            footprints: [none; BUNDLE],
-            ids: [0; BUNDLE],
-            triangles: [[[[0.0; 4]; 3]; 2]; BUNDLE],
-        }
-    }
+/// A footprint of a bundle, with its triangle index ([`PAIR`] and all) and the vertices of
+/// its triangles (both of a pair).
+struct Candidate {
+    footprint: Footprint,
+    id: u32,
+    triangles: [LocalTriangle; 2],
 }
 
 /// A grid's cells while it is being sized and filled.

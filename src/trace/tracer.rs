@@ -11,6 +11,7 @@ use super::wide_bvh::{Box3, TraversalRay, WideBvh};
 use super::{Hit, Ray, TriangleFrame};
 use crate::error::{Error, Result};
 use crate::geometry::{Bounds, Geometry};
+use arrayvec::ArrayVec;
 use glam::{DVec3, Vec3A};
 
 /// The largest distance of a vertex from the scene's centre (world units): squares of local
@@ -20,10 +21,13 @@ const MAX_HALF_EXTENT: f64 = 1e15;
 /// Marks a BVH slot that stands for a whole heightfield (the rest is its index in `grids`).
 const GRID: u32 = 1 << 31;
 
-/// Rays of a parallel-ray family prepared together, and the fewest whose candidates are
-/// gathered once for all ([`ParallelGrid::gather`]: a pixel's rays share a few triangles).
+/// Rays of a parallel-ray family prepared together (and the most in one bundle,
+/// [`ParallelGrid::gather`]: a pixel's rays share a few triangles), and the fewest whose
+/// candidates are gathered once for all: gathering costs about what a dozen rays save by it
+/// (measured: bundles of a terrain's 4-ray pixels took 11 % more instructions, the detection
+/// scene's 33-ray batches ran 14 % faster).
 const BUNDLE_RAYS: usize = 64;
-const MIN_BUNDLE: usize = 2;
+const MIN_BUNDLE_RAYS: usize = 16;
 
 /// How the tracer intersects `heightfield` objects. Both give the same hits, bit for bit (the
 /// same triangles under the same test); the grid is faster and stores no triangles.
@@ -350,25 +354,44 @@ impl Tracer {
         Some((origin, grid.sheared.moved(origin, ray.t_min as f32)))
     }
 
-    /// The rays of `chunk` (of `grid`'s direction) prepared for the grid into `points`: each
-    /// one's triangle-test ray and plane point (`None` for a ray that sees nothing); returns
-    /// whether their candidates were gathered into `bundle` ([`ParallelGrid::gather`]).
+    /// Visit the rays of `rays` (all of `grid`'s direction) in order, each as `each(index,
+    /// ray, on_grid)` with its triangle-test ray, its plane point and the bundle whose
+    /// candidates it walks (`None` for a ray that sees nothing): consecutive nearby rays are
+    /// bundled ([`ParallelGrid::bundle_of`]) and their candidates gathered once
+    /// ([`ParallelGrid::gather`]; a bundle of one ray walks its cells).
     #[inline]
-    fn on_grid_bundle(
+    fn walk_family(
         &self,
         grid: &ParallelGrid,
-        chunk: &[Ray],
-        points: &mut [Option<(ShearedRay, PlanePoint)>; BUNDLE_RAYS],
-        bundle: &mut Bundle,
-    ) -> bool {
-        for (slot, ray) in points.iter_mut().zip(chunk) {
-            *slot = self
-                .on_grid(grid, ray)
-                .map(|(origin, sheared)| (sheared, grid.locate(origin, sheared.t_min)));
-        }
+        rays: &[Ray],
+        mut each: impl FnMut(usize, &Ray, Option<(&ShearedRay, &PlanePoint, Option<&Bundle>)>),
+    ) {
+        let mut points = ArrayVec::<Option<(ShearedRay, PlanePoint)>, BUNDLE_RAYS>::new();
+        let mut bundle = Bundle::default();
         let triangle = |id| local_triangle(self.local_vertices(id));
-        let points = points[..chunk.len()].iter().flatten().map(|(_, p)| p);
-        chunk.len() >= MIN_BUNDLE && grid.gather(points, triangle, bundle)
+        for (c, chunk) in rays.chunks(BUNDLE_RAYS).enumerate() {
+            points.clear();
+            points.extend(chunk.iter().map(|ray| {
+                let (origin, sheared) = self.on_grid(grid, ray)?;
+                Some((sheared, grid.locate(origin, sheared.t_min)))
+            }));
+            let mut start = 0;
+            while start < chunk.len() {
+                // The next bundle of nearby rays, or rays too few or too spread out to make up
+                // for the gathering, which walk their cells one by one.
+                let rest = &points[start..];
+                let (n, union) =
+                    grid.bundle_of(rest, MIN_BUNDLE_RAYS, |p| p.as_ref().map(|(_, p)| p));
+                let gathered = union.is_some_and(|u| grid.gather(&u, triangle, &mut bundle));
+                for i in start..start + n {
+                    let on_grid = points[i]
+                        .as_ref()
+                        .map(|(sheared, point)| (sheared, point, gathered.then_some(&bundle)));
+                    each(c * BUNDLE_RAYS + i, &chunk[i], on_grid);
+                }
+                start += n;
+            }
+        }
     }
 
     /// The walk of the ray at `point` on `grid`: through `bundle`'s candidates when its rays
@@ -594,20 +617,18 @@ impl Tracer {
     pub fn closest_hits(&self, rays: &[Ray], hits: &mut Vec<Option<Hit>>) {
         hits.clear();
         let mut frames = RecentFrames::default();
-        // A family of parallel rays with a grid: one by one on it, no packets needed.
+        // A family of parallel rays with a grid: on it, in bundles, no packets needed.
         if let Some(grid) = self.parallel_family(rays) {
-            let (mut points, mut bundle) = ([None; BUNDLE_RAYS], Bundle::default());
-            for chunk in rays.chunks(BUNDLE_RAYS) {
-                let gathered = self.on_grid_bundle(grid, chunk, &mut points, &mut bundle);
-                hits.extend(chunk.iter().zip(&points).map(|(ray, point)| {
-                    let (sheared, point) = point.as_ref()?;
+            self.walk_family(grid, rays, |_, ray, on_grid| {
+                let hit = on_grid.and_then(|(sheared, point, bundle)| {
                     let t_max = ray.t_max as f32;
                     let mut best = Closest::within(t_max);
                     let test = |id, tri: &LocalTriangle, _| best.offer(sheared, id, tri);
-                    self.walk_point(grid, gathered.then_some(&bundle), point, t_max, test);
+                    self.walk_point(grid, bundle, point, t_max, test);
                     best.hit_on(&mut frames, &self.geometry, ray)
-                }));
-            }
+                });
+                hits.push(hit);
+            });
             return;
         }
         let mut packet = Packet::new();
@@ -666,28 +687,17 @@ impl Tracer {
     ) {
         blocked.clear();
         if let Some(grid) = self.parallel_family(rays) {
-            let (mut points, mut bundle) = ([None; BUNDLE_RAYS], Bundle::default());
-            for (c, chunk) in rays.chunks(BUNDLE_RAYS).enumerate() {
-                let gathered = self.on_grid_bundle(grid, chunk, &mut points, &mut bundle);
-                blocked.extend(
-                    chunk
-                        .iter()
-                        .zip(&points)
-                        .enumerate()
-                        .map(|(i, (ray, point))| {
-                            let Some((sheared, point)) = point else {
-                                return false;
-                            };
-                            let (k, t_max) = (c * BUNDLE_RAYS + i, ray.t_max as f32);
-                            let stop = |id, tri: &LocalTriangle, _| {
-                                let t = intersect(sheared, tri, t_max);
-                                stop_if(t != f32::INFINITY && accept(k, id, t))
-                            };
-                            let bundle = gathered.then_some(&bundle);
-                            self.walk_point(grid, bundle, point, t_max, stop) == f32::NEG_INFINITY
-                        }),
-                );
-            }
+            self.walk_family(grid, rays, |k, ray, on_grid| {
+                let occluded = on_grid.is_some_and(|(sheared, point, bundle)| {
+                    let t_max = ray.t_max as f32;
+                    let stop = |id, tri: &LocalTriangle, _| {
+                        let t = intersect(sheared, tri, t_max);
+                        stop_if(t != f32::INFINITY && accept(k, id, t))
+                    };
+                    self.walk_point(grid, bundle, point, t_max, stop) == f32::NEG_INFINITY
+                });
+                blocked.push(occluded);
+            });
             return;
         }
         let mut packet = Packet::new();
