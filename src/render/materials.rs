@@ -145,9 +145,10 @@ impl ShadingMaterials {
 
     /// Add the contributions of `evaluation` at `hit` to the pixel's sums, one value per
     /// band (or, for a curve at its material's own temperature, its weights to `sums`, whose
-    /// spectra [`ShadingMaterials::sum_curves`] adds at the pixel's end): to `reflectance` Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to
-    /// `radiance` (with `[radiometry]`) Σₖ wₖ·(`direct`·Dₖ + Kₖ), `direct` = cos θ·visible,
-    /// without the path radiance (docs/theory.md eq. 43).
+    /// spectra [`ShadingMaterials::sum_curves`] adds at the pixel's end): to `reflectance`
+    /// Σₖ wₖ·ρₖ; to `shaded` (with a sun) Σₖ (`factor`·wₖ)·ρₖ; to `radiance` (with
+    /// `[radiometry]`) Σₖ wₖ·(`direct`·Dₖ + Kₖ), `direct` = cos θ·visible, without the path
+    /// radiance (docs/theory.md eq. 43).
     ///
     /// Each contribution's spectrum ρₖ is resolved once: a curve of its material's family with
     /// the curve's D and K made at load, or the texel spectrum of its reflectance image read in
@@ -272,7 +273,7 @@ impl ShadingMaterials {
                     continue;
                 };
                 let rho = &material.curve(c.curve, n)[..n];
-                add_reflectance(rho, w, factor, reflectance, shaded.as_deref_mut());
+                add_reflectance(rho, w, factor * w, reflectance, shaded.as_deref_mut());
                 let Some(l) = radiance.as_deref_mut() else {
                     continue;
                 };
@@ -299,7 +300,7 @@ impl ShadingMaterials {
                 bypass += w;
                 continue;
             }
-            add_reflectance(rho, w, factor, reflectance, shaded.as_deref_mut());
+            add_reflectance(rho, w, factor * w, reflectance, shaded.as_deref_mut());
             let Some(l) = radiance.as_deref_mut() else {
                 continue;
             };
@@ -320,8 +321,8 @@ impl ShadingMaterials {
 
     /// Add the spectra of the curves `sums` holds, weighted by their summed weights, to the
     /// pixel's sums (reflectance, sunlit reflectance, radiance `D·w_direct + K·w`), and clear
-    /// it: the band passes [`ShadingMaterials::accumulate`] left for the pixel's end (docs/theory.md
-    /// eq. 54).
+    /// it: the band passes [`ShadingMaterials::accumulate`] left for the pixel's end
+    /// (docs/theory.md eq. 54).
     pub fn sum_curves(
         &self,
         sums: &mut CurveSums,
@@ -363,14 +364,13 @@ impl ShadingMaterials {
         for s in sums.held() {
             let material = &self.materials[s.material.index()];
             let rho = &material.curve(s.curve, n)[..n];
-            for (a, &r) in reflectance[..n].iter_mut().zip(rho) {
-                *a += s.weight * r;
-            }
-            if let Some(sh) = shaded.as_deref_mut() {
-                for (a, &r) in sh[..n].iter_mut().zip(rho) {
-                    *a += s.shaded * r;
-                }
-            }
+            add_reflectance(
+                rho,
+                s.weight,
+                s.shaded,
+                &mut reflectance[..n],
+                shaded.as_deref_mut(),
+            );
             if let Some(l) = radiance.as_deref_mut() {
                 let (d, k) = material.radiance_terms(s.curve, n);
                 let (l, d, k) = (&mut l[..n], &d[..n], &k[..n]);
@@ -383,12 +383,12 @@ impl ShadingMaterials {
     }
 }
 
-/// Add `w·ρ` to the reflectance sums and `factor·w·ρ` to the sunlit ones.
+/// Add `w·ρ` to the reflectance sums and `wf·ρ` (the sunlit weight) to the sunlit ones.
 #[inline(always)]
 fn add_reflectance(
     rho: &[f32],
     w: f32,
-    factor: f32,
+    wf: f32,
     reflectance: &mut [f32],
     shaded: Option<&mut [f32]>,
 ) {
@@ -396,7 +396,6 @@ fn add_reflectance(
         *a += w * r;
     }
     if let Some(s) = shaded {
-        let wf = factor * w;
         for (a, &r) in s[..rho.len()].iter_mut().zip(rho) {
             *a += wf * r;
         }

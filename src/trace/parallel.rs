@@ -80,8 +80,9 @@ pub struct ParallelGrid {
 
 impl ParallelGrid {
     /// Bin `triangles` (geometry index and `f32` local vertices) for rays of the prepared
-    /// direction `direction`, whose triangle test's ray is `sheared`; `pairs` says whether triangle `id` and `id + 1`
-    /// (both listed) share an edge in one object, so one footprint may stand for both. `None`
+    /// direction `direction`, whose triangle test's ray is `sheared`; `pairs` says whether
+    /// triangle `id` and `id + 1` (both listed) share an edge in one object, so one footprint
+    /// may stand for both. `None`
     /// when the scene projects to nothing usable (no triangles, or non-finite coordinates).
     pub fn build(
         direction: Vec3A,
@@ -289,12 +290,7 @@ impl ParallelGrid {
                         if self.footprints[k].near > limit {
                             break 'cell;
                         }
-                        let id = self.ids[k];
-                        let first = id & !PAIR;
-                        bound = bound.min(test(first, &triangle(first), bound));
-                        if id & PAIR != 0 && bound != f32::NEG_INFINITY {
-                            bound = bound.min(test(first + 1, &triangle(first + 1), bound));
-                        }
+                        bound = test_footprint(self.ids[k], &triangle, bound, &mut test);
                         if bound == f32::NEG_INFINITY {
                             return bound;
                         }
@@ -363,8 +359,7 @@ impl ParallelGrid {
         bundle: &mut Bundle,
     ) -> bool {
         bundle.candidates.clear();
-        let u = union;
-        let Some([ia, ib]) = self.cells_of(u) else {
+        let Some([ia, ib]) = self.cells_of(union) else {
             return false;
         };
         if (ia.1 - ia.0 + 1) * (ib.1 - ib.0 + 1) > BUNDLE_CELLS {
@@ -384,7 +379,7 @@ impl ParallelGrid {
                         return false;
                     }
                     found[n] = k;
-                    n += usize::from(u.covers(&self.footprints[k as usize]));
+                    n += usize::from(union.covers(&self.footprints[k as usize]));
                 }
             }
         }
@@ -440,10 +435,8 @@ impl ParallelGrid {
                 break;
             }
             let first = c.id & !PAIR;
-            bound = bound.min(test(first, &c.triangles[0], bound));
-            if c.id & PAIR != 0 && bound != f32::NEG_INFINITY {
-                bound = bound.min(test(first + 1, &c.triangles[1], bound));
-            }
+            let triangle = |id: u32| c.triangles[(id - first) as usize];
+            bound = test_footprint(c.id, triangle, bound, &mut test);
             if bound == f32::NEG_INFINITY {
                 return bound;
             }
@@ -462,6 +455,23 @@ impl Footprint {
             far: self.far.max(o.far),
         }
     }
+}
+
+/// Test the triangle of footprint id `id` under `test` within `bound`, and the next one too
+/// for a [`PAIR`] (unless the first stopped the walk); returns the new bound.
+#[inline(always)]
+fn test_footprint(
+    id: u32,
+    triangle: impl Fn(u32) -> LocalTriangle,
+    bound: f32,
+    test: &mut impl FnMut(u32, &LocalTriangle, f32) -> f32,
+) -> f32 {
+    let first = id & !PAIR;
+    let mut bound = bound.min(test(first, &triangle(first), bound));
+    if id & PAIR != 0 && bound != f32::NEG_INFINITY {
+        bound = bound.min(test(first + 1, &triangle(first + 1), bound));
+    }
+    bound
 }
 
 /// Where one ray of a grid's direction meets the plane ([`ParallelGrid::locate`]).

@@ -37,18 +37,8 @@ fn same_answers(with: &Tracer, without: &Tracer, rays: &[Ray]) -> (usize, usize)
         hits += usize::from(hit.is_some());
         occluded += usize::from(o);
     }
-    // In packets too (the renderer's calls).
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    with.closest_hits(rays, &mut a);
-    without.closest_hits(rays, &mut b);
-    assert!(a == b, "closest_hits differ");
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    with.occluded_each_where(rays, |_, h| keep(h), &mut a);
-    without.occluded_each_where(rays, |_, h| keep(h), &mut b);
-    assert!(a == b, "occluded_each_where differs");
-    with.occluded_each(rays, &mut a);
-    without.occluded_each(rays, &mut b);
-    assert!(a == b, "occluded_each differs");
+    // In batches too (the renderer's calls).
+    same_batch_answers(with, without, rays);
     (hits, occluded)
 }
 
@@ -211,21 +201,37 @@ fn signed_zero_directions_are_told_apart() {
     }
 }
 
-/// The batch queries of `with` equal those of `without` on `rays` (one batch).
+/// The batch queries of `with` equal those of `without` on `rays` (one batch); returns (hits,
+/// occluded).
 fn same_batch_answers(with: &Tracer, without: &Tracer, rays: &[Ray]) -> (usize, usize) {
     let keep = |h: &Hit| h.triangle % 5 != 2;
     let (mut a, mut b) = (Vec::new(), Vec::new());
     with.closest_hits(rays, &mut a);
     without.closest_hits(rays, &mut b);
-    assert!(a == b, "closest_hits differ on {rays:?}");
+    assert!(
+        a == b,
+        "closest_hits differ on a batch of {} rays from {:?}",
+        rays.len(),
+        rays.first()
+    );
     let hits = a.iter().flatten().count();
     let (mut a, mut b) = (Vec::new(), Vec::new());
     with.occluded_each_where(rays, |_, h| keep(h), &mut a);
     without.occluded_each_where(rays, |_, h| keep(h), &mut b);
-    assert!(a == b, "occluded_each_where differs on {rays:?}");
+    assert!(
+        a == b,
+        "occluded_each_where differs on a batch of {} rays from {:?}",
+        rays.len(),
+        rays.first()
+    );
     with.occluded_each(rays, &mut a);
     without.occluded_each(rays, &mut b);
-    assert!(a == b, "occluded_each differs on {rays:?}");
+    assert!(
+        a == b,
+        "occluded_each differs on a batch of {} rays from {:?}",
+        rays.len(),
+        rays.first()
+    );
     (hits, a.iter().filter(|&&o| o).count())
 }
 
