@@ -21,6 +21,7 @@
 # both start from the same state.
 #
 # Usage: bench/output_path.sh     (REPS=3, WORK=/dev/shm/mottle-output-bench, SIZES="512 2048",
+#                                  KEEP_LOG=FILE keeps the runs' table,
 #                                  BASE=, NOISE=1, WARM=1)
 set -euo pipefail
 
@@ -34,7 +35,7 @@ MOTTLE=$ROOT/target/release/mottle
 (cd "$ROOT" && cargo build --release -q)
 rm -rf "$WORK"
 mkdir -p "$WORK"
-trap 'rm -rf "$WORK"' EXIT
+trap 'cp "$LOG" "${KEEP_LOG:-/dev/null}" 2>/dev/null; rm -rf "$WORK"' EXIT
 "$MOTTLE" demo -o "$WORK/demo" --quiet
 SCENE=$WORK/demo/scene/demo.toml
 LOG=$WORK/runs.tsv

@@ -7,7 +7,9 @@
 //! `cargo bench --bench render` prints: load, BVH build, map preparation, trace alone (the
 //! camera rays through `Tracer::closest_hit` in the renderer's tiles, no shading), the whole
 //! trace + shade (map evaluation and spectral accumulation, plus one centre ray per pixel for the
-//! labels), write, and Mrays/s. `MOTTLE_RENDER_BENCH_DIR` overrides the scratch folder.
+//! labels), write, and Mrays/s. `MOTTLE_RENDER_BENCH_DIR` overrides the scratch folder;
+//! `MOTTLE_RENDER_BENCH_SCENE_ONLY=1` writes the scene and its DEM there and stops (for
+//! `bench/terrain_render.sh`, which renders it with `mottle render`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -174,6 +176,11 @@ fn main() {
     write_dem(&root.join("dem.img"));
     // The terrain's top (≤ 60 m) + margin; exactness does not matter for an orthographic camera.
     std::fs::write(root.join("scene.toml"), scene_text(&data, 60.0)).unwrap();
+    if std::env::var_os("MOTTLE_RENDER_BENCH_SCENE_ONLY").is_some() {
+        // For `bench/terrain_render.sh`: the scene and its DEM, left in place for `mottle render`.
+        println!("wrote {}", root.join("scene.toml").display());
+        return;
+    }
     let threads = 2;
 
     let t = Instant::now();

@@ -10,6 +10,8 @@
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
 //!   rays for `bench/embree/` (`make run` there does it) and exits;
 //! - `MOTTLE_TRACE_VIEW=oblique` puts the camera 30° off nadir (a pinhole at 1.5 km),
+//!   `MOTTLE_TRACE_VIEW=tilted` tilts the orthographic camera 30° off nadir (its grid on the
+//!   plane z = 30 m, the relief's middle),
 //!   `MOTTLE_TRACE_RUNS=N` takes medians of N runs, `MOTTLE_TRACE_THREADS=1` one thread only,
 //!   `MOTTLE_TRACE_MODE=grid` (or `triangles`) one of the two heightfield intersectors only,
 //!   `MOTTLE_TRACE_MODE=parallel` the grid with the camera's direction on a parallel-ray grid
@@ -43,11 +45,13 @@ fn terrain_geometry() -> Geometry {
 }
 
 /// The benchmark camera: nadir orthographic, or with `MOTTLE_TRACE_VIEW=oblique` a pinhole 30°
-/// off nadir looking at the terrain's centre from 1.5 km.
+/// off nadir looking at the terrain's centre from 1.5 km, or with `=tilted` the orthographic
+/// camera 30° off nadir, seen from the south as the pinhole is.
 fn camera(tracer: &Tracer) -> Camera {
     let b = tracer.bounds();
     let side = CELLS as f64;
-    if std::env::var("MOTTLE_TRACE_VIEW").as_deref() == Ok("oblique") {
+    let view = std::env::var("MOTTLE_TRACE_VIEW");
+    if view.as_deref() == Ok("oblique") {
         let centre = glam::DVec3::new(side / 2.0, side / 2.0, 30.0);
         let off = 30f64.to_radians();
         let position = centre + 1500.0 * glam::DVec3::new(0.0, -off.sin(), off.cos());
@@ -56,7 +60,7 @@ fn camera(tracer: &Tracer) -> Camera {
             .with_sampling(RAYS_PER_PIXEL, 1)
             .unwrap();
     }
-    Camera::orthographic(
+    let ortho = Camera::orthographic(
         DVec2::new(side / 2.0, side / 2.0),
         DVec2::splat(side / PIXELS as f64),
         0.0,
@@ -64,9 +68,17 @@ fn camera(tracer: &Tracer) -> Camera {
         PIXELS,
         PIXELS,
     )
-    .unwrap()
-    .with_sampling(RAYS_PER_PIXEL, 1)
-    .unwrap()
+    .unwrap();
+    let tilt = if view.as_deref() == Ok("tilted") {
+        30.0
+    } else {
+        0.0
+    };
+    ortho
+        .viewed_from(tilt, 180.0, 30.0)
+        .unwrap()
+        .with_sampling(RAYS_PER_PIXEL, 1)
+        .unwrap()
 }
 
 /// Every ray of the image in the order the renderer traces them: the tiles of

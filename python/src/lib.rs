@@ -269,7 +269,8 @@ impl Scene {
         self.inner.warnings.clone()
     }
     /// Orthographic cameras: (x of each column centre, y of each row centre) in world units
-    /// when the image axes are the world's (no rotation); otherwise None.
+    /// when the image axes are the world's (no rotation; a tilted camera's grid lies on its
+    /// plane z = `grid_height`); otherwise None.
     fn pixel_grid(&self) -> Option<(Vec<f64>, Vec<f64>)> {
         let cam = &self.inner.camera;
         match cam.projection() {

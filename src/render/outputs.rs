@@ -13,6 +13,7 @@ use super::stop::StopFlag;
 use crate::error::{Error, Result};
 use crate::io::atomic::Staged;
 use crate::render::pixel::PixelLayout;
+use rayon::prelude::*;
 
 /// What the strips added up to.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -130,9 +131,19 @@ impl Outputs {
             product.end_strips(&mut self.scratch)?;
             self.tally.sensor_cpu_seconds += product.sensor_cpu_seconds();
         }
-        for product in self.products {
-            stop.check()?;
-            staged.extend(product.finish(&self.tally)?);
+        // Side by side: a cube's finish waits for its writing thread to drain, the pictures
+        // encode their PNGs. The first failure in product order is the one reported.
+        let tally = &self.tally;
+        let finished: Vec<Result<Vec<(Commit, Staged)>>> = self
+            .products
+            .into_par_iter()
+            .map(|product| {
+                stop.check()?;
+                product.finish(tally)
+            })
+            .collect();
+        for files in finished {
+            staged.extend(files?);
         }
         staged.sort_by_key(|(commit, _)| *commit); // stable: product order within a phase
         let legend = legend(&self.material_names, &self.tally.material_pixels);

@@ -9,9 +9,10 @@ use crate::trace::Ray;
 /// The camera models of the scene file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Projection {
-    /// Orthographic nadir view: parallel rays straight down (−z) from `altitude`.
+    /// Orthographic view: parallel rays from `altitude`, straight down (nadir) or tilted
+    /// towards a view direction, through a pixel grid laid out on a horizontal plane.
     Orthographic {
-        /// World x, y of the image centre.
+        /// World x, y of the image centre on the grid's plane.
         centre: DVec2,
         /// Ground sample distance along columns and rows, world units per pixel.
         gsd: DVec2,
@@ -20,6 +21,13 @@ pub enum Projection {
         row_axis: DVec2,
         /// z of the ray origins.
         altitude: f64,
+        /// Unit direction of every ray: −z at nadir, else −v for the unit vector v from the
+        /// ground towards the sensor ([`Camera::viewed_from`]).
+        direction: DVec3,
+        /// Where a ray starts relative to its grid point, horizontally: the ray through grid
+        /// point p on the plane z = h starts at (p + offset, altitude), so that it crosses the
+        /// plane at p; (0, 0) at nadir.
+        offset: DVec2,
     },
     /// Pinhole perspective.
     Pinhole {
@@ -75,11 +83,66 @@ impl Camera {
                 col_axis: DVec2::new(c, -s),
                 row_axis: DVec2::new(-s, -c),
                 altitude,
+                direction: DVec3::NEG_Z,
+                offset: DVec2::ZERO,
             },
             width,
             height,
             sampler: PixelSampler::new(1, 0)?,
         })
+    }
+
+    /// This orthographic camera seen from `zenith_deg` off nadir towards `azimuth_deg`
+    /// (degrees clockwise from north, the direction from the ground to the sensor, as the
+    /// sun's azimuth is): every ray travels along −v, v = (sin θ sin φ, sin θ cos φ, cos θ),
+    /// and the ray of a pixel sample crosses the horizontal plane z = `grid_height` at the
+    /// sample's point of the camera's ground grid (the nadir camera's point). A surface on that
+    /// plane is therefore imaged where the nadir camera images it; a point h above it appears
+    /// h·tan θ further from the sensor (relief displacement, docs/theory.md eq. 55). Zenith 0
+    /// is the nadir camera itself, bit for bit.
+    pub fn viewed_from(
+        mut self,
+        zenith_deg: f64,
+        azimuth_deg: f64,
+        grid_height: f64,
+    ) -> Result<Camera> {
+        if !(zenith_deg.is_finite() && (0.0..=85.0).contains(&zenith_deg)) {
+            return Err(Error::invalid(format!(
+                "camera zenith = {zenith_deg}: expected the view's angle from nadir in degrees, 0 to 85"
+            )));
+        }
+        if !(azimuth_deg.is_finite() && grid_height.is_finite()) {
+            return Err(Error::invalid(
+                "camera azimuth and grid_height must be finite numbers",
+            ));
+        }
+        let Projection::Orthographic {
+            altitude,
+            direction,
+            offset,
+            ..
+        } = &mut self.projection
+        else {
+            return Err(Error::invalid(
+                "only an orthographic camera takes a view zenith and azimuth",
+            ));
+        };
+        if zenith_deg == 0.0 {
+            return Ok(self);
+        }
+        if *altitude <= grid_height {
+            return Err(Error::invalid(format!(
+                "camera altitude {} is not above grid_height {grid_height}: a tilted camera's rays start above its grid's plane",
+                *altitude
+            )));
+        }
+        let (st, ct) = zenith_deg.to_radians().sin_cos();
+        let (sp, cp) = azimuth_deg.to_radians().sin_cos();
+        let towards_sensor = DVec2::new(st * sp, st * cp);
+        *direction = -DVec3::new(towards_sensor.x, towards_sensor.y, ct);
+        // Eq. 55: from the plane, the origin lies (altitude − h)/cos θ back along v.
+        *offset = towards_sensor * ((*altitude - grid_height) / ct);
+        Ok(self)
     }
 
     /// A pinhole camera at `position` looking at `look_at`. `up` (default +z, or +y when the
@@ -137,8 +200,9 @@ impl Camera {
     }
 
     /// The camera's pixel grid on the world x-y plane — upper-left corner of pixel (0, 0) and
-    /// pixel size — for a north-up orthographic camera (`rotation = 0`); `None` for a rotated
-    /// or pinhole camera, whose pixels form no north-up grid.
+    /// pixel size — for a north-up orthographic camera (`rotation = 0`; a tilted one's grid
+    /// lies on its plane z = `grid_height`, docs/theory.md eq. 55); `None` for a rotated or
+    /// pinhole camera, whose pixels form no north-up grid.
     pub fn north_up_grid(&self) -> Option<([f64; 2], [f64; 2])> {
         match &self.projection {
             Projection::Orthographic {
@@ -196,13 +260,21 @@ impl Camera {
                 col_axis,
                 row_axis,
                 altitude,
+                direction,
+                offset,
             } => {
-                let p = *centre
+                let grid_point = *centre
                     + *col_axis * ((x - w / 2.0) * gsd.x)
                     + *row_axis * ((y - h / 2.0) * gsd.y);
+                // (Not added at nadir, where it is zero: −0 + 0 would turn a −0 into +0.)
+                let p = if *offset == DVec2::ZERO {
+                    grid_point
+                } else {
+                    grid_point + *offset
+                };
                 Ray {
                     origin: DVec3::new(p.x, p.y, *altitude),
-                    direction: DVec3::NEG_Z,
+                    direction: *direction,
                     t_min: 0.0,
                     t_max: f64::INFINITY,
                 }
@@ -304,6 +376,51 @@ mod tests {
             (right - DVec3::new(0.0, -1.0, 1.0)).length() < 1e-12,
             "{right}"
         );
+    }
+
+    #[test]
+    fn tilted_rays_cross_the_grid_plane_at_the_nadir_grid_points() {
+        // 30° off nadir, the sensor to the north-east, the grid on z = 2 under origins at 50.
+        let nadir = Camera::orthographic(
+            DVec2::new(10.0, -4.0),
+            DVec2::new(0.5, 2.0),
+            20.0,
+            50.0,
+            6,
+            4,
+        )
+        .unwrap();
+        let tilted = nadir.clone().viewed_from(30.0, 45.0, 2.0).unwrap();
+        let h = 0.5f64.sqrt();
+        let towards_sensor = DVec3::new(0.5 * h, 0.5 * h, 3f64.sqrt() / 2.0);
+        assert_eq!(
+            tilted.parallel_direction(),
+            Some(tilted.ray_through(0.0, 0.0).direction)
+        );
+        for (x, y) in [(0.0, 0.0), (2.5, 1.25), (6.0, 4.0)] {
+            let (n, t) = (nadir.ray_through(x, y), tilted.ray_through(x, y));
+            assert!(
+                (t.direction + towards_sensor).length() < 1e-15,
+                "{}",
+                t.direction
+            );
+            assert!((t.origin.z - 50.0).abs() < 1e-12);
+            // Down 48 m to the plane: 48 / cos 30° along the ray.
+            let on_plane = t.at(48.0 / (3f64.sqrt() / 2.0));
+            let expect = DVec3::new(n.origin.x, n.origin.y, 2.0);
+            assert!(
+                (on_plane - expect).length() < 1e-12,
+                "{on_plane} vs {expect}"
+            );
+        }
+        // Zenith 0 is the nadir camera, bit for bit.
+        assert_eq!(nadir.clone().viewed_from(0.0, 123.0, 2.0).unwrap(), nadir);
+        // Out of range, and a pinhole.
+        assert!(nadir.clone().viewed_from(86.0, 0.0, 0.0).is_err());
+        assert!(nadir.clone().viewed_from(-1.0, 0.0, 0.0).is_err());
+        assert!(nadir.clone().viewed_from(10.0, 0.0, 60.0).is_err());
+        let pinhole = Camera::pinhole(DVec3::Z, DVec3::ZERO, None, 40.0, 2, 2).unwrap();
+        assert!(pinhole.viewed_from(10.0, 0.0, 0.0).is_err());
     }
 
     #[test]

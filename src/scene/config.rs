@@ -107,6 +107,11 @@ pub struct CameraConfig {
     pub gsd: Option<OneOrMany<f64>>,
     pub rotation: Option<f64>,
     pub altitude: Option<f64>,
+    /// Off-nadir view: angle from nadir and azimuth towards the sensor (degrees), and the
+    /// height of the plane that carries the pixel grid.
+    pub zenith: Option<f64>,
+    pub azimuth: Option<f64>,
+    pub grid_height: Option<f64>,
     // Pinhole.
     pub position: Option<[f64; 3]>,
     pub look_at: Option<[f64; 3]>,
@@ -202,14 +207,16 @@ pub struct RenderConfig {
     pub parallel_rays: bool,
 }
 
-/// `[render] heightfields`: triangles in the BVH like a mesh's (the default), or a walk of the
-/// DEM grid through its min–max pyramid. Both give the same hits bit for bit
+/// `[render] heightfields`: triangles in the BVH like a mesh's, or a walk of the DEM grid
+/// through its min–max pyramid, or (the default) the grid when the render traces every ray on
+/// parallel-ray grids and the triangles otherwise. All give the same hits bit for bit
 /// (docs/render.md, "Heightfields traced on their grid"); the grid is faster for steep rays
 /// and stores no triangles, the BVH for oblique ones.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum HeightfieldMode {
     #[default]
+    Auto,
     Triangles,
     Grid,
 }

@@ -138,9 +138,9 @@ pub fn band_png(
     })
 }
 
-/// An 8-bit grey PNG with `png`'s fast (fdeflate) compression: the project's writer
-/// (`encode_png`) uses the default level, several times slower on a 2048² band, which matters
-/// for an image served while the user drags a slider and not at all for a file written once.
+/// An 8-bit grey PNG with `png`'s fast (fdeflate) compression and one fixed row filter: the
+/// project's writer (`encode_png`) tries the five filters on every row for smaller files, which
+/// costs time on an image served while the user drags a slider.
 fn encode_fast(grey: &[u8], width: usize, height: usize) -> Result<Vec<u8>> {
     let err = |e: ::png::EncodingError| Error::invalid(format!("band PNG encoding failed: {e}"));
     let (w, h) = (

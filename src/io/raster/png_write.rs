@@ -70,6 +70,10 @@ pub fn encode_png(
     };
     enc.set_color(color);
     enc.set_depth(depth);
+    // `png`'s fast level (fdeflate) with the adaptive row filters: files a few per cent larger
+    // than the default level's, written several times faster — a render's `preview.png` and
+    // `material.png` are encoded after its last strip, one after the other, on one thread.
+    enc.set_compression(::png::Compression::Fast);
     let err = |e: ::png::EncodingError| {
         Error::invalid(format!("{}: PNG encoding failed: {e}", path.display()))
     };

@@ -24,6 +24,9 @@ impl Loader<'_> {
             ("gsd", c.gsd.is_some()),
             ("rotation", c.rotation.is_some()),
             ("altitude", c.altitude.is_some()),
+            ("zenith", c.zenith.is_some()),
+            ("azimuth", c.azimuth.is_some()),
+            ("grid_height", c.grid_height.is_some()),
         ];
         let pinhole_keys = [
             ("position", c.position.is_some()),
@@ -32,11 +35,11 @@ impl Loader<'_> {
             ("fov", c.fov.is_some()),
         ];
         let (foreign, kind) = match c.kind {
-            CameraKind::Orthographic => (pinhole_keys, "orthographic"),
-            CameraKind::Pinhole => (ortho_keys, "pinhole"),
+            CameraKind::Orthographic => (&pinhole_keys[..], "an orthographic"),
+            CameraKind::Pinhole => (&ortho_keys[..], "a pinhole"),
         };
         if let Some((key, _)) = foreign.iter().find(|(_, set)| *set) {
-            return Err(err(format!("`{key}` does not apply to a {kind} camera")));
+            return Err(err(format!("`{key}` does not apply to {kind} camera")));
         }
         let bounds = tracer.bounds();
         let camera = match c.kind {
@@ -59,14 +62,38 @@ impl Loader<'_> {
                     }
                     None => top + (0.01 * bounds.extent()).max(1.0),
                 };
-                Camera::orthographic(
+                let camera = Camera::orthographic(
                     DVec2::from_array(centre),
                     DVec2::from_array(gsd),
                     c.rotation.unwrap_or(0.0),
                     altitude,
                     c.width,
                     c.height,
-                )
+                );
+                match (c.zenith, c.azimuth) {
+                    (None, None) if c.grid_height.is_some() => {
+                        return Err(err(
+                            "`grid_height` applies to a tilted camera: give `zenith` and `azimuth` too"
+                                .to_string(),
+                        ));
+                    }
+                    (None, None) => camera,
+                    (Some(zenith), Some(azimuth)) => camera.and_then(|camera| {
+                        camera.viewed_from(zenith, azimuth, c.grid_height.unwrap_or(0.0))
+                    }),
+                    (Some(_), None) => {
+                        return Err(err(
+                            "`zenith` needs `azimuth`: the direction from the ground towards the sensor, degrees clockwise from north"
+                                .to_string(),
+                        ));
+                    }
+                    (None, Some(_)) => {
+                        return Err(err(
+                            "`azimuth` needs `zenith`: the view's angle from nadir, degrees"
+                                .to_string(),
+                        ));
+                    }
+                }
             }
             CameraKind::Pinhole => {
                 let need = |v: Option<[f64; 3]>, key: &str| {

@@ -3,7 +3,7 @@
 use super::Loader;
 use crate::error::Result;
 use crate::scene::SceneFile;
-use crate::scene::config::HeightfieldMode;
+use crate::scene::config::{CameraKind, HeightfieldMode};
 use crate::trace::HeightfieldTracing;
 
 /// The most worker threads `[render] threads` may ask for (the loader starts them to build the
@@ -32,7 +32,18 @@ impl Loader<'_> {
             threads: c.threads,
             nodata: c.nodata,
             heightfields: match c.heightfields {
-                HeightfieldMode::Triangles => HeightfieldTracing::Triangles,
+                // An orthographic camera's rays (its centre rays too) and the shadow rays all
+                // go on parallel-ray grids: no ray of the render reaches the BVH, so the
+                // heightfields' triangles need not be sorted into it (the grid builds in a
+                // tenth of the time and a hundredth of the memory, and answers any other query
+                // with the same hits).
+                HeightfieldMode::Auto
+                    if c.parallel_rays
+                        && file.camera.get_ref().kind == CameraKind::Orthographic =>
+                {
+                    HeightfieldTracing::Grid
+                }
+                HeightfieldMode::Auto | HeightfieldMode::Triangles => HeightfieldTracing::Triangles,
                 HeightfieldMode::Grid => HeightfieldTracing::Grid,
             },
             parallel_grids: c.parallel_rays,

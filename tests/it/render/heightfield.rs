@@ -66,9 +66,9 @@ fn grid_and_bvh_heightfields_give_identical_bytes() {
 }
 
 /// The demo (its pinhole view, whose shadow rays share the sun's direction) and the demo seen by
-/// a nadir orthographic camera (whose every ray shares one direction too) render to the same
-/// bytes with their parallel rays on parallel-ray grids (the default) and all in the BVH
-/// (`[render] parallel_rays = false`).
+/// a nadir and a tilted orthographic camera (whose every ray shares one direction too) render to
+/// the same bytes with their parallel rays on parallel-ray grids (the default) and all in the
+/// BVH (`[render] parallel_rays = false`).
 #[test]
 fn parallel_ray_grids_give_identical_bytes() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("demo/demo.toml");
@@ -82,8 +82,17 @@ fn parallel_ray_grids_give_identical_bytes() {
         pinhole,
         "kind = \"orthographic\"\ncentre = [256.0, 250.0]\ngsd = 5.0\n",
     );
+    let tilted = demo.replace(
+        pinhole,
+        "kind = \"orthographic\"\ncentre = [256.0, 250.0]\ngsd = 5.0\nzenith = 30.0\n\
+         azimuth = 200.0\ngrid_height = 20.0\n",
+    );
     let d = tempfile::tempdir().unwrap();
-    for (view, text) in [("pinhole", &demo), ("orthographic", &nadir)] {
+    for (view, text) in [
+        ("pinhole", &demo),
+        ("orthographic", &nadir),
+        ("tilted", &tilted),
+    ] {
         let mut grid_bytes = Vec::new();
         let dirs = [false, true].map(|parallel| {
             let out = d.path().join(format!("{view}-{parallel}"));

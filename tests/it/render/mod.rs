@@ -19,5 +19,6 @@ mod sensor_psf;
 mod sensor_stage;
 mod temperature_map;
 mod threads;
+mod tilted;
 mod truth;
 mod window;

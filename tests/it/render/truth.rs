@@ -5,7 +5,7 @@
 use crate::support::render::*;
 
 /// `[[object]]` text of a horizontal plane of `size` centred at (x, y, z).
-fn plane(name: &str, material: &str, size: [f64; 2], at: [f64; 3]) -> String {
+pub(super) fn plane(name: &str, material: &str, size: [f64; 2], at: [f64; 3]) -> String {
     format!(
         "[[object]]\nkind = \"plane\"\nname = \"{name}\"\nmaterial = \"{material}\"\n\
          size = [{}, {}]\ntranslate = [{}, {}, {}]\n\n",
@@ -24,14 +24,14 @@ fn camera(w: u32, h: u32, rays: u32) -> String {
     )
 }
 
-fn materials(names: &[&str]) -> String {
+pub(super) fn materials(names: &[&str]) -> String {
     names
         .iter()
         .map(|n| format!("[[material]]\nname = \"{n}\"\ncurves = \"flat.csv\"\n\n"))
         .collect()
 }
 
-fn dir() -> Dir {
+pub(super) fn dir() -> Dir {
     let d = Dir::new();
     d.write("flat.csv", &family_csv(1, |_, _| 0.3));
     d

@@ -590,7 +590,50 @@ fn camera_kind_keys_are_checked() {
     let e = d.error(&t);
     assert!(
         e.contains(&at(&t, "[camera]"))
-            && e.contains("`fov` does not apply to a orthographic camera"),
+            && e.contains("`fov` does not apply to an orthographic camera"),
+        "{e}"
+    );
+    // A tilted orthographic camera names both angles; a pinhole takes neither.
+    let ortho =
+        "[camera]\nkind = \"orthographic\"\ncentre = [0, 0]\ngsd = 1\nwidth = 2\nheight = 2\n";
+    for (extra, message) in [
+        (
+            "zenith = 30\n",
+            "`zenith` needs `azimuth`: the direction from the ground towards the sensor",
+        ),
+        (
+            "azimuth = 30\n",
+            "`azimuth` needs `zenith`: the view's angle from nadir",
+        ),
+        (
+            "grid_height = 3\n",
+            "`grid_height` applies to a tilted camera: give `zenith` and `azimuth` too",
+        ),
+        (
+            "zenith = 90\nazimuth = 0\n",
+            "camera zenith = 90: expected the view's angle from nadir in degrees, 0 to 85",
+        ),
+        (
+            "zenith = 30\nazimuth = 0\naltitude = 2\ngrid_height = 5\n",
+            "camera altitude 2 is not above grid_height 5",
+        ),
+    ] {
+        let t = scene(&[SENSOR, &format!("{ortho}{extra}"), GRASS, PLANE]);
+        let e = d.error(&t);
+        assert!(
+            e.contains(&at(&t, "[camera]")) && e.contains(message),
+            "{extra}: {e}"
+        );
+    }
+    let t = scene(&[
+        SENSOR,
+        "[camera]\nkind = \"pinhole\"\nposition = [0, 0, 10]\nlook_at = [0, 0, 0]\nfov = 30\nzenith = 20\nwidth = 2\nheight = 2\n",
+        GRASS,
+        PLANE,
+    ]);
+    let e = d.error(&t);
+    assert!(
+        e.contains("`zenith` does not apply to a pinhole camera"),
         "{e}"
     );
     let t = scene(&[
