@@ -9,6 +9,8 @@
 //!   5 runs each), the figures quoted in docs/scene-format.md;
 //! - `MOTTLE_TRACE_EXPORT=/tmp/terrain.bin cargo bench --bench trace` writes the triangles and
 //!   rays for `bench/embree/` (`make run` there does it) and exits;
+//! - `MOTTLE_TRACE_SCENE=mesh` traces a 1 M-triangle mesh instead of the terrain (a bumpy
+//!   sphere of 450 m radius, seen by the pinhole of `oblique`: the BVH path of OBJ meshes),
 //! - `MOTTLE_TRACE_VIEW=oblique` puts the camera 30° off nadir (a pinhole at 1.5 km),
 //!   `MOTTLE_TRACE_VIEW=tilted` tilts the orthographic camera 30° off nadir (its grid on the
 //!   plane z = 30 m, the relief's middle),
@@ -24,8 +26,8 @@ use std::io::Write;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput};
-use glam::DVec2;
-use mottle::geometry::{Geometry, Transform};
+use glam::{DVec2, DVec3};
+use mottle::geometry::{Geometry, Mesh, MeshTriangle, ObjectKind, Transform};
 use mottle::scene::Camera;
 use mottle::trace::{HeightfieldTracing, Ray, TileOrder, Tracer, render_strips, thread_pool};
 use rayon::prelude::*;
@@ -44,6 +46,91 @@ fn terrain_geometry() -> Geometry {
     g
 }
 
+/// Whether `MOTTLE_TRACE_SCENE=mesh` asks for the mesh instead of the terrain.
+fn mesh_scene() -> bool {
+    std::env::var("MOTTLE_TRACE_SCENE").as_deref() == Ok("mesh")
+}
+
+/// The benchmark's geometry: the terrain, or with `MOTTLE_TRACE_SCENE=mesh` a 1 M-triangle
+/// mesh ([`bumpy_sphere`]).
+fn bench_geometry() -> Geometry {
+    if !mesh_scene() {
+        return terrain_geometry();
+    }
+    let mut g = Geometry::new();
+    g.add_object(
+        "sphere",
+        ObjectKind::Mesh,
+        &bumpy_sphere(),
+        &Transform::IDENTITY,
+        &[],
+        Some(0),
+    )
+    .unwrap();
+    g
+}
+
+/// A closed mesh of exactly 1 M triangles, as an OBJ of a scanned object would be: a sphere of
+/// radius 450 m around the terrain's centre (z = 30 m) with ±6 % of relief on it, 500 rings of
+/// 1000 vertices between two poles, each ring's quads as pairs of triangles sharing an edge and
+/// fans at the poles.
+fn bumpy_sphere() -> Mesh {
+    const RINGS: usize = 500;
+    const AROUND: usize = 1000;
+    let centre = DVec3::new(CELLS as f64 / 2.0, CELLS as f64 / 2.0, 30.0);
+    let point = |polar: f64, azimuth: f64| {
+        let r = 450.0
+            * (1.0
+                + 0.04 * (7.0 * polar).sin() * (11.0 * azimuth).cos()
+                + 0.02 * (23.0 * polar + 5.0 * azimuth).sin());
+        centre
+            + r * DVec3::new(
+                polar.sin() * azimuth.cos(),
+                polar.sin() * azimuth.sin(),
+                polar.cos(),
+            )
+    };
+    let mut positions = vec![point(0.0, 0.0)];
+    for i in 1..=RINGS {
+        let polar = std::f64::consts::PI * i as f64 / (RINGS + 1) as f64;
+        for j in 0..AROUND {
+            positions.push(point(
+                polar,
+                std::f64::consts::TAU * j as f64 / AROUND as f64,
+            ));
+        }
+    }
+    positions.push(point(std::f64::consts::PI, 0.0));
+    let south = (positions.len() - 1) as u32;
+    let at = |ring: usize, j: usize| (1 + ring * AROUND + j % AROUND) as u32;
+    let tri = |v: [u32; 3]| MeshTriangle {
+        v,
+        uv: None,
+        group: None,
+    };
+    let mut triangles = Vec::with_capacity(2 * AROUND * RINGS);
+    for j in 0..AROUND {
+        triangles.push(tri([0, at(0, j), at(0, j + 1)]));
+    }
+    for ring in 0..RINGS - 1 {
+        for j in 0..AROUND {
+            let (a, b) = (at(ring, j), at(ring, j + 1));
+            let (c, d) = (at(ring + 1, j), at(ring + 1, j + 1));
+            triangles.push(tri([a, c, b]));
+            triangles.push(tri([b, c, d]));
+        }
+    }
+    for j in 0..AROUND {
+        triangles.push(tri([at(RINGS - 1, j), south, at(RINGS - 1, j + 1)]));
+    }
+    assert_eq!(triangles.len(), 1_000_000);
+    Mesh {
+        positions,
+        triangles,
+        ..Mesh::default()
+    }
+}
+
 /// The benchmark camera: nadir orthographic, or with `MOTTLE_TRACE_VIEW=oblique` a pinhole 30°
 /// off nadir looking at the terrain's centre from 1.5 km, or with `=tilted` the orthographic
 /// camera 30° off nadir, seen from the south as the pinhole is.
@@ -51,7 +138,7 @@ fn camera(tracer: &Tracer) -> Camera {
     let b = tracer.bounds();
     let side = CELLS as f64;
     let view = std::env::var("MOTTLE_TRACE_VIEW");
-    if view.as_deref() == Ok("oblique") {
+    if view.as_deref() == Ok("oblique") || mesh_scene() {
         let centre = glam::DVec3::new(side / 2.0, side / 2.0, 30.0);
         let off = 30f64.to_radians();
         let position = centre + 1500.0 * glam::DVec3::new(0.0, -off.sin(), off.cos());
@@ -208,7 +295,7 @@ fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
 }
 
 fn summary() {
-    let geometry = terrain_geometry();
+    let geometry = bench_geometry();
     let n_tri = geometry.n_triangles();
     // MOTTLE_TRACE_THREADS=1 measures one thread only (a shared machine's second core is noise).
     let max_threads = match std::env::var("MOTTLE_TRACE_THREADS").as_deref() {
@@ -217,7 +304,8 @@ fn summary() {
     };
     let pools: Vec<_> = (1..=max_threads).map(|k| thread_pool(k).unwrap()).collect();
     println!(
-        "terrain: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of {} runs",
+        "{}: {n_tri} triangles; camera {PIXELS}×{PIXELS}, {RAYS_PER_PIXEL} rays a pixel; medians of {} runs",
+        if mesh_scene() { "mesh" } else { "terrain" },
         runs()
     );
     // MOTTLE_TRACE_MODE=grid, =triangles or =parallel measures one of the three only.
@@ -307,7 +395,7 @@ fn summary_of(
 /// Binary layout for bench/embree (little endian): u32 n_vertices, u32 n_triangles, u32 n_rays,
 /// then n_vertices × 3 f32 (tracer frame), n_triangles × 3 u32, n_rays × 6 f32 (origin, direction).
 fn export(path: &str) {
-    let geometry = terrain_geometry();
+    let geometry = bench_geometry();
     let tracer = Tracer::new(geometry.clone()).unwrap();
     let frame = tracer.frame();
     let cam = camera(&tracer);
