@@ -1,5 +1,6 @@
 //! The demo scene renders to the same bytes whether its heightfield is traced on its DEM grid
-//! or as triangles in the BVH (the default), chosen by the scene's `[render] heightfields`.
+//! or as triangles in the BVH (the default under its pinhole camera), chosen by the scene's
+//! `[render] heightfields`.
 
 use std::path::Path;
 
@@ -93,7 +94,7 @@ fn parallel_ray_grids_give_identical_bytes() {
         ("orthographic", &nadir),
         ("tilted", &tilted),
     ] {
-        let mut grid_bytes = Vec::new();
+        let (mut grid_bytes, mut pyramid_bytes) = (Vec::new(), Vec::new());
         let dirs = [false, true].map(|parallel| {
             let out = d.path().join(format!("{view}-{parallel}"));
             let text = text.replacen(
@@ -103,12 +104,17 @@ fn parallel_ray_grids_give_identical_bytes() {
             );
             let scene = Scene::from_text(&text, &path).unwrap();
             grid_bytes.push(scene.tracer.parallel_memory_bytes());
+            pyramid_bytes.push(scene.tracer.memory_bytes().1);
             render_to(&scene, &out);
             out
         });
         // No grid when turned off; the sun's (and the orthographic camera's) when on.
         assert_eq!(grid_bytes[0], 0, "{view}");
         assert!(grid_bytes[1] > 0, "{view}");
+        // `heightfields = "auto"`: the island on its DEM grid only where every ray goes on a
+        // parallel-ray grid (an orthographic camera with them on), else its triangles in the BVH.
+        assert_eq!(pyramid_bytes[0], 0, "{view}");
+        assert_eq!(pyramid_bytes[1] > 0, view != "pinhole", "{view}");
         let mut names: Vec<String> = std::fs::read_dir(&dirs[0])
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
