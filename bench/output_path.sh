@@ -35,7 +35,7 @@ MOTTLE=$ROOT/target/release/mottle
 (cd "$ROOT" && cargo build --release -q)
 rm -rf "$WORK"
 mkdir -p "$WORK"
-trap 'cp "$LOG" "${KEEP_LOG:-/dev/null}" 2>/dev/null; rm -rf "$WORK"' EXIT
+trap '[ -z "${KEEP_LOG:-}" ] || cp "$LOG" "$KEEP_LOG"; rm -rf "$WORK"' EXIT
 "$MOTTLE" demo -o "$WORK/demo" --quiet
 SCENE=$WORK/demo/scene/demo.toml
 LOG=$WORK/runs.tsv

@@ -15,7 +15,7 @@ RUNS=${1:-5}
 DIR=${2:-/dev/shm}
 cd "$(dirname "$0")/.."
 cargo build --release -q
-cargo bench --bench trace --no-run -q 2>/dev/null || cargo bench --bench trace --no-run
+cargo bench --bench trace --no-run -q
 cc -O2 -o "$DIR/trace_embree" bench/embree/trace_embree.c -lembree3 -lpthread -lm
 MOTTLE_RENDER_BENCH_DIR="$DIR/terrain-render" MOTTLE_RENDER_BENCH_SCENE_ONLY=1 \
     cargo bench --bench render -q

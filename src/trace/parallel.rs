@@ -314,10 +314,7 @@ impl ParallelGrid {
         min: usize,
         point: impl Fn(&T) -> Option<&PlanePoint>,
     ) -> (usize, Option<PlanePoint>) {
-        let spans = |u: &PlanePoint| {
-            self.cells_of(u)
-                .map_or(0, |[a, b]| (a.1 - a.0 + 1) * (b.1 - b.0 + 1))
-        };
+        let spans = |u: &PlanePoint| self.cells_of(u).map_or(0, cell_count);
         let join = |u: Option<PlanePoint>, r: &T| match (u, point(r)) {
             (Some(u), Some(p)) => Some(u.union(p)),
             (u, p) => u.or(p.copied()),
@@ -359,10 +356,10 @@ impl ParallelGrid {
         bundle: &mut Bundle,
     ) -> bool {
         bundle.candidates.clear();
-        let Some([ia, ib]) = self.cells_of(union) else {
+        let Some(cells @ [ia, ib]) = self.cells_of(union) else {
             return false;
         };
-        if (ia.1 - ia.0 + 1) * (ib.1 - ib.0 + 1) > BUNDLE_CELLS {
+        if cell_count(cells) > BUNDLE_CELLS {
             return false;
         }
         // The covering footprints of every cell (a footprint over several cells comes once
@@ -455,6 +452,11 @@ impl Footprint {
             far: self.far.max(o.far),
         }
     }
+}
+
+/// Cells in the ranges [`ParallelGrid::cells_of`] gives.
+fn cell_count([a, b]: [(usize, usize); 2]) -> usize {
+    (a.1 - a.0 + 1) * (b.1 - b.0 + 1)
 }
 
 /// Test the triangle of footprint id `id` under `test` within `bound`, and the next one too

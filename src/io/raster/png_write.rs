@@ -70,9 +70,9 @@ pub fn encode_png(
     };
     enc.set_color(color);
     enc.set_depth(depth);
-    // `png`'s fast level (fdeflate) with the adaptive row filters: files a few per cent larger
-    // than the default level's, written several times faster — a render's `preview.png` and
-    // `material.png` are encoded after its last strip, one after the other, on one thread.
+    // `png`'s fast level (fdeflate) with the adaptive row filters: files about the default
+    // level's size (a 2048² demo preview 1 % smaller), written about twice as fast — a render
+    // encodes `preview.png` and `material.png` after its last strip, each on one thread.
     enc.set_compression(::png::Compression::Fast);
     let err = |e: ::png::EncodingError| {
         Error::invalid(format!("{}: PNG encoding failed: {e}", path.display()))
